@@ -1,0 +1,14 @@
+# Finds every Debian 12 package doe uses (installed by tools/setup.sh).
+# Names and targets as they work on Debian 12; see README "Dependencies".
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+
+if(DOE_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+endif()
+if(DOE_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+endif()

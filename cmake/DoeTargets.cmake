@@ -1,0 +1,39 @@
+# Helpers that give every doe target the same flags and include layout.
+
+# doe_set_warnings(<target>): warnings on for doe's own code, -Werror unless DOE_WERROR is off.
+function(doe_set_warnings target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor
+                                           -Wold-style-cast -Wcast-align -Woverloaded-virtual
+                                           -Wimplicit-fallthrough)
+  # GCC 12 reports false -Wrestrict positives inside libstdc++'s std::string concatenation at -O2
+  # (GCC bug 105651); they are not in doe's code.
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+    target_compile_options(${target} PRIVATE -Wno-restrict)
+  endif()
+  if(DOE_WERROR)
+    target_compile_options(${target} PRIVATE -Werror)
+  endif()
+endfunction()
+
+# doe_add_library(<name> SOURCES ... [DEPS ...]): one library per layer, target doe_<name>,
+# alias doe::<name>. Headers are included as "<layer>/<file>.h" from the source root.
+function(doe_add_library name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  set(target doe_${name})
+  add_library(${target} ${ARG_SOURCES})
+  add_library(doe::${name} ALIAS ${target})
+  target_include_directories(${target} PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
+  target_link_libraries(${target} PUBLIC ${ARG_DEPS})
+  doe_set_warnings(${target})
+endfunction()
+
+# doe_add_placeholder(<name> [DEPS ...]): a layer that a later issue fills; it has no code yet,
+# only its place in the dependency order.
+function(doe_add_placeholder name)
+  cmake_parse_arguments(ARG "" "" "DEPS" ${ARGN})
+  set(target doe_${name})
+  add_library(${target} INTERFACE)
+  add_library(doe::${name} ALIAS ${target})
+  target_include_directories(${target} INTERFACE $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
+  target_link_libraries(${target} INTERFACE ${ARG_DEPS})
+endfunction()

@@ -1,0 +1,16 @@
+# core: the vocabulary every layer speaks - camera, pose, images, TUM datasets, trajectory metrics.
+doe_add_library(core
+  SOURCES
+    association.cc
+    camera.cc
+    error.cc
+    image.cc
+    metrics.cc
+    pose.cc
+    text.cc
+    trajectory.cc
+    tum_dataset.cc
+  DEPS
+    Eigen3::Eigen
+    opencv_core opencv_imgproc opencv_imgcodecs
+)

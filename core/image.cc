@@ -1,0 +1,74 @@
+#include "core/image.h"
+
+#include <cmath>
+#include <system_error>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "core/error.h"
+
+namespace doe {
+
+cv::Mat1f DepthFromPngValues(const cv::Mat& values, double scale) {
+  DOE_CHECK(values.type() == CV_16UC1, "depth PNG values must be CV_16UC1");
+  cv::Mat1f depth;
+  values.convertTo(depth, CV_32F, 1.0 / scale);
+  return depth;
+}
+
+cv::Mat DepthToPngValues(const cv::Mat1f& depth, double scale) {
+  cv::Mat values(depth.size(), CV_16UC1);
+  for (int y = 0; y < depth.rows; ++y) {
+    const float* in = depth.ptr<float>(y);
+    auto* out = values.ptr<uint16_t>(y);
+    for (int x = 0; x < depth.cols; ++x) {
+      const double v = std::round(static_cast<double>(in[x]) * scale);
+      out[x] = (std::isfinite(v) && v > 0 && v <= 65535.0) ? static_cast<uint16_t>(v) : 0;
+    }
+  }
+  return values;
+}
+
+namespace {
+
+cv::Mat ReadImageOrThrow(const std::filesystem::path& path, int flags) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) throw InputError(path.string() + ": no such image");
+  cv::Mat image;
+  try {
+    image = cv::imread(path.string(), flags);
+  } catch (const cv::Exception& e) {
+    throw InputError(path.string() + ": cannot decode image: " + e.what());
+  }
+  if (image.empty()) throw InputError(path.string() + ": cannot decode image (corrupt or not an image)");
+  return image;
+}
+
+}  // namespace
+
+cv::Mat ReadColorImage(const std::filesystem::path& path) {
+  return ReadImageOrThrow(path, cv::IMREAD_COLOR);
+}
+
+cv::Mat1f ReadDepthImage(const std::filesystem::path& path, double scale) {
+  const cv::Mat values = ReadImageOrThrow(path, cv::IMREAD_ANYDEPTH);
+  if (values.type() != CV_16UC1)
+    throw InputError(path.string() + ": depth image must be a 16-bit single-channel PNG");
+  return DepthFromPngValues(values, scale);
+}
+
+void WriteImage(const std::filesystem::path& path, const cv::Mat& image) {
+  bool ok = false;
+  try {
+    ok = cv::imwrite(path.string(), image);
+  } catch (const cv::Exception& e) {
+    throw InputError(path.string() + ": cannot write image: " + e.what());
+  }
+  if (!ok) throw InputError(path.string() + ": cannot write image (is the folder writable?)");
+}
+
+void WriteDepthImage(const std::filesystem::path& path, const cv::Mat1f& depth, double scale) {
+  WriteImage(path, DepthToPngValues(depth, scale));
+}
+
+}  // namespace doe

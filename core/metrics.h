@@ -1,0 +1,77 @@
+// Trajectory error exactly as the TUM RGB-D benchmark tools define it.
+//  ATE (evaluate_ate.py): associate stamps (associate.py), align the estimated positions onto the
+//   ground truth in closed form (Horn/Umeyama: SE(3) by default, Sim(3) or none on request), then
+//   statistics of the per-pair translational error.
+//  RPE (evaluate_rpe.py --fixed_delta): for each estimated pose i, j = the pose closest to i + delta
+//   (frames or seconds), skipped when j is the last pose; ground-truth poses are the closest stamps,
+//   rejected if farther than 2 x the median ground-truth interval; error =
+//   ominus(ominus(E_j, E_i), ominus(G_j, G_i)). All pairs are used (the tool's --max_pairs 0),
+//   so no random subsampling.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "core/association.h"
+#include "core/trajectory.h"
+
+namespace doe {
+
+// Statistics as numpy computes them: rmse = sqrt(mean(e^2)), std with ddof = 0, median averaging the
+// two middle values of an even count.
+struct ErrorStats {
+  size_t count = 0;
+  double rmse = 0, mean = 0, median = 0, std = 0, min = 0, max = 0;
+  static ErrorStats Of(std::vector<double> values);  // values must be non-empty
+};
+
+enum class Alignment { kSe3, kSim3, kNone };
+const char* AlignmentName(Alignment alignment);
+
+struct AteOptions {
+  Alignment alignment = Alignment::kSe3;  // se3 = the TUM tool; sim3 = evo -as; none
+  double max_difference = kTumMaxDifference;  // seconds, association window (strict <)
+  double offset = 0.0;                        // seconds added to the estimate's stamps
+  void Check() const;                         // throws InputError
+};
+
+struct AteResult {
+  std::vector<Match> matches;      // first = ground-truth index, second = estimate index
+  Pose gt_from_estimate;           // the alignment applied to the estimate (rotation, translation)
+  double scale = 1.0;              // Sim(3) scale (1 for se3 and none)
+  std::vector<double> errors;      // metres, one per match
+  ErrorStats stats;
+};
+
+// Throws InputError if no stamps associate, or too few pairs for the alignment (3 for se3/sim3).
+AteResult ComputeAte(const Trajectory& ground_truth, const Trajectory& estimate,
+                     const AteOptions& options = {});
+
+enum class DeltaUnit { kSeconds, kFrames };
+
+struct RpeOptions {
+  double delta = 1.0;                   // > 0; a whole number of frames for kFrames
+  DeltaUnit unit = DeltaUnit::kSeconds;  // papers quote RPE per 1 s
+  double offset = 0.0;                  // seconds added to the estimate's stamps
+  void Check() const;                   // throws InputError
+};
+
+struct RpePair {
+  size_t estimate_i = 0, estimate_j = 0;  // indices into the estimate
+  size_t gt_i = 0, gt_j = 0;              // indices into the ground truth
+  double translation = 0;                 // metres
+  double rotation_deg = 0;                // degrees
+};
+
+struct RpeResult {
+  std::vector<RpePair> pairs;
+  ErrorStats translation;   // metres
+  ErrorStats rotation_deg;  // degrees
+};
+
+// Throws InputError (with the tool's reasons) if fewer than 2 stamps overlap or fewer than 2 pairs
+// survive.
+RpeResult ComputeRpe(const Trajectory& ground_truth, const Trajectory& estimate,
+                     const RpeOptions& options = {});
+
+}  // namespace doe

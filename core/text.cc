@@ -1,0 +1,94 @@
+#include "core/text.h"
+
+#include <charconv>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <system_error>
+
+#include <unistd.h>
+
+#include "core/error.h"
+
+namespace doe {
+
+std::string ReadTextFile(const std::filesystem::path& path) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) throw InputError(path.string() + ": no such file");
+  if (std::filesystem::is_directory(path, ec))
+    throw InputError(path.string() + ": is a folder, expected a file");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path.string() + ": cannot open for reading");
+  std::ostringstream buffer;
+  buffer << in.rdbuf();
+  if (in.bad()) throw InputError(path.string() + ": read error");
+  return std::move(buffer).str();
+}
+
+std::vector<TextLine> SplitDataLines(std::string_view text) {
+  std::vector<TextLine> lines;
+  int number = 0;
+  size_t start = 0;
+  while (start < text.size()) {
+    size_t end = text.find('\n', start);
+    if (end == std::string_view::npos) end = text.size();
+    std::string_view line = text.substr(start, end - start);
+    start = end + 1;
+    ++number;
+    if (line.empty() || line.front() == '#') continue;
+    TextLine parsed;
+    parsed.number = number;
+    size_t i = 0;
+    while (i < line.size()) {
+      auto is_separator = [](char c) {
+        return c == ' ' || c == '\t' || c == ',' || c == '\r' || c == '\v' || c == '\f';
+      };
+      while (i < line.size() && is_separator(line[i])) ++i;
+      size_t field_start = i;
+      while (i < line.size() && !is_separator(line[i])) ++i;
+      if (i > field_start) parsed.fields.push_back(line.substr(field_start, i - field_start));
+    }
+    if (!parsed.fields.empty()) lines.push_back(std::move(parsed));
+  }
+  return lines;
+}
+
+std::optional<double> ParseDouble(std::string_view field) {
+  if (!field.empty() && field.front() == '+') field.remove_prefix(1);
+  if (field.empty()) return std::nullopt;
+  double value = 0.0;
+  const char* end = field.data() + field.size();
+  auto [ptr, ec] = std::from_chars(field.data(), end, value);
+  if (ec == std::errc::result_out_of_range) {
+    // Overflow or underflow: keep the behaviour of strtod (inf or 0) so the caller can judge it.
+    value = std::strtod(std::string(field).c_str(), nullptr);
+    return value;
+  }
+  if (ec != std::errc() || ptr != end) return std::nullopt;
+  return value;
+}
+
+void WriteTextFileAtomic(const std::filesystem::path& path, std::string_view content) {
+  const std::filesystem::path folder = path.has_parent_path() ? path.parent_path() : ".";
+  const std::filesystem::path temporary =
+      folder / ("." + path.filename().string() + ".tmp" + std::to_string(::getpid()));
+  {
+    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
+    if (!out) throw InputError(path.string() + ": cannot write (is the folder writable?)");
+    out.write(content.data(), static_cast<std::streamsize>(content.size()));
+    out.flush();
+    if (!out) {
+      std::error_code ignored;
+      std::filesystem::remove(temporary, ignored);
+      throw InputError(path.string() + ": write failed (disk full?)");
+    }
+  }
+  std::error_code ec;
+  std::filesystem::rename(temporary, path, ec);
+  if (ec) {
+    std::filesystem::remove(temporary, ec);
+    throw InputError(path.string() + ": cannot replace file: " + ec.message());
+  }
+}
+
+}  // namespace doe

@@ -1,0 +1,34 @@
+// Reading and writing the line-oriented text formats of TUM RGB-D (rgb.txt, depth.txt,
+// groundtruth.txt, trajectories). Follows the benchmark's own reader: a line whose first character
+// is '#' is a comment, fields are separated by spaces, tabs or commas, blank lines are ignored.
+#pragma once
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace doe {
+
+// One non-comment, non-blank line of a text file, split into fields (views into the file's text).
+struct TextLine {
+  int number = 0;  // 1-based line number in the file
+  std::vector<std::string_view> fields;
+};
+
+// Reads a whole file. Throws InputError naming the path if it is missing or unreadable.
+std::string ReadTextFile(const std::filesystem::path& path);
+
+// Splits text into data lines as described above. The returned views point into `text`.
+std::vector<TextLine> SplitDataLines(std::string_view text);
+
+// Parses a whole field as a double ("1.5", "-2e-3", "+4", "nan", "inf"); nullopt if the field is
+// not a number or has trailing characters.
+std::optional<double> ParseDouble(std::string_view field);
+
+// Writes `content` to `path` through a temporary file in the same folder and a rename, so a reader
+// never sees a half-written file. Throws InputError if the folder is not writable.
+void WriteTextFileAtomic(const std::filesystem::path& path, std::string_view content);
+
+}  // namespace doe

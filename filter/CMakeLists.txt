@@ -1,0 +1,3 @@
+# filter: filled by a later issue (see README, "Architecture"). Depends on core only; sim and filter
+# never include each other.
+doe_add_placeholder(filter DEPS doe::core)

@@ -1,0 +1,55 @@
+include(GoogleTest)
+
+# Where the shared read-only assets live (../shared beside the checkout); tests that need them skip
+# when they are absent.
+set(DOE_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH "Folder with shared test assets")
+
+# doe_add_gtest(<name> SOURCES ... DEPS ...): one GoogleTest program, each TEST registered in ctest.
+function(doe_add_gtest name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;LABELS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gmock GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE
+    DOE_SOURCE_DIR="${PROJECT_SOURCE_DIR}" DOE_SHARED_DIR="${DOE_SHARED_DIR}"
+    DOE_BINARY="$<TARGET_FILE:doe>")
+  doe_set_warnings(${name})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${ARG_LABELS}")
+endfunction()
+
+doe_add_gtest(core_test
+  SOURCES
+    core/association_test.cc
+    core/camera_test.cc
+    core/image_test.cc
+    core/metrics_test.cc
+    core/pose_test.cc
+    core/text_test.cc
+    core/trajectory_test.cc
+    core/tum_dataset_test.cc
+  DEPS doe::core opencv_calib3d
+  LABELS unit)
+
+doe_add_gtest(cli_test
+  SOURCES tools/eval_cli_test.cc tools/cli_runner.cc
+  DEPS doe::core
+  LABELS cli)
+add_dependencies(cli_test doe)
+
+# doe eval against an independent numpy implementation of the TUM tools' definitions
+# (tests/reference). Debian's python3 is where tools/setup.sh installs numpy.
+find_program(DOE_DEBIAN_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(NOT DOE_DEBIAN_PYTHON)
+  find_program(DOE_DEBIAN_PYTHON python3)
+endif()
+if(DOE_DEBIAN_PYTHON)
+  add_test(NAME tum_reference_agreement
+           COMMAND ${DOE_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/reference/check_tum_agreement.py
+                   $<TARGET_FILE:doe> --cases 36 --shared ${DOE_SHARED_DIR})
+  set_tests_properties(tum_reference_agreement PROPERTIES SKIP_RETURN_CODE 77 LABELS "reference" TIMEOUT 300)
+else()
+  message(WARNING "python3 not found: the TUM reference agreement test is not registered")
+endif()
+
+if(DOE_BUILD_BENCHMARKS)
+  add_subdirectory(benchmarks)
+endif()

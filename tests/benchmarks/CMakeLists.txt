@@ -1,0 +1,4 @@
+# Google Benchmark programs (not part of ctest): build/bin/doe_bench_*.
+add_executable(doe_bench_eval eval_benchmark.cc)
+target_link_libraries(doe_bench_eval PRIVATE doe::core benchmark::benchmark)
+doe_set_warnings(doe_bench_eval)

@@ -1,0 +1,117 @@
+#include "core/camera.h"
+
+#include <random>
+#include <vector>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <opencv2/calib3d.hpp>
+
+#include "core/error.h"
+
+namespace doe {
+namespace {
+
+TEST(PinholeCamera, PresetsCarryTumCalibrations) {
+  const PinholeCamera fr1 = *PinholeCamera::Preset("fr1");
+  EXPECT_DOUBLE_EQ(fr1.fx, 517.3);
+  EXPECT_DOUBLE_EQ(fr1.cy, 255.3);
+  EXPECT_DOUBLE_EQ(fr1.distortion.k3, 1.1633);
+  const PinholeCamera fr3 = *PinholeCamera::Preset("freiburg3");
+  EXPECT_DOUBLE_EQ(fr3.fx, 535.4);
+  EXPECT_DOUBLE_EQ(fr3.fy, 539.2);
+  EXPECT_DOUBLE_EQ(fr3.cx, 320.1);
+  EXPECT_DOUBLE_EQ(fr3.cy, 247.6);
+  EXPECT_TRUE(fr3.distortion.IsZero());
+  EXPECT_EQ(fr3.width, 640);
+  EXPECT_EQ(fr3.height, 480);
+  EXPECT_DOUBLE_EQ(PinholeCamera::TumFr2().fx, 520.9);
+  EXPECT_FALSE(PinholeCamera::Preset("fr4"));
+}
+
+TEST(PinholeCamera, ProjectBackProjectRoundTrip) {
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (const PinholeCamera& camera : {PinholeCamera::TumFr3(), PinholeCamera::TumFr1()}) {
+    for (int i = 0; i < 1000; ++i) {
+      const Eigen::Vector2d pixel(u(rng) * 639, u(rng) * 479);
+      const double depth = 0.3 + 5.0 * u(rng);
+      const Eigen::Vector3d p = camera.BackProject(pixel, depth);
+      EXPECT_NEAR(p.z(), depth, 1e-12);
+      EXPECT_LT((camera.Project(p) - pixel).norm(), 1e-6);
+    }
+  }
+}
+
+TEST(PinholeCamera, PrincipalPointIsOnTheAxis) {
+  const PinholeCamera c = PinholeCamera::TumFr3();
+  const Eigen::Vector2d px = c.Project({0, 0, 2});
+  EXPECT_DOUBLE_EQ(px.x(), c.cx);
+  EXPECT_DOUBLE_EQ(px.y(), c.cy);
+  const Eigen::Vector2d right = c.Project({1, 0, 2});
+  EXPECT_DOUBLE_EQ(right.x(), c.cx + c.fx * 0.5);
+}
+
+TEST(PinholeCamera, DistortionAgreesWithOpenCv) {
+  const PinholeCamera camera = PinholeCamera::TumFr1();
+  std::mt19937 rng(2);
+  std::uniform_real_distribution<double> u(-0.5, 0.5);
+  std::vector<cv::Point3d> points;
+  for (int i = 0; i < 200; ++i) points.emplace_back(u(rng), 0.75 * u(rng), 1.0 + u(rng) + 0.5);
+  std::vector<cv::Point2d> projected;
+  cv::projectPoints(points, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), camera.CameraMatrixCv(),
+                    camera.DistortionCv(), projected);
+  for (size_t i = 0; i < points.size(); ++i) {
+    const Eigen::Vector2d ours = camera.Project({points[i].x, points[i].y, points[i].z});
+    EXPECT_NEAR(ours.x(), projected[i].x, 1e-9);
+    EXPECT_NEAR(ours.y(), projected[i].y, 1e-9);
+  }
+  // Removing the distortion inverts it (OpenCV's undistortPoints solves the same fixed point).
+  std::vector<cv::Point2d> undistorted;
+  cv::undistortPoints(projected, undistorted, camera.CameraMatrixCv(), camera.DistortionCv());
+  for (size_t i = 0; i < points.size(); ++i) {
+    const Eigen::Vector3d back = camera.BackProject({projected[i].x, projected[i].y}, points[i].z);
+    EXPECT_NEAR(back.x(), points[i].x, 1e-6);
+    EXPECT_NEAR(back.y(), points[i].y, 1e-6);
+    EXPECT_NEAR(back.x() / back.z(), undistorted[i].x, 1e-5);
+  }
+}
+
+TEST(PinholeCamera, VisibilityAndImageBounds) {
+  const PinholeCamera c = PinholeCamera::TumFr3();
+  EXPECT_FALSE(c.ProjectIfVisible({0, 0, -1}));
+  EXPECT_FALSE(c.ProjectIfVisible({10, 0, 1}));
+  EXPECT_TRUE(c.ProjectIfVisible({0, 0, 1}));
+  EXPECT_TRUE(c.InImage({-0.49, 0}));
+  EXPECT_FALSE(c.InImage({-0.51, 0}));
+  EXPECT_TRUE(c.InImage({639.49, 479.49}));
+  EXPECT_FALSE(c.InImage({639.5, 0}));
+}
+
+TEST(PinholeCamera, ResizedKeepsThePixelCentreConvention) {
+  const PinholeCamera c = PinholeCamera::TumFr3();
+  const PinholeCamera half = c.Resized(320, 240);
+  // The ray through the centre of full-size pixel (0.5, 0.5)'s corner region: the image corner
+  // (-0.5, -0.5) maps to the half-size corner (-0.5, -0.5).
+  const Eigen::Vector3d ray = c.BackProject({-0.5, -0.5}, 1.0);
+  const Eigen::Vector2d corner = half.Project(ray);
+  EXPECT_NEAR(corner.x(), -0.5, 1e-12);
+  EXPECT_NEAR(corner.y(), -0.5, 1e-12);
+  EXPECT_DOUBLE_EQ(half.fx, c.fx / 2);
+}
+
+TEST(PinholeCamera, CheckRejectsBadValues) {
+  PinholeCamera c;
+  EXPECT_NO_THROW(c.Check());
+  c.fx = 0;
+  EXPECT_THROW(c.Check(), InputError);
+  c = PinholeCamera{};
+  c.width = -640;
+  EXPECT_THROW(c.Check(), InputError);
+  c = PinholeCamera{};
+  c.height = 100000;
+  EXPECT_THROW(c.Check(), InputError);
+}
+
+}  // namespace
+}  // namespace doe

@@ -1,0 +1,72 @@
+#include "core/text.h"
+
+#include <cmath>
+#include <fstream>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "core/error.h"
+#include "tests/core/test_util.h"
+
+namespace doe {
+namespace {
+
+using ::testing::ElementsAre;
+using ::testing::HasSubstr;
+
+TEST(SplitDataLines, SkipsCommentsAndBlankLinesAndKeepsLineNumbers) {
+  const std::string text = "# header\n\n1 2 3\n  # not a comment: '#' is not the first character\n4\t5,6\r\n";
+  const auto lines = SplitDataLines(text);
+  ASSERT_EQ(lines.size(), 3u);
+  EXPECT_EQ(lines[0].number, 3);
+  EXPECT_THAT(lines[0].fields, ElementsAre("1", "2", "3"));
+  EXPECT_EQ(lines[1].number, 4);
+  EXPECT_EQ(lines[1].fields.front(), "#");
+  EXPECT_EQ(lines[2].number, 5);
+  EXPECT_THAT(lines[2].fields, ElementsAre("4", "5", "6"));
+}
+
+TEST(SplitDataLines, LastLineWithoutNewline) {
+  const auto lines = SplitDataLines("a b\nc d");
+  ASSERT_EQ(lines.size(), 2u);
+  EXPECT_THAT(lines[1].fields, ElementsAre("c", "d"));
+  EXPECT_EQ(lines[1].number, 2);
+}
+
+TEST(ParseDouble, AcceptsNumbersAndRejectsGarbage) {
+  EXPECT_DOUBLE_EQ(*ParseDouble("1305031102.175304"), 1305031102.175304);
+  EXPECT_DOUBLE_EQ(*ParseDouble("-2e-3"), -0.002);
+  EXPECT_DOUBLE_EQ(*ParseDouble("+4"), 4.0);
+  EXPECT_TRUE(std::isnan(*ParseDouble("nan")));
+  EXPECT_TRUE(std::isinf(*ParseDouble("inf")));
+  EXPECT_FALSE(ParseDouble("1.5x"));
+  EXPECT_FALSE(ParseDouble("abc"));
+  EXPECT_FALSE(ParseDouble(""));
+  EXPECT_FALSE(ParseDouble("+"));
+}
+
+TEST(ReadTextFile, MissingFileNamesThePath) {
+  try {
+    ReadTextFile("/nonexistent/doe/file.txt");
+    FAIL() << "no exception";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("/nonexistent/doe/file.txt"));
+  }
+}
+
+TEST(WriteTextFileAtomic, WritesAndLeavesNoTemporaryFile) {
+  testing::TempDir dir;
+  WriteTextFileAtomic(dir.path() / "a.txt", "hello\n");
+  EXPECT_EQ(ReadTextFile(dir.path() / "a.txt"), "hello\n");
+  size_t files = 0;
+  for ([[maybe_unused]] const auto& entry : std::filesystem::directory_iterator(dir.path())) ++files;
+  EXPECT_EQ(files, 1u);
+}
+
+TEST(WriteTextFileAtomic, UnwritableFolderIsAnInputError) {
+  EXPECT_THROW(WriteTextFileAtomic("/nonexistent/doe/a.txt", "x"), InputError);
+}
+
+}  // namespace
+}  // namespace doe

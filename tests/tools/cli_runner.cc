@@ -1,0 +1,47 @@
+#include "tests/tools/cli_runner.h"
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace doe::testing {
+
+namespace {
+
+std::string Quote(const std::string& s) {
+  std::string out = "'";
+  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
+std::string Slurp(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+}  // namespace
+
+RunResult RunDoe(const std::vector<std::string>& args) {
+  static int counter = 0;
+  const auto base = std::filesystem::temp_directory_path() /
+                    ("doe_cli_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
+  std::string command = Quote(DOE_BINARY);
+  for (const auto& a : args) command += " " + Quote(a);
+  command += " >" + Quote(base.string() + ".out") + " 2>" + Quote(base.string() + ".err") + " </dev/null";
+  const int status = std::system(command.c_str());
+  RunResult r;
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = Slurp(base.string() + ".out");
+  r.err = Slurp(base.string() + ".err");
+  std::filesystem::remove(base.string() + ".out");
+  std::filesystem::remove(base.string() + ".err");
+  return r;
+}
+
+}  // namespace doe::testing

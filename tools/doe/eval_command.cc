@@ -1,0 +1,139 @@
+// doe eval GT EST: trajectory error (ATE and RPE) as the TUM RGB-D benchmark tools compute it.
+#include <cstdio>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "core/metrics.h"
+#include "core/trajectory.h"
+#include "tools/doe/command.h"
+
+namespace doe::cli {
+
+namespace {
+
+struct EvalFlags {
+  std::string ground_truth, estimate;
+  double delta = 1.0;
+  DeltaUnit delta_unit = DeltaUnit::kSeconds;
+  Alignment alignment = Alignment::kSe3;
+  double max_difference = kTumMaxDifference;
+  double offset = 0.0;
+  bool json = false;
+};
+
+nlohmann::json StatsJson(const ErrorStats& s) {
+  return {{"rmse", s.rmse}, {"mean", s.mean}, {"median", s.median},
+          {"std", s.std},   {"min", s.min},   {"max", s.max}};
+}
+
+void PrintStatsRow(const char* label, const ErrorStats& s) {
+  std::printf("  %-10s %10.6f %10.6f %10.6f %10.6f %10.6f %10.6f\n", label, s.rmse, s.mean, s.median,
+              s.std, s.min, s.max);
+}
+
+int RunEval(const EvalFlags& flags) {
+  TrajectoryFile gt = ReadTumTrajectory(flags.ground_truth);
+  TrajectoryFile est = ReadTumTrajectory(flags.estimate);
+  for (const auto* file : {&gt, &est})
+    for (const std::string& w : file->warnings) std::fprintf(stderr, "doe: warning: %s\n", w.c_str());
+
+  AteOptions ate_options;
+  ate_options.alignment = flags.alignment;
+  ate_options.max_difference = flags.max_difference;
+  ate_options.offset = flags.offset;
+  RpeOptions rpe_options;
+  rpe_options.delta = flags.delta;
+  rpe_options.unit = flags.delta_unit;
+  rpe_options.offset = flags.offset;
+  rpe_options.Check();  // flag errors before any work
+
+  const AteResult ate = ComputeAte(gt.trajectory, est.trajectory, ate_options);
+  const RpeResult rpe = ComputeRpe(gt.trajectory, est.trajectory, rpe_options);
+  const char* unit = flags.delta_unit == DeltaUnit::kSeconds ? "s" : "f";
+
+  if (flags.json) {
+    const Eigen::Matrix3d r = ate.gt_from_estimate.linear();
+    const Eigen::Vector3d t = ate.gt_from_estimate.translation();
+    nlohmann::json out = {
+        {"ground_truth", {{"path", flags.ground_truth}, {"poses", gt.trajectory.size()}}},
+        {"estimate", {{"path", flags.estimate}, {"poses", est.trajectory.size()}}},
+        {"pairs", ate.matches.size()},
+        {"max_difference", flags.max_difference},
+        {"offset", flags.offset},
+        {"align", AlignmentName(flags.alignment)},
+        {"alignment",
+         {{"rotation", {{r(0, 0), r(0, 1), r(0, 2)}, {r(1, 0), r(1, 1), r(1, 2)}, {r(2, 0), r(2, 1), r(2, 2)}}},
+          {"translation", {t.x(), t.y(), t.z()}},
+          {"scale", ate.scale}}},
+        {"ate", StatsJson(ate.stats)},
+        {"rpe",
+         {{"delta", flags.delta},
+          {"delta_unit", unit},
+          {"pairs", rpe.pairs.size()},
+          {"trans_rmse", rpe.translation.rmse},
+          {"trans_mean", rpe.translation.mean},
+          {"trans_median", rpe.translation.median},
+          {"trans_std", rpe.translation.std},
+          {"trans_min", rpe.translation.min},
+          {"trans_max", rpe.translation.max},
+          {"rot_rmse_deg", rpe.rotation_deg.rmse},
+          {"rot_mean_deg", rpe.rotation_deg.mean},
+          {"rot_median_deg", rpe.rotation_deg.median},
+          {"rot_std_deg", rpe.rotation_deg.std},
+          {"rot_min_deg", rpe.rotation_deg.min},
+          {"rot_max_deg", rpe.rotation_deg.max}}},
+    };
+    std::cout << out.dump(2) << "\n";
+    return 0;
+  }
+
+  std::printf("ground truth  %s (%zu poses)\n", flags.ground_truth.c_str(), gt.trajectory.size());
+  std::printf("estimate      %s (%zu poses)\n\n", flags.estimate.c_str(), est.trajectory.size());
+  std::printf("ATE  %zu pose pairs (max difference %.3f s, offset %.3f s), %s alignment", ate.matches.size(),
+              flags.max_difference, flags.offset, AlignmentName(flags.alignment));
+  if (flags.alignment == Alignment::kSim3) std::printf(", scale %.6f", ate.scale);
+  std::printf("\n  %-10s %10s %10s %10s %10s %10s %10s\n", "", "rmse", "mean", "median", "std", "min", "max");
+  PrintStatsRow("trans (m)", ate.stats);
+  std::printf("\nRPE  %zu pose pairs, delta %g %s\n", rpe.pairs.size(), flags.delta,
+              flags.delta_unit == DeltaUnit::kSeconds ? "s" : "frames");
+  std::printf("  %-10s %10s %10s %10s %10s %10s %10s\n", "", "rmse", "mean", "median", "std", "min", "max");
+  PrintStatsRow("trans (m)", rpe.translation);
+  PrintStatsRow("rot (deg)", rpe.rotation_deg);
+  return 0;
+}
+
+}  // namespace
+
+Command AddEvalCommand(CLI::App& root) {
+  auto flags = std::make_shared<EvalFlags>();
+  CLI::App* app = root.add_subcommand(
+      "eval",
+      "Trajectory error of EST against GT, as the TUM RGB-D benchmark tools compute it.\n"
+      "ATE: associate stamps (max difference 0.02 s), align EST onto GT (Horn, SE(3)), translational\n"
+      "error statistics (evaluate_ate.py). RPE: fixed delta, no alignment, every pair used\n"
+      "(evaluate_rpe.py --fixed_delta --max_pairs 0). Files: 'timestamp tx ty tz qx qy qz qw' lines.");
+  app->add_option("GT", flags->ground_truth, "ground-truth trajectory (TUM format)")->required();
+  app->add_option("EST", flags->estimate, "estimated trajectory (TUM format)")->required();
+  app->add_option("--delta", flags->delta, "RPE delta, in --delta-unit (default 1)")
+      ->check(CLI::PositiveNumber);
+  const std::map<std::string, DeltaUnit> units = {{"s", DeltaUnit::kSeconds}, {"f", DeltaUnit::kFrames}};
+  app->add_option("--delta-unit", flags->delta_unit, "RPE delta unit: s (seconds, default) or f (frames)")
+      ->transform(CLI::CheckedTransformer(units, CLI::ignore_case));
+  const std::map<std::string, Alignment> aligns = {
+      {"se3", Alignment::kSe3}, {"sim3", Alignment::kSim3}, {"none", Alignment::kNone}};
+  app->add_option("--align", flags->alignment,
+                  "ATE alignment: se3 (Horn, the TUM tool; default), sim3 (with scale, as evo -as), none")
+      ->transform(CLI::CheckedTransformer(aligns, CLI::ignore_case));
+  app->add_option("--max-difference", flags->max_difference,
+                  "association window in seconds (default 0.02, strict <)")
+      ->check(CLI::PositiveNumber);
+  app->add_option("--offset", flags->offset, "seconds added to EST's stamps (default 0)");
+  app->add_flag("--json", flags->json, "print one JSON object to stdout instead of a table");
+  return {app, [flags] { return RunEval(*flags); }};
+}
+
+}  // namespace doe::cli
