@@ -2,7 +2,7 @@
 # Names and targets as they work on Debian 12; see README "Dependencies".
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d features2d)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 
@@ -12,3 +12,9 @@ endif()
 if(DOE_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
 endif()
+
+# sim
+find_package(embree 3 REQUIRED)      # target: embree; header <embree3/rtcore.h>
+find_package(TBB REQUIRED)           # target: TBB::tbb
+find_package(yaml-cpp REQUIRED)      # target: yaml-cpp
+find_package(assimp REQUIRED)        # target: assimp::assimp (reports 5.2.4 for Debian's 5.2.5)

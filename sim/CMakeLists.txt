@@ -1,3 +1,19 @@
-# sim: filled by a later issue (see README, "Architecture"). Depends on core only; sim and filter
-# never include each other.
-doe_add_placeholder(sim DEPS doe::core)
+# sim: scene description and parser, procedural world, renderers, camera motion.
+# Depends on core only; sim and filter never include each other.
+doe_add_library(sim
+  SOURCES
+    camera_motion.cc
+    embree_renderer.cc
+    mesh.cc
+    mesh_loader.cc
+    office.cc
+    procedural_meshes.cc
+    procedural_textures.cc
+    scene_parser.cc
+    texture.cc
+    world_builder.cc
+  DEPS
+    doe::core
+    embree TBB::tbb yaml-cpp assimp::assimp
+    opencv_core opencv_imgproc opencv_imgcodecs
+)

@@ -29,6 +29,20 @@ doe_add_gtest(core_test
   DEPS doe::core opencv_calib3d
   LABELS unit)
 
+# sim: one program per area, so each can be built and run on its own.
+doe_add_gtest(sim_motion_test
+  SOURCES sim/camera_motion_test.cc sim/mesh_loader_test.cc
+  DEPS doe::sim
+  LABELS unit)
+doe_add_gtest(sim_assets_test
+  SOURCES sim/texture_test.cc sim/procedural_test.cc
+  DEPS doe::sim opencv_features2d
+  LABELS unit)
+doe_add_gtest(sim_render_test
+  SOURCES sim/scene_parser_test.cc sim/embree_renderer_test.cc
+  DEPS doe::sim
+  LABELS unit)
+
 doe_add_gtest(cli_test
   SOURCES tools/eval_cli_test.cc tools/cli_runner.cc
   DEPS doe::core

@@ -1,0 +1,1 @@
+// placeholder: filled in by the renderer work (issue 3)

@@ -1,0 +1,1 @@
+// placeholder: tests arrive with the renderer work (issue 3)
