@@ -1,4 +1,5 @@
-// The built world a renderer draws: objects (a mesh, a texture, a pose, an instance id) and lights.
+// The built world a renderer draws: objects (textured surfaces, a pose, an instance id) and lights.
+// World frame: z up, floor at z = 0 (metres).
 // Built from a scene description (scene.h) by the world builder; renderers never see YAML.
 #pragma once
 
@@ -15,14 +16,26 @@
 
 namespace doe::sim {
 
+// A part of an object with one texture (a desk's wooden top and its metal legs are two surfaces of
+// one object, with one instance id).
+struct Surface {
+  TriangleMesh mesh;                         // in the object frame
+  std::shared_ptr<const Texture> texture;    // albedo; never null
+};
+
 struct Object {
   std::string name;                          // unique within the world, e.g. "desk_1"
   std::string class_name;                    // e.g. "desk", "wall", "person", "box"
-  uint16_t instance_id = 0;                  // >= 1; 0 means background / no hit in masks
+  uint16_t instance_id = 0;                  // >= 1 once in a World; 0 = background / no hit
   bool dynamic = false;                      // moves during the sequence
-  TriangleMesh mesh;                         // in the object frame
-  std::shared_ptr<const Texture> texture;    // albedo; never null
+  std::vector<Surface> surfaces;
   Pose world_from_object = Pose::Identity();
+
+  size_t triangle_count() const {
+    size_t n = 0;
+    for (const auto& s : surfaces) n += s.mesh.triangle_count();
+    return n;
+  }
 };
 
 struct Light {
@@ -42,7 +55,7 @@ struct World {
 
   size_t triangle_count() const {
     size_t n = 0;
-    for (const auto& o : objects) n += o.mesh.triangle_count();
+    for (const auto& o : objects) n += o.triangle_count();
     return n;
   }
 };
