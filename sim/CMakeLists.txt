@@ -4,6 +4,7 @@ doe_add_library(sim
   SOURCES
     camera_motion.cc
     embree_renderer.cc
+    yaml_reader.cc
     mesh.cc
     mesh_loader.cc
     office.cc

@@ -1,1 +1,122 @@
-// placeholder: tests arrive with the renderer work (issue 3)
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "core/error.h"
+#include "sim/scene.h"
+
+namespace doe::sim {
+namespace {
+
+using ::testing::HasSubstr;
+
+std::string ErrorOf(const std::string& text) {
+  try {
+    ParseSceneText(text, "scene.yaml", "/base");
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(SceneParser, DefaultsAreTumFr3At30Hz) {
+  const SceneDescription s = ParseSceneText("name: x\n", "scene.yaml", "/base");
+  EXPECT_EQ(s.name, "x");
+  EXPECT_DOUBLE_EQ(s.camera.fx, 535.4);
+  EXPECT_DOUBLE_EQ(s.camera.cy, 247.6);
+  EXPECT_EQ(s.camera.width, 640);
+  EXPECT_DOUBLE_EQ(s.fps, 30.0);
+  EXPECT_TRUE(s.office.enabled);
+  EXPECT_EQ(s.motion.type, "static");
+  EXPECT_EQ(s.lights.size(), 2u);
+}
+
+TEST(SceneParser, FullScene) {
+  const SceneDescription s = ParseSceneText(R"(
+name: office_xyz
+seed: 7
+fps: 15
+duration: 4
+camera: {preset: fr1, width: 320, height: 240}
+world:
+  office: {width: 7, desks: 3}
+  objects:
+    - {name: crate, shape: box, size: [0.4, 0.5, 0.6], position: [1, 2, 0.3], texture: cardboard}
+    - {shape: mesh, mesh: models/statue.obj, scale: 0.5, texture: {file: tex.png, world_size: 0.25}}
+    - {shape: cylinder, radius: 0.1, height: 1.0, texture: {color: [1, 0, 0]}}
+lighting:
+  ambient: 0.2
+  lights:
+    - {type: point, position: [0, 0, 2], color: [0.5, 0.5, 0.4], shadows: false}
+motion: {type: xyz, eye: [0, -2, 1.2], look_at: [0, 1, 1], amplitude: [0.3, 0.1, 0.2], period: 8}
+render: {supersample: 2, shadows: true}
+output: {start_time: 1000, png_compression: 3}
+)",
+                                            "scene.yaml", "/base");
+  EXPECT_EQ(s.seed, 7u);
+  EXPECT_EQ(s.frames, 60);
+  EXPECT_EQ(s.camera.width, 320);
+  EXPECT_NEAR(s.camera.fx, 517.3 / 2, 1e-9);  // the fr1 preset scaled to the image size
+  EXPECT_DOUBLE_EQ(s.office.width, 7.0);
+  EXPECT_EQ(s.office.desks, 3);
+  ASSERT_EQ(s.objects.size(), 3u);
+  EXPECT_EQ(s.objects[0].name, "crate");
+  EXPECT_EQ(s.objects[0].texture.procedural, "cardboard");
+  EXPECT_EQ(s.objects[1].mesh_file, "/base/models/statue.obj");
+  EXPECT_EQ(s.objects[1].texture.file, "/base/tex.png");
+  EXPECT_DOUBLE_EQ(s.objects[1].texture.world_size, 0.25);
+  EXPECT_EQ(s.objects[2].texture.kind, TextureDesc::Kind::kColor);
+  EXPECT_DOUBLE_EQ(s.objects[2].size.z(), 1.0);
+  ASSERT_EQ(s.lights.size(), 1u);
+  EXPECT_EQ(s.lights[0].type, LightDesc::Type::kPoint);
+  EXPECT_FLOAT_EQ(s.ambient.x(), 0.2f);
+  EXPECT_EQ(s.motion.type, "xyz");
+  EXPECT_DOUBLE_EQ(s.motion.amplitude_m.x(), 0.3);
+  EXPECT_EQ(s.render.supersample, 2);
+  EXPECT_DOUBLE_EQ(s.output.start_time, 1000.0);
+}
+
+TEST(SceneParser, UnknownKeyPointsAtLineAndSuggests) {
+  EXPECT_THAT(ErrorOf("name: x\nfsp: 30\n"), HasSubstr("scene.yaml:2:1: unknown key 'fsp' (did you mean 'fps'?)"));
+  EXPECT_THAT(ErrorOf("camera:\n  fx: 500\n  widht: 10\n"),
+              HasSubstr("scene.yaml:3:3: unknown key 'widht' in camera (did you mean 'width'?)"));
+  // A key valid for one motion type is unknown for another.
+  EXPECT_THAT(ErrorOf("motion: {type: xyz, radius: 0.5}\n"), HasSubstr("unknown key 'radius' in motion"));
+}
+
+TEST(SceneParser, WrongTypesAndRangesSayWhatWasExpected) {
+  EXPECT_THAT(ErrorOf("fps: fast\n"), HasSubstr("scene.yaml:1:6: fps: expected a number, got 'fast'"));
+  EXPECT_THAT(ErrorOf("frames: 0\n"), HasSubstr("scene.yaml:1:9: frames: expected a whole number in [1, 1000000]"));
+  EXPECT_THAT(ErrorOf("frames: 1000000000\n"), HasSubstr("frames: expected a whole number in [1, 1000000]"));
+  EXPECT_THAT(ErrorOf("camera: {fx: -5}\n"), HasSubstr("camera.fx: expected a number in [1, 100000], got -5"));
+  EXPECT_THAT(ErrorOf("camera: {width: 100000}\n"), HasSubstr("camera.width"));
+  EXPECT_THAT(ErrorOf("motion: {type: spiral}\n"), HasSubstr("expected one of static, xyz, rpy"));
+  EXPECT_THAT(ErrorOf("world: {objects: [{shape: box, size: [1, 2]}]}\n"), HasSubstr("expected a list of 3 numbers"));
+  EXPECT_THAT(ErrorOf("world: {objects: [{texture: marble}]}\n"), HasSubstr("unknown procedural texture 'marble'"));
+  EXPECT_THAT(ErrorOf("frames: 10\nduration: 2\n"), HasSubstr("either 'frames' or 'duration'"));
+  EXPECT_THAT(ErrorOf("render: {shadows: maybe}\n"), HasSubstr("expected true or false"));
+}
+
+TEST(SceneParser, SyntaxErrorsAndEmptyFiles) {
+  EXPECT_THAT(ErrorOf("name: [unclosed\n"), HasSubstr("scene.yaml:"));
+  EXPECT_THAT(ErrorOf("name: [unclosed\n"), HasSubstr("YAML syntax error"));
+  EXPECT_THAT(ErrorOf(""), HasSubstr("empty"));
+  EXPECT_THAT(ErrorOf("- a\n- b\n"), HasSubstr("expected a mapping"));
+}
+
+TEST(SceneParser, WaypointsAndReplay) {
+  const SceneDescription s = ParseSceneText(
+      "motion:\n  type: waypoints\n  waypoints:\n    - {time: 0, eye: [0, 0, 1], look_at: [0, 1, 1]}\n"
+      "    - {time: 2, eye: [1, 0, 1], look_at: [0, 1, 1]}\n",
+      "scene.yaml", "/base");
+  EXPECT_EQ(s.motion.waypoints.size(), 2u);
+  EXPECT_THAT(ErrorOf("motion:\n  type: waypoints\n  waypoints:\n    - {time: 0, eye: [0, 0, 1], look_at: [0, 1, 1]}\n"),
+              HasSubstr("at least 2 waypoints"));
+  EXPECT_THAT(ErrorOf("motion:\n  type: waypoints\n  waypoints:\n    - {time: 1, eye: [0, 0, 1], look_at: [0, 1, 1]}\n"
+                      "    - {time: 1, eye: [1, 0, 1], look_at: [0, 1, 1]}\n"),
+              HasSubstr("times must increase"));
+  EXPECT_EQ(ParseSceneText("motion: {type: replay, file: gt.txt}\n", "s", "/b").motion.replay_file, "/b/gt.txt");
+  EXPECT_THAT(ErrorOf("motion: {type: replay}\n"), HasSubstr("missing key 'file'"));
+}
+
+}  // namespace
+}  // namespace doe::sim

@@ -1,0 +1,122 @@
+// A scene file parsed into plain data (see scenes/README.md for the format). Nothing here touches a
+// renderer: the world builder (world_builder.h) turns a SceneDescription into a World, so the
+// parser is testable on its own. Paths are resolved relative to the scene file.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "core/camera.h"
+
+namespace doe::sim {
+
+// Where in the scene file an entity was written, for messages at build time ("file:line:col").
+struct SourceLocation {
+  std::string where;
+};
+
+struct TextureDesc {
+  enum class Kind { kNone, kProcedural, kFile, kColor };
+  Kind kind = Kind::kNone;
+  std::string procedural;           // kProcedural: wood, fabric, poster, ...
+  std::filesystem::path file;       // kFile: a PNG or JPEG
+  Eigen::Vector3f color{0.7f, 0.7f, 0.7f};  // kColor: rgb in [0, 1]
+  uint64_t seed = 1;                // kProcedural
+  double world_size = 1.0;          // metres covered by one repeat of the texture
+  SourceLocation location;
+};
+
+struct ObjectDesc {
+  enum class Shape { kBox, kCylinder, kMesh };
+  std::string name;
+  std::string class_name;            // defaults to the shape ("box", "cylinder") or "mesh"
+  Shape shape = Shape::kBox;
+  Eigen::Vector3d size{0.5, 0.5, 0.5};  // box: extents; cylinder: (radius, unused, height)
+  std::filesystem::path mesh_file;   // kMesh: OBJ, glTF, Collada, ... (through assimp)
+  double scale = 1.0;                // kMesh: uniform scale
+  TextureDesc texture;               // kNone on a mesh: the file's own texture, or grey
+  Eigen::Vector3d position{0, 0, 0};     // world position of the object's origin (metres)
+  Eigen::Vector3d rotation_deg{0, 0, 0}; // roll, pitch, yaw about x, y, z (R = Rz Ry Rx)
+  SourceLocation location;
+};
+
+struct OfficeDesc {
+  bool enabled = true;       // the built-in procedural office
+  double width = 6.0, depth = 5.0, height = 2.8;
+  int desks = 2;
+  double detail = 1.0;       // tessellation multiplier
+  uint64_t seed = 1;         // defaults to the scene seed
+};
+
+struct LightDesc {
+  enum class Type { kDirectional, kPoint };
+  Type type = Type::kDirectional;
+  Eigen::Vector3d direction{0.3, 0.5, -1.0};  // kDirectional: travel direction
+  Eigen::Vector3d position{0, 0, 2.5};        // kPoint
+  Eigen::Vector3f color{0.6f, 0.6f, 0.6f};
+  bool shadows = true;
+};
+
+struct MotionDesc {
+  std::string type = "static";               // static, xyz, rpy, halfsphere, waypoints, replay
+  Eigen::Vector3d eye{0.0, -1.8, 1.3};       // anchor position (static, xyz, rpy, replay)
+  Eigen::Vector3d look_at{0.0, 1.0, 0.9};    // anchor viewing target
+  double jitter_m = 0.005, jitter_deg = 0.3; // static: hand-held jitter amplitude
+  Eigen::Vector3d amplitude_m{0.25, 0.15, 0.25};    // xyz: along camera x, y, z
+  Eigen::Vector3d amplitude_deg{15.0, 15.0, 20.0};  // rpy: roll, pitch, yaw
+  double period = 10.0;                      // seconds, xyz / rpy / halfsphere
+  Eigen::Vector3d center{0.0, -1.4, 1.3};    // halfsphere: sphere centre
+  double radius = 0.5;                       // halfsphere
+  Eigen::Vector3d target{0.0, 1.0, 0.9};     // halfsphere: point looked at
+  struct Waypoint {
+    double time = 0;
+    Eigen::Vector3d eye, look_at;
+  };
+  std::vector<Waypoint> waypoints;           // waypoints: >= 2, times increasing
+  std::filesystem::path replay_file;         // replay: a TUM trajectory
+  uint64_t seed = 1;                         // defaults to the scene seed
+  SourceLocation location;
+};
+
+struct RenderDesc {
+  std::string backend = "embree";
+  int supersample = 1;      // s x s colour samples per pixel
+  bool shadows = false;     // hard shadows for lights that cast them
+};
+
+struct OutputDesc {
+  double start_time = 0.0;  // seconds: the first frame's timestamp
+  int png_compression = 1;  // zlib level 0-9 for the PNGs
+};
+
+struct SceneDescription {
+  std::filesystem::path file;    // the scene file (empty for text)
+  std::string text;              // the file's text, copied into datasets
+  std::string name;
+  uint64_t seed = 1;
+  PinholeCamera camera;          // default TUM fr3, 640x480
+  double fps = 30.0;
+  int frames = 300;              // from `frames`, or `duration` x fps
+  OfficeDesc office;
+  std::vector<ObjectDesc> objects;
+  Eigen::Vector3f ambient{0.35f, 0.35f, 0.35f};
+  std::vector<LightDesc> lights;
+  MotionDesc motion;
+  RenderDesc render;
+  OutputDesc output;
+};
+
+// Upper bounds that refuse absurd values before anything is allocated.
+inline constexpr int kMaxFrames = 1000000;
+
+// Reads and parses a scene file; InputError "file:line:col: ..." for anything wrong.
+SceneDescription ParseSceneFile(const std::filesystem::path& path);
+// Parses scene text; `file` names it in messages; relative paths resolve against `base_dir`.
+SceneDescription ParseSceneText(const std::string& text, const std::string& file,
+                                const std::filesystem::path& base_dir);
+
+}  // namespace doe::sim
