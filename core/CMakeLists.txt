@@ -3,6 +3,7 @@ doe_add_library(core
   SOURCES
     association.cc
     camera.cc
+    camera_yaml.cc
     error.cc
     image.cc
     metrics.cc

@@ -57,18 +57,19 @@ cv::Mat1f ReadDepthImage(const std::filesystem::path& path, double scale) {
   return DepthFromPngValues(values, scale);
 }
 
-void WriteImage(const std::filesystem::path& path, const cv::Mat& image) {
+void WriteImage(const std::filesystem::path& path, const cv::Mat& image, const std::vector<int>& params) {
   bool ok = false;
   try {
-    ok = cv::imwrite(path.string(), image);
+    ok = cv::imwrite(path.string(), image, params);
   } catch (const cv::Exception& e) {
     throw InputError(path.string() + ": cannot write image: " + e.what());
   }
   if (!ok) throw InputError(path.string() + ": cannot write image (is the folder writable?)");
 }
 
-void WriteDepthImage(const std::filesystem::path& path, const cv::Mat1f& depth, double scale) {
-  WriteImage(path, DepthToPngValues(depth, scale));
+void WriteDepthImage(const std::filesystem::path& path, const cv::Mat1f& depth, double scale,
+                     const std::vector<int>& params) {
+  WriteImage(path, DepthToPngValues(depth, scale), params);
 }
 
 }  // namespace doe

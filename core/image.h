@@ -4,6 +4,7 @@
 #pragma once
 
 #include <filesystem>
+#include <vector>
 
 #include <opencv2/core/mat.hpp>
 
@@ -30,8 +31,9 @@ cv::Mat ReadColorImage(const std::filesystem::path& path);
 cv::Mat1f ReadDepthImage(const std::filesystem::path& path, double scale = kTumDepthScale);
 
 // Writers throw InputError if the file cannot be written. WriteDepthImage stores metres * scale.
-void WriteImage(const std::filesystem::path& path, const cv::Mat& image);
+// `params` are OpenCV's imwrite flags (e.g. {cv::IMWRITE_PNG_COMPRESSION, 1}).
+void WriteImage(const std::filesystem::path& path, const cv::Mat& image, const std::vector<int>& params = {});
 void WriteDepthImage(const std::filesystem::path& path, const cv::Mat1f& depth,
-                     double scale = kTumDepthScale);
+                     double scale = kTumDepthScale, const std::vector<int>& params = {});
 
 }  // namespace doe

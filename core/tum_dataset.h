@@ -67,9 +67,9 @@ class TumDatasetWriter {
  public:
   explicit TumDatasetWriter(std::filesystem::path root);
 
-  // Writes rgb/<stamp>.png and depth/<stamp>.png.
+  // Writes rgb/<stamp>.png and depth/<stamp>.png (`png_params` as for WriteImage).
   void AddFrame(double stamp, const cv::Mat& color, const cv::Mat1f& depth,
-                double depth_scale = kTumDepthScale);
+                double depth_scale = kTumDepthScale, const std::vector<int>& png_params = {});
   // Writes rgb.txt, depth.txt, associations.txt and, if given, groundtruth.txt.
   void Finish(const std::optional<Trajectory>& groundtruth, const std::string& header_comment);
 

@@ -10,11 +10,12 @@ doe_add_library(sim
     office.cc
     procedural_meshes.cc
     procedural_textures.cc
+    render_dataset.cc
     scene_parser.cc
     texture.cc
     world_builder.cc
   DEPS
     doe::core
-    embree TBB::tbb yaml-cpp assimp::assimp
+    embree TBB::tbb yaml-cpp assimp::assimp nlohmann_json::nlohmann_json
     opencv_core opencv_imgproc opencv_imgcodecs
 )

@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -68,9 +69,11 @@ struct MotionDesc {
   double jitter_m = 0.005, jitter_deg = 0.3; // static: hand-held jitter amplitude
   Eigen::Vector3d amplitude_m{0.25, 0.15, 0.25};    // xyz: along camera x, y, z
   Eigen::Vector3d amplitude_deg{15.0, 15.0, 20.0};  // rpy: roll, pitch, yaw
-  double period = 10.0;                      // seconds, xyz / rpy / halfsphere
+  double period = 12.0;                      // seconds, xyz / rpy / halfsphere
   Eigen::Vector3d center{0.0, -1.4, 1.3};    // halfsphere: sphere centre
   double radius = 0.5;                       // halfsphere
+  double azimuth_deg = 60.0;                 // halfsphere: peak sideways angle (period: `period`)
+  double elevation_deg = 35.0;               // halfsphere: peak up/down angle (period: 2/3 `period`)
   Eigen::Vector3d target{0.0, 1.0, 0.9};     // halfsphere: point looked at
   struct Waypoint {
     double time = 0;
@@ -113,10 +116,11 @@ struct SceneDescription {
 // Upper bounds that refuse absurd values before anything is allocated.
 inline constexpr int kMaxFrames = 1000000;
 
-// Reads and parses a scene file; InputError "file:line:col: ..." for anything wrong.
-SceneDescription ParseSceneFile(const std::filesystem::path& path);
+// Reads and parses a scene file; InputError "file:line:col: ..." for anything wrong. A seed
+// override replaces the file's `seed` before the seeds derived from it (office, motion, textures).
+SceneDescription ParseSceneFile(const std::filesystem::path& path, std::optional<uint64_t> seed = std::nullopt);
 // Parses scene text; `file` names it in messages; relative paths resolve against `base_dir`.
 SceneDescription ParseSceneText(const std::string& text, const std::string& file,
-                                const std::filesystem::path& base_dir);
+                                const std::filesystem::path& base_dir, std::optional<uint64_t> seed = std::nullopt);
 
 }  // namespace doe::sim

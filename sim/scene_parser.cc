@@ -194,6 +194,8 @@ void ParseMotion(YamlMap m, const std::filesystem::path& base, SceneDescription*
     motion.center = m.Vector3("center", motion.center);
     motion.radius = m.Double("radius", motion.radius, 0.01, 100.0);
     motion.target = m.Vector3("target", motion.target);
+    motion.azimuth_deg = m.Double("azimuth_deg", motion.azimuth_deg, 0.0, 90.0);
+    motion.elevation_deg = m.Double("elevation_deg", motion.elevation_deg, 0.0, 90.0);
   }
   if (type == "waypoints") {
     YAML::Node list = m.Node("waypoints");
@@ -219,7 +221,7 @@ void ParseMotion(YamlMap m, const std::filesystem::path& base, SceneDescription*
 }  // namespace
 
 SceneDescription ParseSceneText(const std::string& text, const std::string& file,
-                                const std::filesystem::path& base_dir) {
+                                const std::filesystem::path& base_dir, std::optional<uint64_t> seed) {
   SceneDescription scene;
   scene.text = text;
   YAML::Node root = LoadYaml(text, file);
@@ -227,6 +229,7 @@ SceneDescription ParseSceneText(const std::string& text, const std::string& file
   YamlMap m(root, file, "");
   scene.name = m.String("name", std::filesystem::path(file).stem().string());
   scene.seed = static_cast<uint64_t>(m.Int("seed", 1, 0, INT64_MAX));
+  if (seed) scene.seed = *seed;
   scene.fps = m.Double("fps", 30.0, 0.1, 1000.0);
   if (m.Has("frames") && m.Has("duration"))
     throw InputError(m.Where() + ": give either 'frames' or 'duration', not both");
@@ -278,8 +281,8 @@ SceneDescription ParseSceneText(const std::string& text, const std::string& file
   return scene;
 }
 
-SceneDescription ParseSceneFile(const std::filesystem::path& path) {
-  SceneDescription scene = ParseSceneText(ReadTextFile(path), path.string(), path.parent_path());
+SceneDescription ParseSceneFile(const std::filesystem::path& path, std::optional<uint64_t> seed) {
+  SceneDescription scene = ParseSceneText(ReadTextFile(path), path.string(), path.parent_path(), seed);
   scene.file = path;
   return scene;
 }

@@ -8,6 +8,7 @@
 #include <opencv2/calib3d.hpp>
 
 #include "core/error.h"
+#include "core/text.h"
 
 namespace doe {
 namespace {
@@ -111,6 +112,48 @@ TEST(PinholeCamera, CheckRejectsBadValues) {
   c = PinholeCamera{};
   c.height = 100000;
   EXPECT_THROW(c.Check(), InputError);
+}
+
+}  // namespace
+}  // namespace doe
+
+#include <fstream>
+
+#include "core/camera_yaml.h"
+#include "tests/core/test_util.h"
+
+namespace doe {
+namespace {
+
+TEST(CameraYaml, RoundTripAndOrbSlam3Keys) {
+  testing::TempDir dir;
+  CameraSettings s;
+  s.camera = PinholeCamera::TumFr1().Resized(320, 240);
+  s.fps = 15;
+  WriteCameraYaml(dir.path() / "camera.yaml", s);
+  const std::string text = ReadTextFile(dir.path() / "camera.yaml");
+  EXPECT_THAT(text, ::testing::HasSubstr("%YAML:1.0"));
+  EXPECT_THAT(text, ::testing::HasSubstr("Camera1.fx: "));
+  EXPECT_THAT(text, ::testing::HasSubstr("RGBD.DepthMapFactor: 5000"));
+  const CameraSettings back = ReadCameraYaml(dir.path() / "camera.yaml");
+  EXPECT_NEAR(back.camera.fx, s.camera.fx, 1e-6);
+  EXPECT_NEAR(back.camera.cy, s.camera.cy, 1e-6);
+  EXPECT_NEAR(back.camera.distortion.k3, 1.1633, 1e-9);
+  EXPECT_EQ(back.camera.width, 320);
+  EXPECT_DOUBLE_EQ(back.fps, 15.0);
+  EXPECT_DOUBLE_EQ(back.depth_scale, 5000.0);
+}
+
+TEST(CameraYaml, OldStyleKeysAndErrors) {
+  testing::TempDir dir;
+  std::ofstream(dir.path() / "old.yaml") << "%YAML:1.0\nCamera.fx: 517.3\nCamera.fy: 516.5\nCamera.cx: 318.6\n"
+                                            "Camera.cy: 255.3\nDepthMapFactor: 5000.0\n";
+  EXPECT_DOUBLE_EQ(ReadCameraYaml(dir.path() / "old.yaml").camera.fx, 517.3);
+  std::ofstream(dir.path() / "bad.yaml") << "%YAML:1.0\nCamera1.fx: 500\n";
+  EXPECT_THROW(ReadCameraYaml(dir.path() / "bad.yaml"), InputError);
+  std::ofstream(dir.path() / "neg.yaml") << "%YAML:1.0\nCamera1.fx: -1\nCamera1.fy: 1\nCamera1.cx: 1\nCamera1.cy: 1\n";
+  EXPECT_THROW(ReadCameraYaml(dir.path() / "neg.yaml"), InputError);
+  EXPECT_THROW(ReadCameraYaml(dir.path() / "absent.yaml"), InputError);
 }
 
 }  // namespace

@@ -2,9 +2,11 @@
 add_executable(doe
   main.cc
   eval_command.cc
+  progress.cc
+  render_command.cc
 )
 target_include_directories(doe PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(doe PRIVATE doe::core doe::sim doe::filter doe::slam
-                                  CLI11::CLI11 nlohmann_json::nlohmann_json)
+                                  CLI11::CLI11 nlohmann_json::nlohmann_json TBB::tbb)
 target_compile_definitions(doe PRIVATE DOE_VERSION="${PROJECT_VERSION}")
 doe_set_warnings(doe)

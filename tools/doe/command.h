@@ -14,5 +14,6 @@ struct Command {
 };
 
 Command AddEvalCommand(CLI::App& root);
+Command AddRenderCommand(CLI::App& root);
 
 }  // namespace doe::cli

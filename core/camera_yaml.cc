@@ -1,0 +1,85 @@
+#include "core/camera_yaml.h"
+
+#include <cstdio>
+
+#include <opencv2/core.hpp>
+
+#include "core/error.h"
+#include "core/text.h"
+
+namespace doe {
+
+std::string FormatCameraYaml(const CameraSettings& s) {
+  const PinholeCamera& c = s.camera;
+  char buffer[2048];
+  std::snprintf(buffer, sizeof(buffer),
+                "%%YAML:1.0\n"
+                "# Camera of a doe dataset, in ORB-SLAM3's RGB-D settings format.\n"
+                "File.version: \"1.0\"\n"
+                "Camera.type: \"PinHole\"\n"
+                "Camera1.fx: %.9g\nCamera1.fy: %.9g\nCamera1.cx: %.9g\nCamera1.cy: %.9g\n"
+                "Camera1.k1: %.9g\nCamera1.k2: %.9g\nCamera1.p1: %.9g\nCamera1.p2: %.9g\nCamera1.k3: %.9g\n"
+                "Camera.width: %d\nCamera.height: %d\n"
+                "Camera.fps: %.9g\n"
+                "Camera.RGB: 1\n"
+                "Stereo.ThDepth: 40.0\n"
+                "Stereo.b: 0.07732\n"
+                "RGBD.DepthMapFactor: %.9g\n"
+                "ORBextractor.nFeatures: 1000\nORBextractor.scaleFactor: 1.2\nORBextractor.nLevels: 8\n"
+                "ORBextractor.iniThFAST: 20\nORBextractor.minThFAST: 7\n"
+                "Viewer.KeyFrameSize: 0.05\nViewer.KeyFrameLineWidth: 1.0\nViewer.GraphLineWidth: 0.9\n"
+                "Viewer.PointSize: 2.0\nViewer.CameraSize: 0.08\nViewer.CameraLineWidth: 3.0\n"
+                "Viewer.ViewpointX: 0.0\nViewer.ViewpointY: -0.7\nViewer.ViewpointZ: -1.8\nViewer.ViewpointF: 500.0\n",
+                c.fx, c.fy, c.cx, c.cy, c.distortion.k1, c.distortion.k2, c.distortion.p1, c.distortion.p2,
+                c.distortion.k3, c.width, c.height, s.fps, s.depth_scale);
+  return buffer;
+}
+
+void WriteCameraYaml(const std::filesystem::path& path, const CameraSettings& settings) {
+  WriteTextFileAtomic(path, FormatCameraYaml(settings));
+}
+
+CameraSettings ReadCameraYaml(const std::filesystem::path& path) {
+  const std::string text = ReadTextFile(path);  // names the path if missing
+  cv::FileStorage fs;
+  try {
+    fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
+  } catch (const cv::Exception& e) {
+    throw InputError(path.string() + ": not a readable camera settings file: " + e.what());
+  }
+  if (!fs.isOpened()) throw InputError(path.string() + ": not a readable camera settings file");
+  auto number = [&](const std::string& key, const std::string& old_key, bool required, double fallback) {
+    cv::FileNode n = fs[key];
+    if (n.empty() && !old_key.empty()) n = fs[old_key];
+    if (n.empty()) {
+      if (required) throw InputError(path.string() + ": missing '" + key + "'");
+      return fallback;
+    }
+    if (!n.isReal() && !n.isInt()) throw InputError(path.string() + ": '" + key + "' is not a number");
+    return static_cast<double>(n);
+  };
+  CameraSettings s;
+  PinholeCamera& c = s.camera;
+  c.fx = number("Camera1.fx", "Camera.fx", true, 0);
+  c.fy = number("Camera1.fy", "Camera.fy", true, 0);
+  c.cx = number("Camera1.cx", "Camera.cx", true, 0);
+  c.cy = number("Camera1.cy", "Camera.cy", true, 0);
+  c.distortion.k1 = number("Camera1.k1", "Camera.k1", false, 0);
+  c.distortion.k2 = number("Camera1.k2", "Camera.k2", false, 0);
+  c.distortion.p1 = number("Camera1.p1", "Camera.p1", false, 0);
+  c.distortion.p2 = number("Camera1.p2", "Camera.p2", false, 0);
+  c.distortion.k3 = number("Camera1.k3", "Camera.k3", false, 0);
+  c.width = static_cast<int>(number("Camera.width", "", false, 640));
+  c.height = static_cast<int>(number("Camera.height", "", false, 480));
+  s.fps = number("Camera.fps", "", false, 30.0);
+  s.depth_scale = number("RGBD.DepthMapFactor", "DepthMapFactor", false, 5000.0);
+  try {
+    c.Check();
+  } catch (const InputError& e) {
+    throw InputError(path.string() + ": " + e.what());
+  }
+  if (!(s.depth_scale > 0)) throw InputError(path.string() + ": RGBD.DepthMapFactor must be positive");
+  return s;
+}
+
+}  // namespace doe

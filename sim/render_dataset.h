@@ -1,0 +1,39 @@
+// Renders a scene into a TUM RGB-D dataset folder (the work of `doe render`):
+//   rgb/<ts>.png, depth/<ts>.png (16-bit, metres x 5000), mask/<ts>.png (16-bit instance ids),
+//   rgb.txt, depth.txt, associations.txt, groundtruth.txt (world_from_camera per frame),
+//   instances.json, camera.yaml (ORB-SLAM3 settings), scene.yaml (the scene file), manifest.json.
+// Everything is written into a hidden temporary folder beside the output and renamed into place at
+// the end, so an interrupted render never leaves a folder that looks complete. PNG encoding of one
+// frame overlaps the rendering of the next. Output bytes do not depend on the thread count.
+#pragma once
+
+#include <atomic>
+#include <filesystem>
+#include <functional>
+#include <string>
+
+#include "sim/scene.h"
+
+namespace doe::sim {
+
+struct RenderDatasetOptions {
+  std::filesystem::path output;       // the dataset folder to create
+  bool force = false;                 // replace an existing output folder
+  std::string program_version;        // written to manifest.json
+  void Check() const;                 // throws InputError
+};
+
+struct RenderDatasetReport {
+  int frames = 0;
+  size_t triangles = 0;
+  double seconds = 0;          // wall time of the whole render
+  double render_seconds = 0;   // of which rendering only (no PNG encoding waits)
+};
+
+// `progress(done)` is called after each frame; `cancel` (may be null) is polled between frames: when
+// set, the temporary folder is removed and InputError("interrupted") is thrown.
+RenderDatasetReport RenderDataset(const SceneDescription& scene, const RenderDatasetOptions& options,
+                                  const std::function<void(int)>& progress = {},
+                                  const std::atomic<bool>* cancel = nullptr);
+
+}  // namespace doe::sim

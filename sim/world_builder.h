@@ -1,0 +1,20 @@
+// Turns a parsed scene (scene.h) into what the renderer and the sequence loop use: the World
+// (procedural office, extra objects, textures, lights) and the camera motion.
+#pragma once
+
+#include <memory>
+
+#include "sim/camera_motion.h"
+#include "sim/scene.h"
+#include "sim/world.h"
+
+namespace doe::sim {
+
+// Builds the world; instance ids are assigned 1, 2, ... in order (office first, then objects).
+// InputError naming the scene file's line for a missing mesh or texture file.
+World BuildWorld(const SceneDescription& scene);
+
+// The camera motion the scene asks for (InputError for a replay file with fewer than 2 poses).
+std::unique_ptr<CameraMotion> BuildCameraMotion(const SceneDescription& scene);
+
+}  // namespace doe::sim
