@@ -9,6 +9,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include <opencv2/imgcodecs.hpp>
+
 #include "core/camera_yaml.h"
 #include "core/error.h"
 #include "core/image.h"

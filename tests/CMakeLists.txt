@@ -40,7 +40,7 @@ doe_add_gtest(sim_assets_test
   LABELS unit)
 doe_add_gtest(sim_render_test
   SOURCES sim/scene_parser_test.cc sim/embree_renderer_test.cc
-  DEPS doe::sim
+  DEPS doe::sim opencv_features2d
   LABELS unit)
 
 doe_add_gtest(cli_test
