@@ -105,10 +105,15 @@ TumDatasetWriter::TumDatasetWriter(std::filesystem::path root) : root_(std::move
 
 void TumDatasetWriter::AddFrame(double stamp, const cv::Mat& color, const cv::Mat1f& depth,
                                 double depth_scale, const std::vector<int>& png_params) {
-  DOE_CHECK(rgb_.empty() || stamp > rgb_.back().stamp, "frames must be added in time order");
-  const std::string name = FormatStamp(stamp) + ".png";
+  const std::string name = FileName(stamp);
   WriteImage(root_ / "rgb" / name, color, png_params);
   WriteDepthImage(root_ / "depth" / name, depth, depth_scale, png_params);
+  ListFrame(stamp);
+}
+
+void TumDatasetWriter::ListFrame(double stamp) {
+  DOE_CHECK(rgb_.empty() || stamp > rgb_.back().stamp, "frames must be added in time order");
+  const std::string name = FileName(stamp);
   rgb_.push_back({stamp, "rgb/" + name});
   depth_.push_back({stamp, "depth/" + name});
 }

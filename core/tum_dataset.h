@@ -67,9 +67,14 @@ class TumDatasetWriter {
  public:
   explicit TumDatasetWriter(std::filesystem::path root);
 
-  // Writes rgb/<stamp>.png and depth/<stamp>.png (`png_params` as for WriteImage).
+  // Writes rgb/<stamp>.png and depth/<stamp>.png (`png_params` as for WriteImage) and lists them.
   void AddFrame(double stamp, const cv::Mat& color, const cv::Mat1f& depth,
                 double depth_scale = kTumDepthScale, const std::vector<int>& png_params = {});
+  // Lists a frame whose images the caller writes itself (e.g. on other threads) under
+  // root()/rgb/FileName(stamp) and root()/depth/FileName(stamp). Call in time order.
+  void ListFrame(double stamp);
+  // "<stamp>.png" with the stamp as FormatStamp writes it.
+  static std::string FileName(double stamp) { return FormatStamp(stamp) + ".png"; }
   // Writes rgb.txt, depth.txt, associations.txt and, if given, groundtruth.txt.
   void Finish(const std::optional<Trajectory>& groundtruth, const std::string& header_comment);
 

@@ -96,6 +96,7 @@ RenderDatasetReport RenderDataset(const SceneDescription& scene, const RenderDat
   render_options.shadows = scene.render.shadows;
   const std::unique_ptr<Renderer> renderer = MakeEmbreeRenderer(world, render_options);
 
+  const double setup_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::filesystem::create_directories(output.parent_path(), ec);
   const std::filesystem::path partial =
       output.parent_path() / ("." + output.filename().string() + ".partial-" + std::to_string(::getpid()));
@@ -107,30 +108,42 @@ RenderDatasetReport RenderDataset(const SceneDescription& scene, const RenderDat
 
   const std::vector<int> png_params = {cv::IMWRITE_PNG_COMPRESSION, scene.output.png_compression};
   Trajectory groundtruth;
-  RenderedFrame frames[2];
-  tbb::task_group encoders;
+  // A ring of frames in flight: frame k is rendered into slot k % kSlots while the PNGs of the
+  // previous frames are encoded as separate tasks on the same TBB pool.
+  constexpr int kSlots = 3;
+  RenderedFrame frames[kSlots];
+  tbb::task_group encoders[kSlots];
+  auto wait_all = [&] {
+    for (auto& e : encoders) e.wait();
+  };
   double render_seconds = 0;
-  for (int k = 0; k < scene.frames; ++k) {
-    if (cancel && cancel->load()) {
-      encoders.wait();
-      throw InputError("interrupted: " + output.string() + " was not written");
+  try {
+    for (int k = 0; k < scene.frames; ++k) {
+      if (cancel && cancel->load()) throw InputError("interrupted: " + output.string() + " was not written");
+      const int slot = k % kSlots;
+      encoders[slot].wait();  // the slot's previous frame is on disk; its buffers may be reused
+      const double t = k / scene.fps;
+      const double stamp = scene.output.start_time + t;
+      const Pose world_from_camera = motion->WorldFromCamera(t);
+      RenderedFrame& frame = frames[slot];
+      const auto render_start = std::chrono::steady_clock::now();
+      renderer->Render(scene.camera, world_from_camera, &frame);
+      render_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - render_start).count();
+      groundtruth.Add(stamp, world_from_camera);
+      writer.ListFrame(stamp);
+      const std::string name = TumDatasetWriter::FileName(stamp);
+      encoders[slot].run([&, name, slot] { WriteImage(partial / "rgb" / name, frames[slot].color, png_params); });
+      encoders[slot].run([&, name, slot] {
+        WriteDepthImage(partial / "depth" / name, frames[slot].depth, kTumDepthScale, png_params);
+      });
+      encoders[slot].run([&, name, slot] { WriteImage(partial / "mask" / name, frames[slot].instance, png_params); });
+      if (progress) progress(k + 1);
     }
-    const double t = k / scene.fps;
-    const double stamp = scene.output.start_time + t;
-    const Pose world_from_camera = motion->WorldFromCamera(t);
-    RenderedFrame& frame = frames[k % 2];
-    const auto render_start = std::chrono::steady_clock::now();
-    renderer->Render(scene.camera, world_from_camera, &frame);
-    render_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - render_start).count();
-    encoders.wait();  // the previous frame's PNGs are written; its buffers may be reused next
-    groundtruth.Add(stamp, world_from_camera);
-    encoders.run([&writer, &frame, stamp, &png_params, &partial] {
-      writer.AddFrame(stamp, frame.color, frame.depth, kTumDepthScale, png_params);
-      WriteImage(partial / "mask" / (FormatStamp(stamp) + ".png"), frame.instance, png_params);
-    });
-    if (progress) progress(k + 1);
+    wait_all();
+  } catch (...) {
+    wait_all();  // no task may outlive the buffers and folders it writes
+    throw;
   }
-  encoders.wait();
 
   WriteTextFileAtomic(partial / "instances.json", InstancesJson(world));
   CameraSettings settings;
@@ -150,6 +163,7 @@ RenderDatasetReport RenderDataset(const SceneDescription& scene, const RenderDat
   report.frames = scene.frames;
   report.triangles = world.triangle_count();
   report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  report.setup_seconds = setup_seconds;
   report.render_seconds = render_seconds;
   return report;
 }

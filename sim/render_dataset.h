@@ -27,7 +27,8 @@ struct RenderDatasetReport {
   int frames = 0;
   size_t triangles = 0;
   double seconds = 0;          // wall time of the whole render
-  double render_seconds = 0;   // of which rendering only (no PNG encoding waits)
+  double setup_seconds = 0;    // of which building the world, textures and acceleration structure
+  double render_seconds = 0;   // of which inside Renderer::Render (PNG encoding runs alongside)
 };
 
 // `progress(done)` is called after each frame; `cancel` (may be null) is polled between frames: when

@@ -44,7 +44,7 @@ doe_add_gtest(sim_render_test
   LABELS unit)
 
 doe_add_gtest(cli_test
-  SOURCES tools/eval_cli_test.cc tools/cli_runner.cc
+  SOURCES tools/eval_cli_test.cc tools/render_cli_test.cc tools/cli_runner.cc
   DEPS doe::core
   LABELS cli)
 add_dependencies(cli_test doe)

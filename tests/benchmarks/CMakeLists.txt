@@ -2,3 +2,7 @@
 add_executable(doe_bench_eval eval_benchmark.cc)
 target_link_libraries(doe_bench_eval PRIVATE doe::core benchmark::benchmark)
 doe_set_warnings(doe_bench_eval)
+
+add_executable(doe_bench_render render_benchmark.cc)
+target_link_libraries(doe_bench_render PRIVATE doe::sim benchmark::benchmark)
+doe_set_warnings(doe_bench_render)

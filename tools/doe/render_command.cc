@@ -6,6 +6,7 @@
 #include <string>
 
 #include <tbb/global_control.h>
+#include <tbb/info.h>
 
 #include "core/error.h"
 #include "sim/render_dataset.h"
@@ -56,10 +57,11 @@ int RunRender(const RenderFlags& flags) {
       sim::RenderDataset(scene, options, [&](int done) { progress.Update(done); }, &g_interrupted);
   char summary[512];
   std::snprintf(summary, sizeof(summary),
-                "doe render: %d frames %dx%d (%zu triangles) -> %s in %.1f s (%.1f frames/s end to end, "
-                "%.1f frames/s rendering)",
+                "doe render: %d frames %dx%d (%zu triangles) -> %s in %.1f s: set-up %.1f s, then %.1f frames/s "
+                "with PNG writing (%.1f frames/s in the renderer)",
                 report.frames, scene.camera.width, scene.camera.height, report.triangles, flags.output.c_str(),
-                report.seconds, report.frames / report.seconds, report.frames / report.render_seconds);
+                report.seconds, report.setup_seconds, report.frames / (report.seconds - report.setup_seconds),
+                report.frames / report.render_seconds);
   progress.Finish(summary);
   return 0;
 }

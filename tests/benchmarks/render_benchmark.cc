@@ -1,0 +1,75 @@
+// Rendering speed of the Embree backend on the default office at 640x480: render only (colour +
+// z-depth + instance ids), with supersampling or shadows, and a whole `doe render`-style dataset
+// write (PNG encoding overlapped with rendering). Threads: --benchmark_filter and the /threads arg.
+// Run: build/bin/doe_bench_render
+#include <filesystem>
+#include <string>
+
+#include <benchmark/benchmark.h>
+#include <tbb/global_control.h>
+
+#include "sim/camera_motion.h"
+#include "sim/embree_renderer.h"
+#include "sim/render_dataset.h"
+#include "sim/scene.h"
+#include "sim/world_builder.h"
+
+namespace doe::sim {
+namespace {
+
+const SceneDescription& Office() {
+  static const SceneDescription scene = ParseSceneText("name: bench\nmotion: {type: xyz}\n", "bench.yaml", ".");
+  return scene;
+}
+
+void RenderOnly(benchmark::State& state, RenderOptions options) {
+  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<size_t>(state.range(0)));
+  const World world = BuildWorld(Office());
+  const auto renderer = MakeEmbreeRenderer(world, options);
+  const auto motion = BuildCameraMotion(Office());
+  RenderedFrame frame;
+  int k = 0;
+  for (auto _ : state) {
+    renderer->Render(Office().camera, motion->WorldFromCamera(k++ / 30.0), &frame);
+    benchmark::DoNotOptimize(frame.depth.data);
+  }
+  state.counters["fps"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["triangles"] = static_cast<double>(world.triangle_count());
+}
+
+void BM_RenderOffice(benchmark::State& state) { RenderOnly(state, {}); }
+BENCHMARK(BM_RenderOffice)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_RenderOfficeShadows(benchmark::State& state) {
+  RenderOptions o;
+  o.shadows = true;
+  RenderOnly(state, o);
+}
+BENCHMARK(BM_RenderOfficeShadows)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_RenderOfficeSupersample2(benchmark::State& state) {
+  RenderOptions o;
+  o.supersample = 2;
+  RenderOnly(state, o);
+}
+BENCHMARK(BM_RenderOfficeSupersample2)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// 60 frames written as a dataset (rgb, depth, mask PNGs and all metadata), per iteration.
+void BM_RenderDataset60(benchmark::State& state) {
+  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<size_t>(state.range(0)));
+  SceneDescription scene = Office();
+  scene.frames = 60;
+  RenderDatasetOptions options;
+  options.output = std::filesystem::temp_directory_path() / "doe_bench_render_dataset";
+  options.force = true;
+  for (auto _ : state) RenderDataset(scene, options);
+  std::filesystem::remove_all(options.output);
+  state.counters["fps"] =
+      benchmark::Counter(static_cast<double>(state.iterations() * scene.frames), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_RenderDataset60)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(2);
+
+}  // namespace
+}  // namespace doe::sim
+
+BENCHMARK_MAIN();

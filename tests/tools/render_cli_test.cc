@@ -1,0 +1,165 @@
+// `doe render` as a user runs it: the dataset layout, reading it back, determinism across thread
+// counts, and bad input (exit code 2, a message naming the file, nothing left behind).
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "core/camera_yaml.h"
+#include "core/text.h"
+#include "core/tum_dataset.h"
+#include "tests/core/test_util.h"
+#include "tests/tools/cli_runner.h"
+
+namespace doe {
+namespace {
+
+using ::testing::HasSubstr;
+using testing::RunDoe;
+
+const std::string kScenes = std::string(DOE_SOURCE_DIR) + "/scenes/";
+
+std::string Slurp(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+size_t EntriesIn(const std::filesystem::path& folder) {
+  size_t n = 0;
+  for ([[maybe_unused]] const auto& e : std::filesystem::directory_iterator(folder)) ++n;
+  return n;
+}
+
+TEST(RenderCli, WritesATumDatasetThatReadsBack) {
+  testing::TempDir dir;
+  const auto out = dir.path() / "ds";
+  const auto r = RunDoe({"render", kScenes + "office_xyz.yaml", "-o", out.string(), "--frames", "6", "--size",
+                         "160x120", "-q"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const char* f : {"rgb.txt", "depth.txt", "groundtruth.txt", "associations.txt", "instances.json", "camera.yaml",
+                        "scene.yaml", "manifest.json"})
+    EXPECT_TRUE(std::filesystem::exists(out / f)) << f;
+  EXPECT_EQ(EntriesIn(out / "rgb"), 6u);
+  EXPECT_EQ(EntriesIn(out / "depth"), 6u);
+  EXPECT_EQ(EntriesIn(out / "mask"), 6u);
+  const TumDataset d = TumDataset::Open(out);
+  ASSERT_EQ(d.size(), 6u);
+  ASSERT_TRUE(d.groundtruth());
+  EXPECT_EQ(d.groundtruth()->size(), 6u);
+  EXPECT_NEAR(d.stamp(1) - d.stamp(0), 1.0 / 30.0, 1e-6);
+  const RgbdFrame f = d.LoadFrame(3);
+  EXPECT_EQ(f.color.cols, 160);
+  EXPECT_GT(cv::countNonZero(f.depth > 0), 160 * 120 * 9 / 10);  // inside a closed room
+  const CameraSettings cam = ReadCameraYaml(out / "camera.yaml");
+  EXPECT_NEAR(cam.camera.fx, 535.4 / 4, 1e-6);
+  EXPECT_EQ(cam.camera.width, 160);
+  const auto manifest = nlohmann::json::parse(Slurp(out / "manifest.json"));
+  EXPECT_EQ(manifest["frames"], 6);
+  EXPECT_EQ(manifest["complete"], true);
+  const auto instances = nlohmann::json::parse(Slurp(out / "instances.json"));
+  EXPECT_GT(instances["instances"].size(), 10u);
+  EXPECT_EQ(Slurp(out / "scene.yaml"), Slurp(kScenes + "office_xyz.yaml"));
+  // Every instance id in a mask is listed in instances.json.
+  const cv::Mat mask = cv::imread((out / "mask" / (FormatStamp(d.stamp(3)) + ".png")).string(), cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(mask.type(), CV_16UC1);
+  double max_id = 0;
+  cv::minMaxLoc(mask, nullptr, &max_id);
+  EXPECT_GE(max_id, 1.0);
+  EXPECT_LE(max_id, static_cast<double>(instances["instances"].size()));
+  // No temporary folder is left beside the dataset.
+  EXPECT_EQ(EntriesIn(dir.path()), 1u);
+}
+
+TEST(RenderCli, OneAndTwoThreadsGiveByteIdenticalDatasets) {
+  testing::TempDir dir;
+  const std::vector<std::string> common = {"render", kScenes + "office_halfsphere.yaml", "--frames", "4",
+                                           "--size", "160x120", "-q"};
+  auto run = [&](const std::string& name, const std::string& threads) {
+    std::vector<std::string> args = common;
+    args.insert(args.end(), {"-o", (dir.path() / name).string(), "--threads", threads});
+    return RunDoe(args);
+  };
+  ASSERT_EQ(run("one", "1").exit_code, 0);
+  ASSERT_EQ(run("two", "2").exit_code, 0);
+  size_t compared = 0;
+  for (const auto& e : std::filesystem::recursive_directory_iterator(dir.path() / "one")) {
+    if (!e.is_regular_file()) continue;
+    const auto relative = std::filesystem::relative(e.path(), dir.path() / "one");
+    ASSERT_EQ(Slurp(e.path()), Slurp(dir.path() / "two" / relative)) << relative;
+    ++compared;
+  }
+  EXPECT_EQ(compared, 8u + 3u * 4u);
+}
+
+TEST(RenderCli, SeedChangesTheOutputAndOverridesTheScene) {
+  testing::TempDir dir;
+  for (const char* seed : {"1", "2"})
+    ASSERT_EQ(RunDoe({"render", kScenes + "office_static.yaml", "-o", (dir.path() / seed).string(), "--frames", "1",
+                      "--size", "160x120", "--seed", seed, "-q"})
+                  .exit_code,
+              0);
+  EXPECT_NE(Slurp(dir.path() / "1" / "rgb" / "0.000000.png"), Slurp(dir.path() / "2" / "rgb" / "0.000000.png"));
+  EXPECT_THAT(Slurp(dir.path() / "2" / "manifest.json"), HasSubstr("\"seed\": 2"));
+}
+
+class RenderCliBadInput : public ::testing::Test {
+ protected:
+  std::string Scene(const std::string& text) {
+    const auto p = dir_.path() / "scene.yaml";
+    std::ofstream(p) << text;
+    return p.string();
+  }
+  // Runs doe render into dir/out and checks the failure: exit 2, message, nothing left behind.
+  void ExpectFailure(const std::vector<std::string>& extra, const std::string& message) {
+    std::vector<std::string> args = {"render"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    args.insert(args.end(), {"-q"});
+    const auto r = RunDoe(args);
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_THAT(r.err, HasSubstr(message));
+    for (const auto& e : std::filesystem::directory_iterator(dir_.path()))
+      EXPECT_TRUE(e.path().filename() == "scene.yaml" || e.path().filename() == "keep") << e.path();
+  }
+  std::string Out() const { return (dir_.path() / "out").string(); }
+  testing::TempDir dir_;
+};
+
+TEST_F(RenderCliBadInput, MalformedSceneNamesTheLine) {
+  ExpectFailure({Scene("name: x\nfsp: 30\n"), "-o", Out()}, "scene.yaml:2:1: unknown key 'fsp' (did you mean 'fps'?)");
+  ExpectFailure({Scene("name: [unclosed\n"), "-o", Out()}, "YAML syntax error");
+  ExpectFailure({Scene("camera: {fx: 0}\n"), "-o", Out()}, "camera.fx: expected a number in [1, 100000], got 0");
+  ExpectFailure({Scene("frames: 0\n"), "-o", Out()}, "frames: expected a whole number in [1, 1000000]");
+}
+
+TEST_F(RenderCliBadInput, MissingFilesAreNamed) {
+  ExpectFailure({(dir_.path() / "absent.yaml").string(), "-o", Out()}, "absent.yaml: no such file");
+  ExpectFailure({Scene("frames: 2\nworld:\n  objects:\n    - {shape: mesh, mesh: nothere.obj}\n"), "-o", Out()},
+                "nothere.obj");
+  ExpectFailure({Scene("frames: 2\nworld:\n  objects:\n    - {shape: box, texture: {file: nothere.png}}\n"), "-o", Out()},
+                "scene.yaml:4:28: texture file");
+  std::ofstream(dir_.path() / "keep") << "1 0 0 0 0 0 0 1\n";
+  ExpectFailure({Scene("frames: 2\nmotion: {type: replay, file: keep}\n"), "-o", Out()}, "keep");
+}
+
+TEST_F(RenderCliBadInput, FlagsOutOfRangeAndExistingOutput) {
+  const std::string scene = Scene("frames: 2\n");
+  ExpectFailure({scene, "-o", Out(), "--frames", "0"}, "--frames");
+  ExpectFailure({scene, "-o", Out(), "--size", "100000x10"}, "--size");
+  ExpectFailure({scene, "-o", Out(), "--size", "big"}, "--size");
+  ExpectFailure({scene, "-o", Out(), "--backend", "vulkan"}, "--backend");
+  std::filesystem::create_directories(dir_.path() / "keep_dir");
+  const auto r = RunDoe({"render", scene, "-o", (dir_.path() / "keep_dir").string(), "-q"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.err, HasSubstr("exists (use --force to replace it)"));
+  std::filesystem::remove_all(dir_.path() / "keep_dir");
+}
+
+}  // namespace
+}  // namespace doe
