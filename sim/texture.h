@@ -30,10 +30,15 @@ class Texture {
  private:
   struct Level {
     int width = 0, height = 0;
+    float fwidth = 0.0f, fheight = 0.0f;  // width and height as floats (saves conversions per sample)
     std::vector<Eigen::Vector3f> texels;  // row-major, rgb in [0, 1]
   };
+  // Builds the pyramid below levels_[0].
+  void BuildPyramid();
+  // Bilinear lookup in one level; u, v already wrapped into [0, 1].
   Eigen::Vector3f Bilinear(const Level& level, float u, float v) const;
   std::vector<Level> levels_;
+  float log2_size_ = 0.0f;  // log2(max(width, height)) of level 0
 };
 
 }  // namespace doe::sim
