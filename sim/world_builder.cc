@@ -20,12 +20,15 @@ namespace doe::sim {
 
 namespace {
 
-// Rethrows an InputError with the scene file's position of the entity in front.
+// Rethrows an InputError with the scene file's position of the entity in front, unless the message
+// already names a position in the scene file (e.g. of the entity's texture).
 template <typename F>
 auto At(const SourceLocation& location, F&& f) -> decltype(f()) {
   try {
     return f();
   } catch (const InputError& e) {
+    const std::string file = location.where.substr(0, location.where.find(':'));
+    if (std::string_view(e.what()).starts_with(file + ":")) throw;
     throw InputError(location.where + ": " + e.what());
   }
 }

@@ -143,7 +143,7 @@ TEST_F(RenderCliBadInput, MissingFilesAreNamed) {
   ExpectFailure({Scene("frames: 2\nworld:\n  objects:\n    - {shape: mesh, mesh: nothere.obj}\n"), "-o", Out()},
                 "nothere.obj");
   ExpectFailure({Scene("frames: 2\nworld:\n  objects:\n    - {shape: box, texture: {file: nothere.png}}\n"), "-o", Out()},
-                "scene.yaml:4:28: texture file");
+                "scene.yaml:4:29: texture file");
   std::ofstream(dir_.path() / "keep") << "1 0 0 0 0 0 0 1\n";
   ExpectFailure({Scene("frames: 2\nmotion: {type: replay, file: keep}\n"), "-o", Out()}, "keep");
 }
