@@ -3,7 +3,7 @@ name: office_waypoints
 seed: 2
 duration: 12
 world:
-  office: {width: 7, depth: 6, desks: 3}
+  office: {width: 7.5, depth: 6, desks: 3}
 motion:
   type: waypoints
   waypoints:

@@ -122,7 +122,11 @@ World BuildWorld(const SceneDescription& scene) {
     office.desks = scene.office.desks;
     office.detail = scene.office.detail;
     office.seed = scene.office.seed;
-    world.objects = BuildOffice(office);
+    try {
+      world.objects = BuildOffice(office);
+    } catch (const InputError& e) {
+      throw InputError(scene.file.string() + ": world.office: " + e.what());
+    }
   }
   for (const ObjectDesc& desc : scene.objects)
     world.objects.push_back(At(desc.location, [&] { return BuildObject(desc); }));
