@@ -12,6 +12,7 @@ doe_add_library(sim
     procedural_textures.cc
     render_dataset.cc
     scene_parser.cc
+    skinning.cc
     texture.cc
     world_builder.cc
   DEPS

@@ -43,6 +43,11 @@ doe_add_gtest(sim_render_test
   DEPS doe::sim opencv_features2d
   LABELS unit)
 
+doe_add_gtest(sim_people_test
+  SOURCES sim/skinning_test.cc
+  DEPS doe::sim
+  LABELS unit)
+
 doe_add_gtest(cli_test
   SOURCES tools/eval_cli_test.cc tools/render_cli_test.cc tools/cli_runner.cc
   DEPS doe::core

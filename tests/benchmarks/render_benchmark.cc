@@ -62,10 +62,17 @@ void BM_RenderDataset60(benchmark::State& state) {
   RenderDatasetOptions options;
   options.output = std::filesystem::temp_directory_path() / "doe_bench_render_dataset";
   options.force = true;
-  for (auto _ : state) RenderDataset(scene, options);
+  double setup = 0, after_setup = 0;
+  for (auto _ : state) {
+    const RenderDatasetReport report = RenderDataset(scene, options);
+    setup += report.setup_seconds;
+    after_setup += report.seconds - report.setup_seconds;
+  }
   std::filesystem::remove_all(options.output);
-  state.counters["fps"] =
-      benchmark::Counter(static_cast<double>(state.iterations() * scene.frames), benchmark::Counter::kIsRate);
+  const double n = static_cast<double>(state.iterations());
+  state.counters["setup_s"] = setup / n;
+  // Frames per second once the world is built: rendering with PNG writing overlapped.
+  state.counters["fps_after_setup"] = n * scene.frames / after_setup;
 }
 BENCHMARK(BM_RenderDataset60)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(2);
 
