@@ -46,7 +46,17 @@ struct SkinnedMesh {
   void Check() const;
 };
 
-// Linear blend skinning: writes the deformed positions and normals (model frame) for the joint
+// A source of joint poses over time: an animation clip of a model file, or a procedural motion.
+class Animation {
+ public:
+  virtual ~Animation() = default;
+  // parent_from_joint for every joint of the skeleton it was made for, at t seconds.
+  virtual void LocalPose(double t, AffineVector* local) const = 0;
+  // Length of one cycle or of the clip, seconds (0 for a motion without a natural length).
+  virtual double Duration() const = 0;
+};
+
+// Linear blend skinning (normals blended with the same matrices, then normalised): writes the deformed positions and normals (model frame) for the joint
 // poses `model_from_joint` into `out` (positions/normals resized; uvs and triangles untouched).
 void Skin(const SkinnedMesh& mesh, const AffineVector& model_from_joint, TriangleMesh* out);
 
