@@ -3,6 +3,9 @@
 doe_add_library(sim
   SOURCES
     camera_motion.cc
+    detector.cc
+    human_motion.cc
+    humanoid.cc
     embree_renderer.cc
     yaml_reader.cc
     mesh.cc
@@ -12,6 +15,7 @@ doe_add_library(sim
     procedural_textures.cc
     render_dataset.cc
     scene_parser.cc
+    skinned_loader.cc
     skinning.cc
     texture.cc
     world_builder.cc

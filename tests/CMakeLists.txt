@@ -48,6 +48,19 @@ doe_add_gtest(sim_people_test
   DEPS doe::sim
   LABELS unit)
 
+doe_add_gtest(sim_skinload_test
+  SOURCES sim/skinned_loader_test.cc
+  DEPS doe::sim
+  LABELS unit)
+doe_add_gtest(sim_humanoid_test
+  SOURCES sim/humanoid_test.cc
+  DEPS doe::sim opencv_features2d
+  LABELS unit)
+doe_add_gtest(sim_detector_test
+  SOURCES sim/detector_test.cc
+  DEPS doe::sim
+  LABELS unit)
+
 doe_add_gtest(cli_test
   SOURCES tools/eval_cli_test.cc tools/render_cli_test.cc tools/cli_runner.cc
   DEPS doe::core

@@ -1,0 +1,1 @@
+// placeholder: filled in by the moving-people work (issue 4)

@@ -1,0 +1,1 @@
+// placeholder: tests arrive with the moving-people work (issue 4)
