@@ -30,11 +30,15 @@ void OnEmbreeError(void*, RTCError code, const char* message) {
 
 // One Embree geometry: a surface of an object, with what shading needs per vertex and triangle.
 struct Geometry {
-  size_t object = 0;
+  size_t object = 0, surface = 0;
   uint16_t instance_id = 0;
+  bool dynamic = false;
   std::shared_ptr<const Texture> texture;
   const TriangleMesh* mesh = nullptr;          // object-frame data (owned by the renderer's world copy)
-  std::vector<Eigen::Vector3f> world_normals;  // current pose
+  std::vector<Eigen::Vector3f> deformed_positions, deformed_normals;  // object frame; empty = the mesh's
+  bool staged = false;                         // new vertices or pose waiting for AdvanceFrame
+  std::vector<Eigen::Vector3f> world_normals;  // current state
+  std::vector<Eigen::Vector3f> world_positions, previous_world_positions;  // dynamic geometry only
   std::vector<float> uv_per_metre;             // per triangle: sqrt(uv area / world area)
   RTCGeometry handle = nullptr;
 };
@@ -63,9 +67,25 @@ class EmbreeRenderer final : public Renderer {
       }
     }
     rtcCommitScene(scene_);
+    // Each dynamic object also sits alone in a scene of its own, for its unoccluded silhouette.
+    object_scenes_.assign(world_.objects.size(), nullptr);
+    for (Geometry& g : geometries_) {
+      if (!g.dynamic) continue;
+      RTCScene& alone = object_scenes_[g.object];
+      if (!alone) {
+        alone = rtcNewScene(device_);
+        rtcSetSceneFlags(alone, RTC_SCENE_FLAG_DYNAMIC | RTC_SCENE_FLAG_ROBUST);
+        rtcSetSceneBuildQuality(alone, RTC_BUILD_QUALITY_LOW);
+      }
+      rtcAttachGeometry(alone, g.handle);
+    }
+    for (RTCScene alone : object_scenes_)
+      if (alone) rtcCommitScene(alone);
   }
 
   ~EmbreeRenderer() override {
+    for (RTCScene alone : object_scenes_)
+      if (alone) rtcReleaseScene(alone);
     if (scene_) rtcReleaseScene(scene_);
     if (device_) rtcReleaseDevice(device_);
   }
@@ -74,14 +94,99 @@ class EmbreeRenderer final : public Renderer {
 
   void SetObjectPose(size_t object, const Pose& world_from_object) override {
     DOE_CHECK(object < world_.objects.size(), "object index out of range");
+    DOE_CHECK(world_.objects[object].dynamic, "only dynamic objects move: " + world_.objects[object].name);
     world_.objects[object].world_from_object = world_from_object;
+    for (Geometry& g : geometries_)
+      if (g.object == object) g.staged = true;
+  }
+
+  void SetSurfaceVertices(size_t object, size_t surface, const std::vector<Eigen::Vector3f>& positions,
+                          const std::vector<Eigen::Vector3f>& normals) override {
+    DOE_CHECK(object < world_.objects.size(), "object index out of range");
+    DOE_CHECK(world_.objects[object].dynamic, "only dynamic objects deform: " + world_.objects[object].name);
     for (Geometry& g : geometries_) {
-      if (g.object != object) continue;
+      if (g.object != object || g.surface != surface) continue;
+      DOE_CHECK(positions.size() == g.mesh->positions.size(), "deformed vertex count differs from the mesh's");
+      DOE_CHECK(normals.empty() || normals.size() == positions.size(), "one normal per deformed vertex");
+      g.deformed_positions = positions;
+      g.deformed_normals = normals;
+      g.staged = true;
+    }
+  }
+
+  void AdvanceFrame() override {
+    bool changed = false;
+    for (Geometry& g : geometries_) {
+      if (!g.dynamic) continue;
+      g.previous_world_positions = g.world_positions;
+      if (!g.staged) continue;
       UploadVertices(&g);
       rtcUpdateGeometryBuffer(g.handle, RTC_BUFFER_TYPE_VERTEX, 0);
       rtcCommitGeometry(g.handle);
+      g.staged = false;
+      changed = true;
     }
+    if (!changed) return;
     rtcCommitScene(scene_);
+    for (RTCScene alone : object_scenes_)
+      if (alone) rtcCommitScene(alone);
+  }
+
+  Silhouette ObjectSilhouette(size_t object, const PinholeCamera& camera, const Pose& world_from_camera) override {
+    DOE_CHECK(object < world_.objects.size(), "object index out of range");
+    DOE_CHECK(object_scenes_[object] != nullptr, "silhouettes are kept for dynamic objects only");
+    camera.Check();
+    PrepareRays(camera);
+    // Candidate region: the projection of the object's vertices; any vertex behind the camera means
+    // the silhouette may reach the image border, so the whole image is searched.
+    const Pose camera_from_world = world_from_camera.inverse();
+    double u0 = 1e18, v0 = 1e18, u1 = -1e18, v1 = -1e18;
+    bool behind = false, any = false;
+    for (const Geometry& g : geometries_) {
+      if (g.object != object) continue;
+      for (const Eigen::Vector3f& p : g.world_positions) {
+        const Eigen::Vector3d c = camera_from_world * p.cast<double>();
+        if (c.z() <= 1e-3) {
+          behind = true;
+          continue;
+        }
+        const Eigen::Vector2d px = camera.Project(c);
+        u0 = std::min(u0, px.x()), v0 = std::min(v0, px.y()), u1 = std::max(u1, px.x()), v1 = std::max(v1, px.y());
+        any = true;
+      }
+    }
+    Silhouette out;
+    if (!any) return out;
+    cv::Rect region(0, 0, camera.width, camera.height);
+    if (!behind) {
+      const int x0 = std::max(0, static_cast<int>(std::floor(u0)) - 1), y0 = std::max(0, static_cast<int>(std::floor(v0)) - 1);
+      const int x1 = std::min(camera.width, static_cast<int>(std::ceil(u1)) + 2);
+      const int y1 = std::min(camera.height, static_cast<int>(std::ceil(v1)) + 2);
+      if (x1 <= x0 || y1 <= y0) return out;
+      region = cv::Rect(x0, y0, x1 - x0, y1 - y0);
+    }
+    int min_x = camera.width, min_y = camera.height, max_x = -1, max_y = -1;
+    alignas(64) int valid[16];
+    Eigen::Vector2f dirs[16];
+    Hit hits[16];
+    for (int by = region.y; by < region.y + region.height; by += 4) {
+      for (int bx = region.x; bx < region.x + region.width; bx += 4) {
+        for (int k = 0; k < 16; ++k) {
+          const int x = bx + k % 4, y = by + k / 4;
+          valid[k] = (x < region.x + region.width && y < region.y + region.height) ? -1 : 0;
+          dirs[k] = valid[k] ? centre_rays_[static_cast<size_t>(y) * camera.width + x] : Eigen::Vector2f::Zero();
+        }
+        Trace16(object_scenes_[object], world_from_camera, dirs, valid, hits);
+        for (int k = 0; k < 16; ++k) {
+          if (!hits[k].valid) continue;
+          const int x = bx + k % 4, y = by + k / 4;
+          ++out.pixels;
+          min_x = std::min(min_x, x), min_y = std::min(min_y, y), max_x = std::max(max_x, x), max_y = std::max(max_y, y);
+        }
+      }
+    }
+    if (out.pixels > 0) out.full_box = cv::Rect(min_x, min_y, max_x - min_x + 1, max_y - min_y + 1);
+    return out;
   }
 
   void Render(const PinholeCamera& camera, const Pose& world_from_camera, RenderedFrame* out) override {
@@ -90,6 +195,7 @@ class EmbreeRenderer final : public Renderer {
     out->color.create(camera.height, camera.width, CV_8UC3);
     out->depth.create(camera.height, camera.width);
     out->instance.create(camera.height, camera.width);
+    out->displacement.create(camera.height, camera.width);
     if (options_.normals) out->normal.create(camera.height, camera.width);
     const int tiles_x = (camera.width + kTile - 1) / kTile, tiles_y = (camera.height + kTile - 1) / kTile;
     tbb::parallel_for(tbb::blocked_range<int>(0, tiles_x * tiles_y), [&](const tbb::blocked_range<int>& range) {
@@ -105,6 +211,8 @@ class EmbreeRenderer final : public Renderer {
   void AddGeometry(size_t object_index, const Object& o, const Surface& s) {
     Geometry g;
     g.object = object_index;
+    g.surface = static_cast<size_t>(&s - o.surfaces.data());
+    g.dynamic = o.dynamic;
     g.instance_id = o.instance_id;
     g.texture = s.texture;
     g.mesh = &s.mesh;
@@ -136,6 +244,7 @@ class EmbreeRenderer final : public Renderer {
       }
     }
     UploadVertices(&g);
+    if (g.dynamic) g.previous_world_positions = g.world_positions;
     rtcCommitGeometry(g.handle);
     const unsigned id = rtcAttachGeometry(scene_, g.handle);
     DOE_CHECK(id == geometries_.size(), "Embree geometry ids are expected in attach order");
@@ -143,19 +252,24 @@ class EmbreeRenderer final : public Renderer {
     geometries_.push_back(std::move(g));
   }
 
-  // Writes the object's current world-space positions into the Embree buffer and updates normals.
+  // Writes the current world-space positions (the pose applied to the deformed or rest vertices) into
+  // the Embree buffer, and updates the normals (and, for dynamic geometry, the kept positions).
   void UploadVertices(Geometry* g) {
     const Object& o = world_.objects[g->object];
     const Eigen::Matrix3f r = o.world_from_object.linear().cast<float>();
     const Eigen::Vector3f t = o.world_from_object.translation().cast<float>();
     auto* vertices = static_cast<float*>(rtcGetGeometryBufferData(g->handle, RTC_BUFFER_TYPE_VERTEX, 0));
-    const TriangleMesh& mesh = *g->mesh;
-    for (size_t v = 0; v < mesh.positions.size(); ++v) {
-      const Eigen::Vector3f p = r * mesh.positions[v] + t;
+    const std::vector<Eigen::Vector3f>& positions =
+        g->deformed_positions.empty() ? g->mesh->positions : g->deformed_positions;
+    const std::vector<Eigen::Vector3f>& normals = g->deformed_normals.empty() ? g->mesh->normals : g->deformed_normals;
+    if (g->dynamic) g->world_positions.resize(positions.size());
+    for (size_t v = 0; v < positions.size(); ++v) {
+      const Eigen::Vector3f p = r * positions[v] + t;
       vertices[3 * v] = p.x(), vertices[3 * v + 1] = p.y(), vertices[3 * v + 2] = p.z();
+      if (g->dynamic) g->world_positions[v] = p;
     }
-    g->world_normals.resize(mesh.normals.size());
-    for (size_t v = 0; v < mesh.normals.size(); ++v) g->world_normals[v] = r * mesh.normals[v];
+    g->world_normals.resize(normals.size());
+    for (size_t v = 0; v < normals.size(); ++v) g->world_normals[v] = r * normals[v];
   }
 
   // Camera-frame ray directions (x, y, 1) through each pixel centre, cached per camera.
@@ -190,7 +304,8 @@ class EmbreeRenderer final : public Renderer {
   };
 
   // Traces up to 16 rays (camera-frame directions (x, y, 1)) from the camera centre.
-  void Trace16(const Pose& world_from_camera, const Eigen::Vector2f* dirs, const int* valid, Hit* hits) const {
+  void Trace16(RTCScene scene, const Pose& world_from_camera, const Eigen::Vector2f* dirs, const int* valid,
+               Hit* hits) const {
     RTCRayHit16 rh;
     const Eigen::Matrix3f r = world_from_camera.linear().cast<float>();
     const Eigen::Vector3f o = world_from_camera.translation().cast<float>();
@@ -210,7 +325,7 @@ class EmbreeRenderer final : public Renderer {
     RTCIntersectContext context;
     rtcInitIntersectContext(&context);
     context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-    rtcIntersect16(valid, scene_, &context, &rh);
+    rtcIntersect16(valid, scene, &context, &rh);
     for (int k = 0; k < 16; ++k) {
       hits[k].valid = valid[k] != 0 && rh.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID;
       if (!hits[k].valid) continue;
@@ -270,6 +385,19 @@ class EmbreeRenderer final : public Renderer {
     return albedo.cwiseProduct(light).cwiseMin(1.0f).cwiseMax(0.0f);
   }
 
+  // World motion of the hit point since the previous state: the vertex displacements interpolated.
+  Eigen::Vector3f Displacement(const Hit& hit) const {
+    const Geometry& g = geometries_[hit.geometry];
+    if (!g.dynamic) return Eigen::Vector3f::Zero();
+    const Eigen::Vector3i& tri = g.mesh->triangles[hit.primitive];
+    const float w0 = 1.0f - hit.u - hit.v;
+    const float w[3] = {w0, hit.u, hit.v};
+    Eigen::Vector3f d = Eigen::Vector3f::Zero();
+    for (int k = 0; k < 3; ++k)
+      d += w[k] * (g.world_positions[tri[k]] - g.previous_world_positions[tri[k]]);
+    return d;
+  }
+
   bool Occluded(const Eigen::Vector3f& from, const Eigen::Vector3f& dir, float distance) const {
     RTCRay ray;
     ray.org_x = from.x(), ray.org_y = from.y(), ray.org_z = from.z();
@@ -304,7 +432,7 @@ class EmbreeRenderer final : public Renderer {
           valid[k] = (x < x1 && y < y1) ? -1 : 0;
           dirs[k] = valid[k] ? centre_rays_[static_cast<size_t>(y) * camera.width + x] : Eigen::Vector2f::Zero();
         }
-        Trace16(world_from_camera, dirs, valid, hits);
+        Trace16(scene_, world_from_camera, dirs, valid, hits);
         Eigen::Vector3f colour[16];
         for (int k = 0; k < 16; ++k) {
           if (!valid[k]) continue;
@@ -317,6 +445,8 @@ class EmbreeRenderer final : public Renderer {
           }
           out->depth(y, x) = hits[k].valid ? hits[k].t : 0.0f;
           out->instance(y, x) = hits[k].valid ? geometries_[hits[k].geometry].instance_id : 0;
+          const Eigen::Vector3f d = hits[k].valid ? Displacement(hits[k]) : Eigen::Vector3f::Zero();
+          out->displacement(y, x) = cv::Vec3f(d.x(), d.y(), d.z());
           if (options_.normals) {
             const Eigen::Vector3f nc = camera_from_world * n;
             out->normal(y, x) = cv::Vec3f(nc.x(), nc.y(), nc.z());
@@ -350,7 +480,7 @@ class EmbreeRenderer final : public Renderer {
         const double ox = (sx + 0.5) / s - 0.5, oy = (sy + 0.5) / s - 0.5;
         for (int k = 0; k < 16; ++k)
           dirs[k] = valid[k] ? RayAt(camera, bx + k % 4 + ox, by + k / 4 + oy) : Eigen::Vector2f::Zero();
-        Trace16(world_from_camera, dirs, valid, hits);
+        Trace16(scene_, world_from_camera, dirs, valid, hits);
         for (int k = 0; k < 16; ++k) {
           if (!valid[k]) continue;
           Eigen::Vector3f n;
@@ -368,6 +498,7 @@ class EmbreeRenderer final : public Renderer {
   RTCDevice device_ = nullptr;
   RTCScene scene_ = nullptr;
   std::vector<Geometry> geometries_;
+  std::vector<RTCScene> object_scenes_;  // per object: its geometry alone (dynamic objects only)
   PinholeCamera ray_camera_;
   std::vector<Eigen::Vector2f> centre_rays_;
 };

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <opencv2/core/mat.hpp>
 
@@ -27,14 +28,34 @@ struct RenderedFrame {
   cv::Mat1f depth;            // z-depth in metres along the optical axis; 0 = no surface
   cv::Mat_<uint16_t> instance;  // Object::instance_id of the surface seen; 0 = none
   cv::Mat3f normal;           // unit surface normal in the camera frame (only with options.normals)
+  // World-space motion (metres, x y z) of the surface point seen, from the previous frame's state to
+  // this one's (see Renderer::AdvanceFrame): the deformed geometry's displacement at the hit point.
+  // Zero on static objects and where nothing is hit.
+  cv::Mat3f displacement;
+};
+
+// The projection of one object, for ground-truth boxes.
+struct Silhouette {
+  cv::Rect full_box;   // bounding box of the object's unoccluded silhouette (pixels), empty if unseen
+  int pixels = 0;      // pixel centres the object would cover if nothing occluded it
 };
 
 class Renderer {
  public:
   virtual ~Renderer() = default;
   virtual std::string name() const = 0;
-  // Moves a rigid object (an index into World::objects) to a new pose for the next Render.
+  // Stages a new pose for an object (an index into World::objects).
   virtual void SetObjectPose(size_t object, const Pose& world_from_object) = 0;
+  // Stages deformed vertices (object frame; positions and normals, as many as the surface's mesh has)
+  // for one surface of a dynamic object, e.g. a skinned person.
+  virtual void SetSurfaceVertices(size_t object, size_t surface, const std::vector<Eigen::Vector3f>& positions,
+                                  const std::vector<Eigen::Vector3f>& normals) = 0;
+  // Makes the staged state current: the state before becomes "previous" for RenderedFrame::displacement
+  // (objects with nothing staged did not move), and acceleration structures are refit. Call once per
+  // frame, after staging and before Render.
+  virtual void AdvanceFrame() = 0;
+  // The unoccluded silhouette of a dynamic object in the current state (pixel centres covered).
+  virtual Silhouette ObjectSilhouette(size_t object, const PinholeCamera& camera, const Pose& world_from_camera) = 0;
   // Renders the world as seen by `camera` at world_from_camera. Buffers are (re)allocated to the
   // camera's size. Pixel centres are at integer coordinates (see core/camera.h).
   virtual void Render(const PinholeCamera& camera, const Pose& world_from_camera, RenderedFrame* out) = 0;

@@ -122,8 +122,56 @@ TEST(EmbreeRenderer, MovingAnObjectRefitsIt) {
   Pose moved = Pose::Identity();
   moved.translation() = Eigen::Vector3d(0, 3.25, 0);
   renderer->SetObjectPose(0, moved);
+  renderer->AdvanceFrame();
   renderer->Render(PinholeCamera::TumFr3(), camera_pose, &frame);
   EXPECT_NEAR(frame.depth(100, 100), 3.25, 1e-4);
+  // Every pixel of the plane carries the plane's motion since the previous state: 1.25 m along +y.
+  EXPECT_NEAR(frame.displacement(100, 100)[1], 1.25f, 1e-5);
+  EXPECT_NEAR(frame.displacement(400, 600)[1], 1.25f, 1e-5);
+  EXPECT_NEAR(frame.displacement(400, 600)[0], 0.0f, 1e-6);
+  // Nothing staged: the next frame has not moved.
+  renderer->AdvanceFrame();
+  renderer->Render(PinholeCamera::TumFr3(), camera_pose, &frame);
+  EXPECT_EQ(frame.displacement(100, 100)[1], 0.0f);
+}
+
+TEST(EmbreeRenderer, DeformedVerticesMoveOnlyTheirPartAndSilhouettesIgnoreOcclusion) {
+  World world;
+  // A static wall at y = 4 and, in front of it at y = 2, a dynamic 1 x 1 m square (x in [-0.5, 0.5],
+  // z in [0.5, 1.5]) that is half hidden behind a static pillar x in [-0.5, 0] at y = 1.
+  world.objects.push_back(Single("wall", 1, {Quad({-50, 4, -50}, {100, 0, 0}, {0, 0, 100})}));
+  Object square = Single("square", 2, {Quad({-0.5f, 2, 0.5f}, {1, 0, 0}, {0, 0, 1})});
+  square.dynamic = true;
+  world.objects.push_back(square);
+  world.objects.push_back(Single("pillar", 3, {Quad({-0.5f, 1, -10}, {0.5f, 0, 0}, {0, 0, 20})}));
+  const auto renderer = MakeEmbreeRenderer(world);
+  const PinholeCamera camera = PinholeCamera::TumFr3();
+  const Pose camera_pose = LookAt({0, 0, 1}, {0, 1, 1});
+  const Silhouette s = renderer->ObjectSilhouette(1, camera, camera_pose);
+  // The square spans 0.5 m = 0.5 * f / 2 px each way around the principal point at 2 m.
+  EXPECT_NEAR(s.full_box.width, 535.4 * 0.5, 2.0);
+  EXPECT_NEAR(s.full_box.height, 539.2 * 0.5, 2.0);
+  EXPECT_NEAR(s.pixels, 535.4 * 0.5 * 539.2 * 0.5, 600.0);
+  RenderedFrame frame;
+  renderer->Render(camera, camera_pose, &frame);
+  const int visible = cv::countNonZero(frame.instance == 2);
+  EXPECT_NEAR(static_cast<double>(visible) / s.pixels, 0.5, 0.01);  // the pillar hides the left half
+  // Lift the square's top edge by 10 cm: vertices 2 and 3 move, 0 and 1 stay.
+  std::vector<Eigen::Vector3f> positions = world.objects[1].surfaces[0].mesh.positions;
+  positions[2].z() += 0.1f, positions[3].z() += 0.1f;
+  renderer->SetSurfaceVertices(1, 0, positions, {});
+  renderer->AdvanceFrame();
+  renderer->Render(camera, camera_pose, &frame);
+  // The displacement of a point of the stretched square grows linearly from 0 at its bottom edge
+  // (z = 0.5) to 0.1 m at its new top edge (z = 1.6): d = 0.1 (z - 0.5) / 1.1, with z = 1 - 2 (v - cy) / fy
+  // the height seen at row v on the square 2 m away.
+  for (int v : {108, 200, 300, 368}) {
+    ASSERT_EQ(frame.instance(v, 400), 2) << v;
+    const double z = 1.0 - 2.0 * (v - camera.cy) / camera.fy;
+    EXPECT_NEAR(frame.displacement(v, 400)[2], 0.1 * (z - 0.5) / 1.1, 1e-4) << v;
+    EXPECT_EQ(frame.displacement(v, 400)[0], 0.0f);
+  }
+  EXPECT_EQ(frame.displacement(20, 20)[2], 0.0f);  // the static wall did not move
 }
 
 TEST(EmbreeRenderer, LambertShadingOfAPlaneFacingTheLight) {
