@@ -85,6 +85,54 @@ struct MotionDesc {
   SourceLocation location;
 };
 
+// A path on the floor: waypoints (x, y) walked at constant speed, heading along the path.
+struct FloorPathDesc {
+  std::vector<Eigen::Vector2d> points;  // >= 2 waypoints, metres, world frame
+  bool loop = true;                     // closed loop (back to the first point) or back and forth
+  double speed = 1.2;                   // m/s along the path
+  double start = 0.0;                   // distance along the path at t = 0, metres
+};
+
+struct PersonDesc {
+  std::string name;
+  std::string model = "procedural";     // "procedural" or a model file (glTF, Collada, FBX, X)
+  // Procedural humanoid.
+  double height = 1.75;
+  double build = 1.0;
+  uint64_t seed = 1;
+  // Model files: the clip to play ("" = the first), its speed, and how the file's frame maps onto the
+  // person frame (z up, facing +x): scale and rotation_deg (roll, pitch, yaw; R = Rz Ry Rx).
+  std::string clip;
+  double time_scale = 1.0;
+  double scale = 1.0;
+  Eigen::Vector3d rotation_deg{0, 0, 0};
+  // What the person does: walk along `path`, or stand / sit at `position` facing `yaw_deg`.
+  std::string action = "walk";          // walk, stand, sit
+  FloorPathDesc path;
+  double stride = 1.4;                  // walk: metres per full gait cycle
+  Eigen::Vector2d position{0, 0};       // stand, sit: floor position (sit: of the pelvis' projection)
+  double yaw_deg = 0.0;                 // stand, sit: heading (0 = facing +x)
+  double turn_deg_per_s = 0.0;          // stand: turning in place
+  double gesture = 1.0;                 // sit: amplitude of hand and head motion (0 = still)
+  SourceLocation location;
+};
+
+// A rigid object of a class the detector does not know, moved along a floor path (a pushed box).
+struct MoverDesc {
+  ObjectDesc object;                    // shape, size, texture, class; position.z = height above floor
+  FloorPathDesc path;
+  bool face_path = true;                // turn with the path's heading
+};
+
+struct GroundTruthDesc {
+  double moving_threshold = 0.002;      // metres of world motion since the previous frame: "moving"
+};
+
+struct DetectorDesc {
+  std::string profile = "yolo-tiny";    // yolo-tiny, perfect
+  uint64_t seed = 1;                    // defaults to the scene seed
+};
+
 struct RenderDesc {
   std::string backend = "embree";
   int supersample = 1;      // s x s colour samples per pixel
@@ -106,6 +154,10 @@ struct SceneDescription {
   int frames = 300;              // from `frames`, or `duration` x fps
   OfficeDesc office;
   std::vector<ObjectDesc> objects;
+  std::vector<PersonDesc> people;
+  std::vector<MoverDesc> movers;
+  GroundTruthDesc ground_truth;
+  DetectorDesc detector;
   Eigen::Vector3f ambient{0.35f, 0.35f, 0.35f};
   std::vector<LightDesc> lights;
   MotionDesc motion;

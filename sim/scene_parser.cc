@@ -83,14 +83,15 @@ TextureDesc ParseTexture(const YAML::Node& node, const std::string& file, const 
   return t;
 }
 
-ObjectDesc ParseObject(YamlMap m, const std::filesystem::path& base, uint64_t scene_seed, size_t index) {
+ObjectDesc ParseObject(YamlMap m, const std::filesystem::path& base, uint64_t scene_seed, size_t index,
+                       const std::string& default_name = "") {
   ObjectDesc o;
   o.location.where = m.Where();
   const std::string shape = m.Choice("shape", "box", {"box", "cylinder", "mesh"});
   o.shape = shape == "box" ? ObjectDesc::Shape::kBox
             : shape == "cylinder" ? ObjectDesc::Shape::kCylinder
                                   : ObjectDesc::Shape::kMesh;
-  o.name = m.String("name", shape + "_" + std::to_string(index + 1));
+  o.name = m.String("name", default_name.empty() ? shape + "_" + std::to_string(index + 1) : default_name);
   o.class_name = m.String("class", shape);
   if (o.shape == ObjectDesc::Shape::kMesh) {
     o.mesh_file = Resolve(base, m.RequireString("mesh"));
@@ -144,6 +145,79 @@ void ParseWorld(YamlMap m, const std::filesystem::path& base, SceneDescription* 
           ParseObject(YamlMap(list[i], m.file(), "world.objects[" + std::to_string(i) + "]"), base, scene->seed, i));
   }
   m.Finish();
+}
+
+FloorPathDesc ParsePath(YamlMap& m, const std::string& context) {
+  FloorPathDesc path;
+  YAML::Node list = m.Node("path");
+  if (!list || !list.IsSequence() || list.size() < 2)
+    throw InputError(WhereIs(m.file(), list ? list : m.node()) + ": " + context +
+                     ".path: expected a list of at least 2 floor points [[x, y], ...]");
+  for (size_t i = 0; i < list.size(); ++i) {
+    const YAML::Node p = list[i];
+    if (!p.IsSequence() || p.size() != 2)
+      throw InputError(WhereIs(m.file(), p) + ": " + context + ".path: expected a floor point [x, y]");
+    path.points.emplace_back(NodeDouble(p[0], m.file(), context + ".path", -1e4, 1e4),
+                             NodeDouble(p[1], m.file(), context + ".path", -1e4, 1e4));
+    if (i > 0 && (path.points[i] - path.points[i - 1]).norm() < 1e-3)
+      throw InputError(WhereIs(m.file(), p) + ": " + context + ".path: two consecutive points coincide");
+  }
+  path.loop = m.Bool("loop", path.loop);
+  path.speed = m.Double("speed", path.speed, 0.01, 10.0);
+  path.start = m.Double("start", path.start, 0.0, 1e5);
+  return path;
+}
+
+PersonDesc ParsePerson(YamlMap m, const std::filesystem::path& base, uint64_t scene_seed, size_t index) {
+  PersonDesc p;
+  p.location.where = m.Where();
+  p.name = m.String("name", "person_" + std::to_string(index + 1));
+  const std::string model = m.String("model", "procedural");
+  p.model = model == "procedural" ? model : Resolve(base, model).string();
+  if (model == "procedural") {
+    p.height = m.Double("height", p.height, 0.5, 2.5);
+    p.build = m.Double("build", p.build, 0.7, 1.5);
+    p.seed = static_cast<uint64_t>(m.Int("seed", static_cast<int64_t>(scene_seed * 1000 + index + 1), 0, INT64_MAX));
+  } else {
+    p.clip = m.String("clip", "");
+    p.time_scale = m.Double("time_scale", 1.0, 0.01, 100.0);
+    p.scale = m.Double("scale", 1.0, 1e-6, 1e6);
+    p.rotation_deg = m.Vector3("rotation_deg", p.rotation_deg);
+  }
+  p.action = m.Choice("action", "walk", {"walk", "stand", "sit"});
+  if (p.action == "walk") {
+    p.path = ParsePath(m, "people[" + std::to_string(index) + "]");
+    if (model == "procedural") p.stride = m.Double("stride", p.stride, 0.2, 3.0);
+  } else {
+    const Eigen::Vector3d at = m.RequireVector3("position");
+    p.position = at.head<2>();
+    p.yaw_deg = m.Double("yaw_deg", 0.0, -3600, 3600);
+    if (p.action == "stand" && model == "procedural") p.turn_deg_per_s = m.Double("turn_deg_per_s", 0.0, -360, 360);
+    if (p.action == "sit" && model == "procedural") p.gesture = m.Double("gesture", 1.0, 0.0, 3.0);
+  }
+  m.Finish();
+  return p;
+}
+
+void ParsePeopleAndMovers(YamlMap& m, const std::filesystem::path& base, SceneDescription* scene) {
+  if (YAML::Node list = m.Node("people")) {
+    if (!list.IsSequence()) throw InputError(WhereIs(m.file(), list) + ": people: expected a list");
+    for (size_t i = 0; i < list.size(); ++i)
+      scene->people.push_back(
+          ParsePerson(YamlMap(list[i], m.file(), "people[" + std::to_string(i) + "]"), base, scene->seed, i));
+  }
+  if (YAML::Node list = m.Node("movers")) {
+    if (!list.IsSequence()) throw InputError(WhereIs(m.file(), list) + ": movers: expected a list");
+    for (size_t i = 0; i < list.size(); ++i) {
+      YamlMap mm(list[i], m.file(), "movers[" + std::to_string(i) + "]");
+      MoverDesc mover;
+      mover.path = ParsePath(mm, "movers[" + std::to_string(i) + "]");
+      mover.face_path = mm.Bool("face_path", true);
+      // The rest of the entry is an object (shape, size, texture, class, position z).
+      mover.object = ParseObject(mm, base, scene->seed + 104729, 1000 + i, "mover_" + std::to_string(i + 1));
+      scene->movers.push_back(mover);
+    }
+  }
 }
 
 void ParseLighting(YamlMap m, SceneDescription* scene) {
@@ -255,6 +329,23 @@ SceneDescription ParseSceneText(const std::string& text, const std::string& file
   scene.office.seed = scene.seed;
   if (m.Has("world")) ParseWorld(m.Map("world"), base_dir, &scene);
   else m.Node("world");
+  ParsePeopleAndMovers(m, base_dir, &scene);
+  if (m.Has("ground_truth")) {
+    YamlMap g = m.Map("ground_truth");
+    scene.ground_truth.moving_threshold = g.Double("moving_threshold", 0.002, 1e-6, 1.0);
+    g.Finish();
+  } else {
+    m.Node("ground_truth");
+  }
+  scene.detector.seed = scene.seed;
+  if (m.Has("detector")) {
+    YamlMap d = m.Map("detector");
+    scene.detector.profile = d.Choice("profile", "yolo-tiny", {"yolo-tiny", "perfect"});
+    scene.detector.seed = static_cast<uint64_t>(d.Int("seed", static_cast<int64_t>(scene.seed), 0, INT64_MAX));
+    d.Finish();
+  } else {
+    m.Node("detector");
+  }
   if (m.Has("lighting")) ParseLighting(m.Map("lighting"), &scene);
   else m.Node("lighting");
   scene.motion.seed = scene.seed;

@@ -120,3 +120,47 @@ TEST(SceneParser, WaypointsAndReplay) {
 
 }  // namespace
 }  // namespace doe::sim
+
+namespace doe::sim {
+namespace {
+
+TEST(SceneParser, PeopleMoversGroundTruthAndDetector) {
+  const SceneDescription s = ParseSceneText(R"(
+people:
+  - {name: walker, action: walk, path: [[-2, -1], [2, -1], [2, 1]], speed: 1.1, stride: 1.3, height: 1.8}
+  - {name: sitter, action: sit, position: [0.5, 1.2, 0], yaw_deg: -90, gesture: 0.5}
+  - {name: cesium, model: CesiumMan.glb, clip: walk, rotation_deg: [90, 0, 0], action: walk,
+     path: [[0, 0], [1, 0]], loop: false}
+movers:
+  - {shape: box, size: [0.4, 0.4, 0.4], texture: cardboard, path: [[1, 1], [1, -1]], speed: 0.3}
+ground_truth: {moving_threshold: 0.005}
+detector: {profile: perfect, seed: 4}
+)",
+                                            "scene.yaml", "/base");
+  ASSERT_EQ(s.people.size(), 3u);
+  EXPECT_EQ(s.people[0].path.points.size(), 3u);
+  EXPECT_DOUBLE_EQ(s.people[0].path.speed, 1.1);
+  EXPECT_DOUBLE_EQ(s.people[0].stride, 1.3);
+  EXPECT_EQ(s.people[1].action, "sit");
+  EXPECT_DOUBLE_EQ(s.people[1].position.y(), 1.2);
+  EXPECT_DOUBLE_EQ(s.people[1].gesture, 0.5);
+  EXPECT_EQ(s.people[2].model, "/base/CesiumMan.glb");
+  EXPECT_FALSE(s.people[2].path.loop);
+  ASSERT_EQ(s.movers.size(), 1u);
+  EXPECT_EQ(s.movers[0].object.name, "mover_1");
+  EXPECT_DOUBLE_EQ(s.movers[0].path.speed, 0.3);
+  EXPECT_DOUBLE_EQ(s.ground_truth.moving_threshold, 0.005);
+  EXPECT_EQ(s.detector.profile, "perfect");
+  EXPECT_EQ(s.detector.seed, 4u);
+}
+
+TEST(SceneParser, PeopleErrors) {
+  EXPECT_THAT(ErrorOf("people: [{action: walk, path: [[0, 0]]}]\n"), HasSubstr("at least 2 floor points"));
+  EXPECT_THAT(ErrorOf("people: [{action: sit}]\n"), HasSubstr("missing key 'position'"));
+  EXPECT_THAT(ErrorOf("people: [{action: dance, position: [0, 0, 0]}]\n"), HasSubstr("expected one of walk, stand, sit"));
+  EXPECT_THAT(ErrorOf("people: [{action: sit, position: [0, 0, 0], speed: 3}]\n"), HasSubstr("unknown key 'speed'"));
+  EXPECT_THAT(ErrorOf("detector: {profile: yolo-v9}\n"), HasSubstr("expected one of yolo-tiny, perfect"));
+}
+
+}  // namespace
+}  // namespace doe::sim
