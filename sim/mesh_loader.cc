@@ -156,10 +156,13 @@ cv::Mat DecodeEmbedded(const aiTexture& texture) {
   return bgr;
 }
 
-void LoadTexture(const fs::path& model, const aiScene& scene, const std::vector<bool>& used,
-                 LoadedMesh* out) {
+}  // namespace
+
+cv::Mat LoadModelTexture(const fs::path& model, const aiScene& scene, const std::vector<bool>& used,
+                         std::string* source) {
+  source->clear();
   for (unsigned m = 0; m < scene.mNumMaterials; ++m) {
-    if (!used[m]) continue;
+    if (m >= used.size() || !used[m]) continue;
     const aiMaterial& material = *scene.mMaterials[m];
     aiString reference;
     if (material.GetTexture(aiTextureType_DIFFUSE, 0, &reference) != AI_SUCCESS &&
@@ -170,12 +173,12 @@ void LoadTexture(const fs::path& model, const aiScene& scene, const std::vector<
 
     if (const auto [embedded, index] = scene.GetEmbeddedTextureAndIndex(name.c_str()); embedded != nullptr) {
       const std::string what = "embedded texture *" + std::to_string(index);
-      out->texture = DecodeEmbedded(*embedded);
-      if (out->texture.empty())
+      cv::Mat texture = DecodeEmbedded(*embedded);
+      if (texture.empty())
         Fail(model,
              "cannot decode its " + what + " ('" + name + "', format '" + embedded->achFormatHint + "')");
-      out->texture_source = model.string() + " " + what;
-      return;
+      *source = model.string() + " " + what;
+      return texture;
     }
     if (name[0] == '*')
       Fail(model, "material " + std::to_string(m) + " refers to embedded texture '" + name +
@@ -183,14 +186,13 @@ void LoadTexture(const fs::path& model, const aiScene& scene, const std::vector<
     std::string tried;
     const fs::path file = FindTextureFile(model, name, &tried);
     if (file.empty()) Fail(model, "texture '" + name + "' not found (looked for " + tried + ")");
-    out->texture = cv::imread(file.string(), cv::IMREAD_COLOR);
-    if (out->texture.empty()) Fail(model, "cannot read its texture " + file.string());
-    out->texture_source = file.lexically_normal().string();  // no "./" from the file's reference
-    return;
+    cv::Mat texture = cv::imread(file.string(), cv::IMREAD_COLOR);
+    if (texture.empty()) Fail(model, "cannot read its texture " + file.string());
+    *source = file.lexically_normal().string();  // no "./" from the file's reference
+    return texture;
   }
+  return {};
 }
-
-}  // namespace
 
 LoadedMesh LoadMeshFile(const fs::path& path, float scale) {
   if (!(std::isfinite(scale) && scale > 0.0f))
@@ -220,7 +222,7 @@ LoadedMesh LoadMeshFile(const fs::path& path, float scale) {
   DOE_CHECK(loaded.mesh.normals.size() == loaded.mesh.positions.size() &&
                 loaded.mesh.uvs.size() == loaded.mesh.positions.size(),
             "merged mesh attributes out of step");
-  LoadTexture(path, *scene, state.used_materials, &loaded);
+  loaded.texture = LoadModelTexture(path, *scene, state.used_materials, &loaded.texture_source);
   return loaded;
 }
 

@@ -12,10 +12,13 @@
 #include <cstddef>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include <opencv2/core/mat.hpp>
 
 #include "sim/mesh.h"
+
+struct aiScene;
 
 namespace doe::sim {
 
@@ -40,5 +43,12 @@ struct LoadedMesh {
 // file, an import failure (with assimp's message), a file without triangles, a bad scale, and a
 // referenced texture that cannot be found or decoded (naming the model and the texture).
 LoadedMesh LoadMeshFile(const std::filesystem::path& path, float scale = 1.0f);
+
+// The texture LoadMeshFile picks, for other loaders of model files (sim/skinned_loader.cc): the first
+// one among the materials m with used_materials[m], looked up as described above. Returns an empty
+// image and an empty `source` when there is none; sets `source` as LoadedMesh::texture_source.
+// InputError naming `model` as LoadMeshFile does.
+cv::Mat LoadModelTexture(const std::filesystem::path& model, const aiScene& scene,
+                         const std::vector<bool>& used_materials, std::string* source);
 
 }  // namespace doe::sim
