@@ -64,8 +64,8 @@ constexpr int kFloat = 5126, kUShort = 5123;
 // root, 2, 3 the arm, 4 has weights 0.3 + 0.3 (renormalised to 0.5 + 0.5), 5 has no weight (rigid on
 // the mesh node). Clip "walk": the root translates (0,0,0) -> (0,0,2) over keys at 0 and 2 s; the arm
 // rotates about z by 0, 90, 180 degrees at 0, 1, 2 s. Clip "wave": the arm turns 90 degrees about x in
-// 0.5 s.
-fs::path WriteBar(const fs::path& folder) {
+// 0.5 s. `arm_bind_x` is where the arm was at bind time (its inverse bind matrix); 1 = its rest place.
+fs::path WriteBar(const fs::path& folder, float arm_bind_x = 1.0f) {
   GltfWriter w;
   const int positions = w.Add<float>({0, 0, 0, 0, 0.1f, 0, 2, 0, 0, 2, 0.1f, 0, 1, 0.05f, 0, 0, -1, 0},
                                      kFloat, 6, "VEC3", ",\"min\":[0,-1,0],\"max\":[2,0.1,0]");
@@ -76,7 +76,7 @@ fs::path WriteBar(const fs::path& folder) {
       {1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 0.3f, 0.3f, 0, 0, 0, 0, 0, 0}, kFloat, 6, "VEC4");
   const int indices = w.Add<uint16_t>({0, 2, 1, 1, 2, 3, 0, 4, 1, 0, 5, 2}, kUShort, 12, "SCALAR");
   const int inverse_bind = w.Add<float>({1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1,  // column-major
-                                         1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, -1, 0, 0, 1},
+                                         1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, -arm_bind_x, 0, 0, 1},
                                         kFloat, 2, "MAT4");
   const float h = std::sqrt(0.5f);
   const int rot_times = w.Add<float>({0, 1, 2}, kFloat, 3, "SCALAR", ",\"min\":[0],\"max\":[2]");
@@ -289,6 +289,22 @@ TEST(SkinnedLoader, ScaleScalesTheSkinConsistently) {
     ASSERT_EQ(a.positions.size(), b.positions.size());
     for (size_t v = 0; v < a.positions.size(); ++v)
       EXPECT_LT((2.0f * a.positions[v] - b.positions[v]).norm(), 1e-5f) << t << " " << v;
+  }
+}
+
+TEST(SkinnedLoader, BindPoseOtherThanTheRestPose) {
+  // The arm was bound at x = 1.5 but rests at x = 1: the bind mesh stays as the file gives it (the mesh
+  // node's frame) and the rest pose pulls the arm's vertices 0.5 towards the root.
+  testing::TempDir dir;
+  const SkinnedModel m = LoadSkinnedModel(WriteBar(dir.path(), 1.5f));
+  EXPECT_FALSE(m.report.bind_is_rest);
+  const TriangleMesh rest = SkinAt(m, m.mesh.skeleton.rest_local);
+  for (size_t v = 0; v < rest.positions.size(); ++v) {
+    const Eigen::Vector3f& p = m.mesh.bind.positions[v];
+    const Eigen::Vector3f shift = p.x() > 1.5f ? Eigen::Vector3f(-0.5f, 0, 0)
+                                  : std::abs(p.x() - 1.0f) < 1e-6f ? Eigen::Vector3f(-0.25f, 0, 0)
+                                                                    : Eigen::Vector3f::Zero();
+    EXPECT_LT((rest.positions[v] - (p + shift)).norm(), 1e-5f) << v;
   }
 }
 
