@@ -154,10 +154,13 @@ struct DetectorProfile {
   // Whether the detector knows the class.
   bool Knows(const std::string& class_name) const;
 
-  // The calibrated profiles: "yolo-tiny" (median IoU with the full box about 0.75, recall about 0.9 for
-  // people taller than 50 px that are at least half visible, 0.2 false positives per frame, threshold
-  // 0.25, no latency) and "perfect" (every known-class instance with a visible pixel, box = full box,
-  // confidence 1, no false positives, no latency). InputError listing the known names otherwise.
+  // The calibrated profiles, InputError listing the known names for any other:
+  //  - "yolo-tiny": median IoU with the full box about 0.76, recall about 0.92 for people taller than
+  //    50 px that are at least half visible, 0.2 false positives per frame, threshold 0.25, no latency
+  //    (measured by tests/sim/detector_test.cc on people of log-uniform height in [20, 450] px and
+  //    uniform visible fraction, 640x480);
+  //  - "perfect": every known-class instance with a visible pixel, box = full box, confidence 1, no
+  //    false positives, no latency.
   static DetectorProfile FromName(const std::string& name);
   // The names FromName accepts.
   static std::vector<std::string> KnownNames();
@@ -201,7 +204,8 @@ double IntersectionOverUnion(const cv::Rect2d& a, const cv::Rect2d& b);
 nlohmann::json BoxesToJson(const std::string& timestamp, const std::vector<GroundTruthBox>& boxes);
 nlohmann::json DetectionsToJson(const std::string& timestamp, const std::vector<Detection>& detections);
 
-// The contents of a boxes.json or detections.json file, keyed by the timestamp string.
+// The contents of a boxes.json or detections.json file, keyed by the timestamp string exactly as written
+// (std::map orders the strings lexicographically, which is time order only for equally formatted stamps).
 using BoxesByTimestamp = std::map<std::string, std::vector<GroundTruthBox>>;
 using DetectionsByTimestamp = std::map<std::string, std::vector<Detection>>;
 

@@ -333,6 +333,30 @@ TEST(SimulatedDetector, FalsePositivesArePoisson) {
   EXPECT_NEAR(static_cast<double>(kept) / frames, 0.125, 4 * std::sqrt(0.125 / frames));
 }
 
+TEST(SimulatedDetector, FalsePositiveCountsForLargerRatesAndSeveralClasses) {
+  for (const double rate : {3.0, 20.0}) {
+    DetectorProfile p;
+    p.classes = {"person", "dog"};
+    p.false_positive_rate = rate;
+    SimulatedDetector detector(p, 17, kImage);
+    const int frames = 5000;
+    double mean = 0, square = 0;
+    int dogs = 0, total = 0;
+    for (int k = 0; k < frames; ++k) {
+      const auto d = detector.DetectImage(k, {});
+      mean += static_cast<double>(d.size());
+      square += static_cast<double>(d.size() * d.size());
+      for (const Detection& x : d) dogs += x.class_name == "dog";
+      total += static_cast<int>(d.size());
+    }
+    mean /= frames;
+    const double var = square / frames - mean * mean;
+    EXPECT_NEAR(mean, rate, 4 * std::sqrt(rate / frames)) << rate;
+    EXPECT_NEAR(var / mean, 1.0, 0.1) << rate;
+    EXPECT_NEAR(static_cast<double>(dogs) / total, 0.5, 0.03) << rate;
+  }
+}
+
 TEST(SimulatedDetector, YoloTinyMatchesItsTargets) {
   const DetectorProfile p = DetectorProfile::FromName("yolo-tiny");
   SimulatedDetector detector(p, 2024, kImage);
