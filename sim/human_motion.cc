@@ -395,11 +395,14 @@ class Sit : public Animation {
     (*local)[static_cast<size_t>(r_.pelvis)] = pelvis;
     for (int s = 0; s < 2; ++s) {
       const float splay = (s == 0 ? 6.0f : -6.0f) * kDeg;
-      const V3 forward(std::cos(splay), std::sin(splay), 0);
       const V3 hip = pelvis * r_.rest[static_cast<size_t>(r_.thigh[s])].translation();
+      const float l2 = r_.shin_len, drop = std::clamp((hip.z() - r_.ankle_h - l2) / r_.thigh_len, 0.0f, 0.5f);
+      const float slope = std::asin(drop);  // thighs slope down when the lower legs cannot reach the floor
+      const V3 forward(std::cos(slope) * std::cos(splay), std::cos(slope) * std::sin(splay), -drop);
+      const V3 level(std::cos(splay), std::sin(splay), 0);
       const V3 knee = hip + r_.thigh_len * forward;
-      const float dz = knee.z() - r_.ankle_h, l2 = r_.shin_len;
-      const V3 shin = dz >= l2 ? V3(0, 0, -1) : V3(std::sqrt(l2 * l2 - dz * dz) / l2 * forward - dz / l2 * V3::UnitZ());
+      const float dz = knee.z() - r_.ankle_h;
+      const V3 shin = dz >= l2 ? V3(0, 0, -1) : V3(std::sqrt(l2 * l2 - dz * dz) / l2 * level - dz / l2 * V3::UnitZ());
       SetLeg(r_, s, pelvis_rot, forward, shin, Rz(splay), 0, local);
     }
     const float breath = std::sin(2 * kPi * static_cast<float>(t) / 4.0f + breath_phase_);

@@ -58,11 +58,12 @@ struct SitOptions {
 
 // Seated on a chair, talking and gesturing; the torso stays almost still (like TUM fr3 sitting_*).
 // Placement: the model origin is on the floor; the midpoint of the hip joints is at
-// (0, 0, seat_height + thigh_clearance), the torso leans back 5 degrees, the thighs point along +x and are
-// horizontal, the lower legs reach down to the floor (feet flat on z = 0, in front of the knees when the
-// seat is low; dangling when it is too high). So a chair whose seat surface is at seat_height, with its
-// back edge about 0.15 m behind the model origin, seats the person when the model origin is put on the
-// floor there, facing the chair's front. Duration() is 0.
+// (0, 0, seat_height + thigh_clearance) and the pelvis joint above it (leaning back 5 degrees); the thighs
+// point along +x (splayed 6 degrees), horizontal when the lower legs reach the floor, else sloping down
+// just enough (up to 30 degrees) for the feet to rest flat on z = 0; on a low seat the feet sit in front
+// of the knees. For the default humanoid (1.75 m) the knees are at x = 0.41 m and the buttocks reach
+// back to about x = -0.15 m. So: put the model origin on the floor under the seat, 0.15 m in front of
+// the seat's back edge, facing the chair's front. Duration() is 0.
 std::unique_ptr<Animation> MakeSitAnimation(const Skeleton& skeleton, const SitOptions& options = {});
 
 }  // namespace doe::sim
