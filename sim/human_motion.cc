@@ -67,8 +67,10 @@ Rig MakeRig(const Skeleton& sk) {
   sk.Check();
   auto find = [&](const std::string& name) {
     const int j = sk.Find(name);
-    if (j < 0) throw InputError("skeleton: no joint '" + name + "' (the humanoid motions need the joints of "
-                                "MakeProceduralHumanoid)");
+    if (j < 0)
+      throw InputError("skeleton: no joint '" + name +
+                       "' (the humanoid motions need the joints of "
+                       "MakeProceduralHumanoid)");
     return j;
   };
   Rig r;
@@ -91,7 +93,8 @@ Rig MakeRig(const Skeleton& sk) {
   r.rest = sk.rest_local;
   for (size_t j = 0; j < sk.size(); ++j)
     if (!r.rest[j].linear().isIdentity(1e-4f))
-      throw InputError("skeleton: joint '" + sk.names[j] + "' has a rest rotation; the humanoid motions need "
+      throw InputError("skeleton: joint '" + sk.names[j] +
+                       "' has a rest rotation; the humanoid motions need "
                        "identity rest rotations");
   const AffineVector global = ForwardKinematics(sk, sk.rest_local);
   auto pos = [&](int j) -> V3 { return global[static_cast<size_t>(j)].translation(); };
@@ -106,7 +109,8 @@ Rig MakeRig(const Skeleton& sk) {
   r.ball = pos(r.toe[0]).x() - pos(r.foot[0]).x();
   r.heel = -0.35f * r.ball;
   if (r.ankle_h <= 0 || r.ball <= 0 || std::abs(pos(r.toe[0]).z()) > 0.01f * r.ankle_h + 1e-4f)
-    throw InputError("skeleton: the humanoid motions need the ankle above the sole and the toe joint on it, ahead");
+    throw InputError(
+        "skeleton: the humanoid motions need the ankle above the sole and the toe joint on it, ahead");
   for (int s = 0; s < 2; ++s) {
     const V3 a = (pos(r.hand[s]) - pos(r.upper[s])).normalized();
     r.arm_angle[s] = std::atan2(std::abs(a.y()), -a.z());
@@ -120,7 +124,9 @@ void Reset(const Rig& r, AffineVector* local) {
   std::copy(r.rest.begin(), r.rest.end(), local->begin());
 }
 
-void SetRotation(AffineVector* local, int j, const M3& rotation) { (*local)[static_cast<size_t>(j)].linear() = rotation; }
+void SetRotation(AffineVector* local, int j, const M3& rotation) {
+  (*local)[static_cast<size_t>(j)].linear() = rotation;
+}
 
 // The global rotation of a limb segment pointing along `dir` (rest: along -z), its y axis as close to
 // `lateral` as possible.
@@ -135,8 +141,8 @@ M3 LimbFrame(const V3& dir, const V3& lateral) {
 }
 
 // Writes a leg's local rotations from global segment directions and the foot's global rotation.
-void SetLeg(const Rig& r, int s, const M3& pelvis_rot, const V3& thigh_dir, const V3& shin_dir, const M3& foot_rot,
-            float toe, AffineVector* local) {
+void SetLeg(const Rig& r, int s, const M3& pelvis_rot, const V3& thigh_dir, const V3& shin_dir,
+            const M3& foot_rot, float toe, AffineVector* local) {
   const V3 lateral = pelvis_rot.col(1);
   const M3 thigh = LimbFrame(thigh_dir, lateral), shin = LimbFrame(shin_dir, lateral);
   SetRotation(local, r.thigh[s], pelvis_rot.transpose() * thigh);
@@ -227,8 +233,8 @@ class Walk : public Animation {
         const float dx = f.x - off.x(), dy = AnkleY(s) - Sway(phi) - off.y();
         const float q = reach * reach - dx * dx - dy * dy;
         if (q <= 0)
-          throw InputError("stride = " + Num(o.stride) + ": too long for legs of " + Num(leg) + " m at stance_fraction " +
-                           Num(o.stance_fraction));
+          throw InputError("stride = " + Num(o.stride) + ": too long for legs of " + Num(leg) +
+                           " m at stance_fraction " + Num(o.stance_fraction));
         limit[i] = std::min(limit[i], f.z - off.z() + std::sqrt(q) - 0.003f);
       }
       height_[i] = limit[i];
@@ -236,7 +242,8 @@ class Walk : public Animation {
     for (int pass = 0; pass < 6; ++pass) {
       std::array<float, kTable> next{};
       for (int i = 0; i < kTable; ++i)
-        next[i] = 0.25f * height_[(i + kTable - 1) % kTable] + 0.5f * height_[i] + 0.25f * height_[(i + 1) % kTable];
+        next[i] = 0.25f * height_[(i + kTable - 1) % kTable] + 0.5f * height_[i] +
+                  0.25f * height_[(i + 1) % kTable];
       height_ = next;
     }
     for (int i = 0; i < kTable; ++i) height_[i] = std::min(height_[i], limit[i] + 0.002f);
@@ -259,7 +266,8 @@ class Walk : public Animation {
     }
     const float yaw = Yaw(phi), roll = Roll(phi), c = std::cos(2 * kPi * phi);
     SetRotation(local, r_.spine, Rz(-0.8f * yaw) * Rx(-0.5f * roll) * Ry(2 * kDeg));
-    SetRotation(local, r_.chest, Rz(-0.8f * yaw) * Rx(-0.5f * roll) * Ry(bob * 1.0f * kDeg * std::cos(4 * kPi * phi)));
+    SetRotation(local, r_.chest,
+                Rz(-0.8f * yaw) * Rx(-0.5f * roll) * Ry(bob * 1.0f * kDeg * std::cos(4 * kPi * phi)));
     SetRotation(local, r_.neck, Rz(0.3f * yaw));
     SetRotation(local, r_.head, Rz(0.3f * yaw) * Ry(-2 * kDeg));
     const float swing = static_cast<float>(o_.arm_swing_deg) * kDeg;
@@ -274,8 +282,12 @@ class Walk : public Animation {
   static float Wrap(float phi) { return phi - std::floor(phi); }
   float AnkleY(int s) const { return r_.rest[static_cast<size_t>(r_.thigh[s])].translation().y(); }
   float Yaw(float phi) const { return -4 * kDeg * static_cast<float>(o_.bob) * std::cos(2 * kPi * phi); }
-  float Roll(float phi) const { return -3 * kDeg * static_cast<float>(o_.bob) * std::sin(2 * kPi * (phi - 0.55f)); }
-  float Sway(float phi) const { return 0.02f * static_cast<float>(o_.bob) * std::sin(2 * kPi * (phi - 0.05f)); }
+  float Roll(float phi) const {
+    return -3 * kDeg * static_cast<float>(o_.bob) * std::sin(2 * kPi * (phi - 0.55f));
+  }
+  float Sway(float phi) const {
+    return 0.02f * static_cast<float>(o_.bob) * std::sin(2 * kPi * (phi - 0.05f));
+  }
   M3 PelvisRotation(float phi) const { return Rz(Yaw(phi)) * Rx(Roll(phi)); }
 
   // Periodic Catmull-Rom through the pelvis height table.
@@ -285,10 +297,12 @@ class Walk : public Animation {
     const float t = u - std::floor(u);
     auto h = [&](int k) { return height_[static_cast<size_t>((k + kTable) % kTable)]; };
     const float p0 = h(i - 1), p1 = h(i), p2 = h(i + 1), p3 = h(i + 2);
-    return 0.5f * (2 * p1 + (-p0 + p2) * t + (2 * p0 - 5 * p1 + 4 * p2 - p3) * t * t + (-p0 + 3 * p1 - 3 * p2 + p3) * t * t * t);
+    return 0.5f * (2 * p1 + (-p0 + p2) * t + (2 * p0 - 5 * p1 + 4 * p2 - p3) * t * t +
+                   (-p0 + 3 * p1 - 3 * p2 + p3) * t * t * t);
   }
 
-  // A point of the foot's sole plane (x from the ankle at height 0) placed at `pivot` with pitch p: the ankle.
+  // A point of the foot's sole plane (x from the ankle at height 0) placed at `pivot` with pitch p: the
+  // ankle.
   FootState Pivot(float pivot_x, float q_x, float p) const {
     const float qz = -r_.ankle_h, c = std::cos(p), s = std::sin(p);
     return {pivot_x - (q_x * c - qz * s), -(q_x * s + qz * c), p, 0};
@@ -347,7 +361,8 @@ class Stand : public Animation {
     const M3 yaw = Rz(turn);
     const float shift = 0.018f * a * w_[0](t);
     const M3 pelvis_rot = yaw * Rx(-1.5f * kDeg * a * w_[0](t)) * Rz(1.5f * kDeg * a * w_[1](t));
-    const Affine pelvis = Pose(yaw * V3(0.005f * a * w_[1](t), shift, 0) + V3(0, 0, rest_z - 0.012f), pelvis_rot);
+    const Affine pelvis =
+        Pose(yaw * V3(0.005f * a * w_[1](t), shift, 0) + V3(0, 0, rest_z - 0.012f), pelvis_rot);
     (*local)[static_cast<size_t>(r_.pelvis)] = pelvis;
     for (int s = 0; s < 2; ++s) {
       const V3 ankle(0, r_.rest[static_cast<size_t>(r_.thigh[s])].translation().y(), r_.ankle_h);
@@ -402,14 +417,16 @@ class Sit : public Animation {
       const V3 level(std::cos(splay), std::sin(splay), 0);
       const V3 knee = hip + r_.thigh_len * forward;
       const float dz = knee.z() - r_.ankle_h;
-      const V3 shin = dz >= l2 ? V3(0, 0, -1) : V3(std::sqrt(l2 * l2 - dz * dz) / l2 * level - dz / l2 * V3::UnitZ());
+      const V3 shin =
+          dz >= l2 ? V3(0, 0, -1) : V3(std::sqrt(l2 * l2 - dz * dz) / l2 * level - dz / l2 * V3::UnitZ());
       SetLeg(r_, s, pelvis_rot, forward, shin, Rz(splay), 0, local);
     }
     const float breath = std::sin(2 * kPi * static_cast<float>(t) / 4.0f + breath_phase_);
     SetRotation(local, r_.spine, Ry(5 * kDeg + 0.3f * kDeg * breath));
     SetRotation(local, r_.chest, Ry(-0.5f * kDeg * breath));
     const float h = static_cast<float>(o_.head_amplitude);
-    const float nod = 8 * kDeg * h * head_[0](t), turn = 15 * kDeg * h * turn_(t), tilt = 3 * kDeg * h * head_[1](t);
+    const float nod = 8 * kDeg * h * head_[0](t), turn = 15 * kDeg * h * turn_(t),
+                tilt = 3 * kDeg * h * head_[1](t);
     SetRotation(local, r_.neck, Rz(0.4f * turn) * Ry(0.4f * nod));
     SetRotation(local, r_.head, Rz(0.6f * turn) * Ry(0.6f * nod) * Rx(tilt));
     const float g = static_cast<float>(o_.gesture_amplitude) * (0.65f + 0.35f * envelope_(t));
@@ -418,8 +435,9 @@ class Sit : public Animation {
       SetArm(r_, s, 8 * kDeg, 25 * kDeg + 12 * kDeg * g * w[0](t), 8 * kDeg * g * w[1](t),
              85 * kDeg + 25 * kDeg * g * w[2](t), local);
       const V3 axis = r_.rest[static_cast<size_t>(r_.hand[s])].translation().normalized();
-      SetRotation(local, r_.hand[s], Eigen::AngleAxisf(30 * kDeg * g * w[3](t), axis).toRotationMatrix() *
-                                         Eigen::AngleAxisf(20 * kDeg * g * w[1](t + 0.7), r_.elbow_axis[s]).toRotationMatrix());
+      SetRotation(local, r_.hand[s],
+                  Eigen::AngleAxisf(30 * kDeg * g * w[3](t), axis).toRotationMatrix() *
+                      Eigen::AngleAxisf(20 * kDeg * g * w[1](t + 0.7), r_.elbow_axis[s]).toRotationMatrix());
     }
   }
 

@@ -16,12 +16,12 @@
 namespace doe::sim {
 
 struct WalkOptions {
-  double speed = 1.2;           // walking speed the caller moves the person at along +x (m/s, 0.2..3)
-  double stride = 1.4;          // distance covered per full cycle of two steps (m, 0.3..2.5; limited by the legs)
-  double arm_swing_deg = 25;    // arm swing forward and back from hanging (degrees, 0..60)
-  double stance_fraction = 0.6; // part of the cycle each foot is on the ground (0.5..0.75)
-  double foot_lift = 0.05;      // extra ankle lift at mid-swing (m, 0..0.2)
-  double bob = 1.0;             // scale of the pelvis sway and rotations (0..2; the height bob follows the legs)
+  double speed = 1.2;   // walking speed the caller moves the person at along +x (m/s, 0.2..3)
+  double stride = 1.4;  // distance covered per full cycle of two steps (m, 0.3..2.5; limited by the legs)
+  double arm_swing_deg = 25;     // arm swing forward and back from hanging (degrees, 0..60)
+  double stance_fraction = 0.6;  // part of the cycle each foot is on the ground (0.5..0.75)
+  double foot_lift = 0.05;       // extra ankle lift at mid-swing (m, 0..0.2)
+  double bob = 1.0;  // scale of the pelvis sway and rotations (0..2; the height bob follows the legs)
   // Throws InputError naming the bad field and its value.
   void Check() const;
 };
@@ -46,12 +46,13 @@ struct StandOptions {
 std::unique_ptr<Animation> MakeStandAnimation(const Skeleton& skeleton, const StandOptions& options = {});
 
 struct SitOptions {
-  double seat_height = 0.46;      // height of the seat surface above the floor (m, 0.3..0.7)
-  double thigh_clearance = 0.08;  // height of the hip joints above the seat surface (m, 0..0.2), ~ thigh radius
-  double gesture_amplitude = 1.0; // scale of the hand, forearm and upper-arm gestures (0..3)
-  double head_amplitude = 1.0;    // scale of the head's nods and turns (0..3)
-  double talk_rate_hz = 0.7;      // typical rate of gestures and nods (Hz, 0.05..5)
-  uint64_t seed = 1;              // phases and rates of the gestures
+  double seat_height = 0.46;  // height of the seat surface above the floor (m, 0.3..0.7)
+  double thigh_clearance =
+      0.08;  // height of the hip joints above the seat surface (m, 0..0.2), ~ thigh radius
+  double gesture_amplitude = 1.0;  // scale of the hand, forearm and upper-arm gestures (0..3)
+  double head_amplitude = 1.0;     // scale of the head's nods and turns (0..3)
+  double talk_rate_hz = 0.7;       // typical rate of gestures and nods (Hz, 0.05..5)
+  uint64_t seed = 1;               // phases and rates of the gestures
   // Throws InputError naming the bad field and its value.
   void Check() const;
 };

@@ -4,11 +4,10 @@
 #include <array>
 #include <cmath>
 #include <functional>
-#include <string>
-#include <vector>
-
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
+#include <string>
+#include <vector>
 
 #include "core/error.h"
 #include "sim/procedural_textures.h"
@@ -35,19 +34,19 @@ struct Key {
 
 // A closed surface swept along a straight axis, with its joint chain and the material at each point.
 struct Sweep {
-  V3 origin, axis, e1;               // axis point at d = 0, unit axis, unit e1 (e2 = axis x e1)
-  std::vector<Key> keys;             // increasing d, keys[0].d = 0
-  float cap0 = 0, cap1 = 0;          // lengths of the rounded caps before d = 0 and after the last key
-  float exponent = 2;                // superellipse exponent (2 = ellipse, larger = boxier)
-  int segments = 16, rings = 16;     // around the axis, and rings along the keyed body
-  int cap_rings = 4;                 // rings on each cap (excluding the pole)
-  std::vector<int> chain;            // joints along the axis
-  std::vector<float> bounds, widths; // weight boundaries between chain[k] and chain[k+1], half-widths
+  V3 origin, axis, e1;                // axis point at d = 0, unit axis, unit e1 (e2 = axis x e1)
+  std::vector<Key> keys;              // increasing d, keys[0].d = 0
+  float cap0 = 0, cap1 = 0;           // lengths of the rounded caps before d = 0 and after the last key
+  float exponent = 2;                 // superellipse exponent (2 = ellipse, larger = boxier)
+  int segments = 16, rings = 16;      // around the axis, and rings along the keyed body
+  int cap_rings = 4;                  // rings on each cap (excluding the pole)
+  std::vector<int> chain;             // joints along the axis
+  std::vector<float> bounds, widths;  // weight boundaries between chain[k] and chain[k+1], half-widths
   std::function<Material(float d, float theta)> material;
 };
 
 struct Ring {
-  float d;        // axial parameter (outside [0, length] on the caps)
+  float d;  // axial parameter (outside [0, length] on the caps)
   V3 centre;
   float r1, r2;   // half-axes (0 at a pole)
   float arc = 0;  // arc length along the profile from the start pole
@@ -113,7 +112,8 @@ std::vector<Ring> MakeRings(const Sweep& s) {
 V3 RingPoint(const Sweep& s, const Ring& r, int j) {
   const float theta = 2.0f * kPi * static_cast<float>(j % s.segments) / static_cast<float>(s.segments);
   const float c = std::cos(theta), sn = std::sin(theta), e = 2.0f / s.exponent;
-  const float a = std::copysign(std::pow(std::abs(c), e), c), b = std::copysign(std::pow(std::abs(sn), e), sn);
+  const float a = std::copysign(std::pow(std::abs(c), e), c),
+              b = std::copysign(std::pow(std::abs(sn), e), sn);
   const V3 e2 = s.axis.cross(s.e1);
   return r.centre + a * r.r1 * s.e1 + b * r.r2 * e2;
 }
@@ -165,8 +165,9 @@ void AppendSweep(const Sweep& s, const std::vector<Ring>& rings, const Region& r
   add(rings[0].centre, uv(0.5f, 0), rings[0].d);
   for (int i = 1; i < n - 1; ++i)
     for (int j = 0; j <= S; ++j)
-      add(RingPoint(s, rings[static_cast<size_t>(i)], j), uv(static_cast<float>(j) / static_cast<float>(S),
-          rings[static_cast<size_t>(i)].arc), rings[static_cast<size_t>(i)].d);
+      add(RingPoint(s, rings[static_cast<size_t>(i)], j),
+          uv(static_cast<float>(j) / static_cast<float>(S), rings[static_cast<size_t>(i)].arc),
+          rings[static_cast<size_t>(i)].d);
   add(rings.back().centre, uv(0.5f, total), rings.back().d);
   const int last = static_cast<int>(b.positions.size()) - 1;
   auto at = [&](int i, int j) { return base + 1 + (i - 1) * (S + 1) + j; };
@@ -199,12 +200,13 @@ void ComputeNormals(TriangleMesh* mesh) {
   };
   std::sort(order.begin(), order.end(), less);
   for (size_t i = 0; i < n; ++i)
-    canon[order[i]] = i > 0 && mesh->positions[order[i]] == mesh->positions[order[i - 1]] ? canon[order[i - 1]]
-                                                                                           : order[i];
+    canon[order[i]] =
+        i > 0 && mesh->positions[order[i]] == mesh->positions[order[i - 1]] ? canon[order[i - 1]] : order[i];
   std::vector<V3> sum(n, V3::Zero());
   for (const auto& t : mesh->triangles) {
     const V3& a = mesh->positions[static_cast<size_t>(t[0])];
-    const V3 f = (mesh->positions[static_cast<size_t>(t[1])] - a).cross(mesh->positions[static_cast<size_t>(t[2])] - a);
+    const V3 f = (mesh->positions[static_cast<size_t>(t[1])] - a)
+                     .cross(mesh->positions[static_cast<size_t>(t[2])] - a);
     for (int k = 0; k < 3; ++k) sum[canon[static_cast<size_t>(t[k])]] += f;
   }
   mesh->normals.resize(n);
@@ -235,8 +237,13 @@ Outfit MakeOutfit(uint64_t seed, float scale) {
   const cv::Size size(kTile, kTile);
   o.shirt_style = rng.Int(0, 3);
   FabricOptions shirt;
-  shirt.rgb = Pick(rng, {{0.75f, 0.15f, 0.15f}, {0.2f, 0.35f, 0.65f}, {0.85f, 0.85f, 0.8f}, {0.25f, 0.5f, 0.3f},
-                         {0.9f, 0.7f, 0.2f}, {0.45f, 0.25f, 0.55f}, {0.15f, 0.15f, 0.18f}});
+  shirt.rgb = Pick(rng, {{0.75f, 0.15f, 0.15f},
+                         {0.2f, 0.35f, 0.65f},
+                         {0.85f, 0.85f, 0.8f},
+                         {0.25f, 0.5f, 0.3f},
+                         {0.9f, 0.7f, 0.2f},
+                         {0.45f, 0.25f, 0.55f},
+                         {0.15f, 0.15f, 0.18f}});
   shirt.rgb2 = (shirt.rgb * 0.75f).cwiseMin(1.0f);
   shirt.thread_px = 2;
   if (o.shirt_style == 1) {
@@ -248,20 +255,21 @@ Outfit MakeOutfit(uint64_t seed, float scale) {
   o.sleeve = (rng.Chance(0.5) ? 0.2f : 0.53f) * scale;
   o.tiles[kShirt] = FabricTexture(size, rng.Next(), shirt);
   FabricOptions trousers;
-  trousers.rgb = Pick(rng, {{0.16f, 0.24f, 0.42f}, {0.62f, 0.55f, 0.4f}, {0.12f, 0.12f, 0.13f}, {0.35f, 0.36f, 0.38f}});
+  trousers.rgb =
+      Pick(rng, {{0.16f, 0.24f, 0.42f}, {0.62f, 0.55f, 0.4f}, {0.12f, 0.12f, 0.13f}, {0.35f, 0.36f, 0.38f}});
   trousers.rgb2 = (trousers.rgb * 1.35f).cwiseMin(1.0f);
   trousers.thread_px = 2;
   trousers.twill = true;
   o.tiles[kTrousers] = FabricTexture(size, rng.Next(), trousers);
-  const Eigen::Vector3f skin = Pick(rng, {{0.92f, 0.76f, 0.65f}, {0.8f, 0.6f, 0.46f}, {0.6f, 0.42f, 0.3f},
-                                          {0.4f, 0.27f, 0.19f}});
+  const Eigen::Vector3f skin =
+      Pick(rng, {{0.92f, 0.76f, 0.65f}, {0.8f, 0.6f, 0.46f}, {0.6f, 0.42f, 0.3f}, {0.4f, 0.27f, 0.19f}});
   NoiseOptions n;
   n.rgb_a = skin * 0.9f;
   n.rgb_b = (skin * 1.04f).cwiseMin(1.0f);
   n.cells = 16;
   o.tiles[kSkin] = NoiseTexture(size, rng.Next(), n);
-  const Eigen::Vector3f hair = Pick(rng, {{0.08f, 0.06f, 0.05f}, {0.3f, 0.2f, 0.1f}, {0.6f, 0.45f, 0.25f},
-                                          {0.5f, 0.5f, 0.5f}});
+  const Eigen::Vector3f hair =
+      Pick(rng, {{0.08f, 0.06f, 0.05f}, {0.3f, 0.2f, 0.1f}, {0.6f, 0.45f, 0.25f}, {0.5f, 0.5f, 0.5f}});
   n.rgb_a = hair * 0.5f;
   n.rgb_b = (hair * 1.5f + Eigen::Vector3f::Constant(0.05f)).cwiseMin(1.0f);
   n.cells = 32;
@@ -311,7 +319,8 @@ void PaintRegion(const Sweep& s, const std::vector<Ring>& rings, const Region& r
       const Material mat = s.material(d, theta);
       const int ax = reg.x + x, ay = reg.y + y;
       cv::Vec3b c = o.tiles[mat].at<cv::Vec3b>(ay % kTile, ax % kTile);
-      if (mat == kShirt && o.shirt_style == 2 && std::fmod(d + 10.0f, o.stripe_period) < 0.4f * o.stripe_period)
+      if (mat == kShirt && o.shirt_style == 2 &&
+          std::fmod(d + 10.0f, o.stripe_period) < 0.4f * o.stripe_period)
         for (int k = 0; k < 3; ++k)
           c[k] = static_cast<uchar>(0.25f * c[k] + 0.75f * 255.0f * o.stripe_rgb[2 - k]);
       atlas->at<cv::Vec3b>(ay, ax) = c;
@@ -342,7 +351,7 @@ void HumanoidOptions::Check() const {
 SkinnedMesh MakeProceduralHumanoid(const HumanoidOptions& options) {
   options.Check();
   const float s = static_cast<float>(options.height / 1.75);  // lengths
-  const float g = s * static_cast<float>(options.build);       // girths
+  const float g = s * static_cast<float>(options.build);      // girths
   const float b = static_cast<float>(options.build);
   const int q = options.detail;
   SkinnedMesh m;
@@ -396,10 +405,16 @@ SkinnedMesh MakeProceduralHumanoid(const HumanoidOptions& options) {
     t.origin = V3(0, 0, 0.90f * s);
     t.axis = up;
     t.e1 = back;
-    const std::array<std::array<float, 4>, 10> k = {{{0.90f, 0.115f, 0.175f, -0.015f}, {0.98f, 0.11f, 0.168f, -0.01f},
-        {1.06f, 0.097f, 0.148f, 0.0f}, {1.18f, 0.105f, 0.16f, 0.01f}, {1.31f, 0.112f, 0.175f, 0.01f},
-        {1.40f, 0.1f, 0.19f, -0.005f}, {1.45f, 0.085f, 0.15f, -0.01f}, {1.48f, 0.058f, 0.075f, -0.005f},
-        {1.50f, 0.052f, 0.055f, 0.0f}, {1.555f, 0.05f, 0.05f, 0.0f}}};
+    const std::array<std::array<float, 4>, 10> k = {{{0.90f, 0.115f, 0.175f, -0.015f},
+                                                     {0.98f, 0.11f, 0.168f, -0.01f},
+                                                     {1.06f, 0.097f, 0.148f, 0.0f},
+                                                     {1.18f, 0.105f, 0.16f, 0.01f},
+                                                     {1.31f, 0.112f, 0.175f, 0.01f},
+                                                     {1.40f, 0.1f, 0.19f, -0.005f},
+                                                     {1.45f, 0.085f, 0.15f, -0.01f},
+                                                     {1.48f, 0.058f, 0.075f, -0.005f},
+                                                     {1.50f, 0.052f, 0.055f, 0.0f},
+                                                     {1.555f, 0.05f, 0.05f, 0.0f}}};
     for (const auto& r : k) t.keys.push_back({(r[0] - 0.90f) * s, r[1] * g, r[2] * g, V3(r[3] * s, 0, 0)});
     t.cap0 = 0.065f * s;
     t.cap1 = 0.03f * s;
@@ -422,8 +437,11 @@ SkinnedMesh MakeProceduralHumanoid(const HumanoidOptions& options) {
     h.origin = V3(0, 0, 1.545f * s);
     h.axis = up;
     h.e1 = back;
-    const std::array<std::array<float, 4>, 5> k = {{{1.545f, 0.06f, 0.05f, 0.03f}, {1.58f, 0.085f, 0.068f, 0.015f},
-        {1.63f, 0.098f, 0.077f, 0.01f}, {1.68f, 0.1f, 0.08f, 0.0f}, {1.72f, 0.085f, 0.07f, -0.005f}}};
+    const std::array<std::array<float, 4>, 5> k = {{{1.545f, 0.06f, 0.05f, 0.03f},
+                                                    {1.58f, 0.085f, 0.068f, 0.015f},
+                                                    {1.63f, 0.098f, 0.077f, 0.01f},
+                                                    {1.68f, 0.1f, 0.08f, 0.0f},
+                                                    {1.72f, 0.085f, 0.07f, -0.005f}}};
     const float hg = s * (0.85f + 0.15f * b);
     for (const auto& r : k) h.keys.push_back({(r[0] - 1.545f) * s, r[1] * hg, r[2] * hg, V3(r[3] * s, 0, 0)});
     h.cap0 = 0.025f * s;
@@ -433,7 +451,7 @@ SkinnedMesh MakeProceduralHumanoid(const HumanoidOptions& options) {
     h.cap_rings = 2 * q;
     h.chain = {head};
     h.material = [s](float d, float theta) {
-      const float f = (d / s + 0.025f) / 0.205f;  // 0 at the chin, 1 at the crown
+      const float f = (d / s + 0.025f) / 0.205f;          // 0 at the chin, 1 at the crown
       const float front = 0.5f - 0.5f * std::cos(theta);  // 0 back, 1 face
       return f > 0.32f + 0.5f * front * front ? kHair : kSkin;
     };
@@ -445,10 +463,18 @@ SkinnedMesh MakeProceduralHumanoid(const HumanoidOptions& options) {
     a.origin = at[static_cast<size_t>(upper[side])];
     a.axis = V3(0, sy * std::sin(kArmAngle), -std::cos(kArmAngle));
     a.e1 = back;
-    const std::array<std::array<float, 3>, 12> k = {{{0.0f, 0.05f, 0.05f}, {0.05f, 0.048f, 0.05f},
-        {0.15f, 0.042f, 0.04f}, {0.28f, 0.036f, 0.036f}, {0.30f, 0.036f, 0.037f}, {0.36f, 0.038f, 0.04f},
-        {0.50f, 0.03f, 0.025f}, {0.555f, 0.026f, 0.022f}, {0.60f, 0.045f, 0.018f}, {0.66f, 0.047f, 0.016f},
-        {0.70f, 0.04f, 0.013f}, {0.72f, 0.035f, 0.011f}}};
+    const std::array<std::array<float, 3>, 12> k = {{{0.0f, 0.05f, 0.05f},
+                                                     {0.05f, 0.048f, 0.05f},
+                                                     {0.15f, 0.042f, 0.04f},
+                                                     {0.28f, 0.036f, 0.036f},
+                                                     {0.30f, 0.036f, 0.037f},
+                                                     {0.36f, 0.038f, 0.04f},
+                                                     {0.50f, 0.03f, 0.025f},
+                                                     {0.555f, 0.026f, 0.022f},
+                                                     {0.60f, 0.045f, 0.018f},
+                                                     {0.66f, 0.047f, 0.016f},
+                                                     {0.70f, 0.04f, 0.013f},
+                                                     {0.72f, 0.035f, 0.011f}}};
     for (const auto& r : k) {
       const float girth = r[0] > 0.57f ? s * (0.9f + 0.1f * b) : g;  // hands grow less with build
       a.keys.push_back({r[0] * s, r[1] * girth, r[2] * girth, V3::Zero()});
@@ -470,10 +496,16 @@ SkinnedMesh MakeProceduralHumanoid(const HumanoidOptions& options) {
     l.origin = at[static_cast<size_t>(thigh[side])];
     l.axis = -up;
     l.e1 = back;
-    const std::array<std::array<float, 4>, 10> k = {{{0.0f, 0.08f, 0.08f, 0}, {0.10f, 0.077f, 0.08f, 0},
-        {0.25f, 0.066f, 0.068f, 0}, {0.37f, 0.055f, 0.055f, 0}, {0.41f, 0.052f, 0.05f, -0.005f},
-        {0.48f, 0.055f, 0.052f, 0.01f}, {0.55f, 0.058f, 0.053f, 0.015f}, {0.70f, 0.04f, 0.04f, 0.005f},
-        {0.80f, 0.034f, 0.034f, 0}, {0.83f, 0.033f, 0.033f, 0}}};
+    const std::array<std::array<float, 4>, 10> k = {{{0.0f, 0.08f, 0.08f, 0},
+                                                     {0.10f, 0.077f, 0.08f, 0},
+                                                     {0.25f, 0.066f, 0.068f, 0},
+                                                     {0.37f, 0.055f, 0.055f, 0},
+                                                     {0.41f, 0.052f, 0.05f, -0.005f},
+                                                     {0.48f, 0.055f, 0.052f, 0.01f},
+                                                     {0.55f, 0.058f, 0.053f, 0.015f},
+                                                     {0.70f, 0.04f, 0.04f, 0.005f},
+                                                     {0.80f, 0.034f, 0.034f, 0},
+                                                     {0.83f, 0.033f, 0.033f, 0}}};
     for (const auto& r : k) l.keys.push_back({r[0] * s, r[1] * g, r[2] * g, V3(-r[3] * s, 0, 0)});
     l.cap0 = 0.08f * g;
     l.cap1 = 0.035f * s;
@@ -494,8 +526,11 @@ SkinnedMesh MakeProceduralHumanoid(const HumanoidOptions& options) {
     f.e1 = -up;
     f.exponent = 3.0f;
     const float w = s * (0.9f + 0.1f * b);
-    const std::array<std::array<float, 3>, 5> k = {{{-0.035f, 0.045f, 0.037f}, {0.0f, 0.055f, 0.042f},
-        {0.06f, 0.045f, 0.047f}, {0.13f, 0.028f, 0.05f}, {0.16f, 0.022f, 0.047f}}};
+    const std::array<std::array<float, 3>, 5> k = {{{-0.035f, 0.045f, 0.037f},
+                                                    {0.0f, 0.055f, 0.042f},
+                                                    {0.06f, 0.045f, 0.047f},
+                                                    {0.13f, 0.028f, 0.05f},
+                                                    {0.16f, 0.022f, 0.047f}}};
     for (const auto& r : k) f.keys.push_back({(r[0] + 0.035f) * s, r[1] * s, r[2] * w, V3(0, 0, r[1] * s)});
     f.cap0 = 0.03f * s;
     f.cap1 = 0.035f * s;
@@ -517,14 +552,17 @@ SkinnedMesh MakeProceduralHumanoid(const HumanoidOptions& options) {
     float circumference = 0;
     for (const Ring& r : rings.back()) {
       const float h = std::pow((r.r1 - r.r2) / std::max(1e-6f, r.r1 + r.r2), 2.0f);
-      circumference = std::max(circumference, kPi * (r.r1 + r.r2) * (1 + 3 * h / (10 + std::sqrt(4 - 3 * h))));
+      circumference =
+          std::max(circumference, kPi * (r.r1 + r.r2) * (1 + 3 * h / (10 + std::sqrt(4 - 3 * h))));
     }
-    regions[p].w = std::min(kAtlasWidth - 2 * kPad, static_cast<int>(std::ceil(circumference * kTexelsPerMetre)));
+    regions[p].w =
+        std::min(kAtlasWidth - 2 * kPad, static_cast<int>(std::ceil(circumference * kTexelsPerMetre)));
     regions[p].h = static_cast<int>(std::ceil(rings.back().back().arc * kTexelsPerMetre));
   }
   std::vector<size_t> order(parts.size());
   for (size_t p = 0; p < order.size(); ++p) order[p] = p;
-  std::stable_sort(order.begin(), order.end(), [&](size_t x, size_t y) { return regions[x].h > regions[y].h; });
+  std::stable_sort(order.begin(), order.end(),
+                   [&](size_t x, size_t y) { return regions[x].h > regions[y].h; });
   int cx = 0, cy = 0, shelf = 0;
   for (size_t p : order) {
     Region& r = regions[p];
@@ -574,7 +612,8 @@ SkinnedMesh MakeProceduralHumanoid(const HumanoidOptions& options) {
       const int ew = std::max(3, static_cast<int>(0.016f * s * kTexelsPerMetre)), eh = std::max(2, ew / 2);
       cv::ellipse(atlas, eye, {ew, eh}, 0, 0, 360, white, -1, cv::LINE_AA);
       cv::circle(atlas, eye, eh, dark, -1, cv::LINE_AA);
-      cv::line(atlas, eye + cv::Point(-ew, 2 * eh + 2), eye + cv::Point(ew, 2 * eh + 3), dark, 3, cv::LINE_AA);
+      cv::line(atlas, eye + cv::Point(-ew, 2 * eh + 2), eye + cv::Point(ew, 2 * eh + 3), dark, 3,
+               cv::LINE_AA);
     }
     const cv::Point mouth = RegionPixel(rs, r, 0.045f * s, kPi);
     const int mw = static_cast<int>(0.022f * s * kTexelsPerMetre);

@@ -6,13 +6,12 @@
 #include <chrono>
 #include <cmath>
 #include <map>
-#include <set>
-#include <tuple>
-#include <vector>
-
 #include <opencv2/core.hpp>
 #include <opencv2/features2d.hpp>
 #include <opencv2/imgproc.hpp>
+#include <set>
+#include <tuple>
+#include <vector>
 
 #include "core/error.h"
 #include "sim/human_motion.h"
@@ -72,9 +71,10 @@ TEST(Humanoid, TriangleCountSkinAndMeshAreWellFormed) {
   EXPECT_GE(m.bind.triangle_count(), 15000u);
   EXPECT_LE(m.bind.triangle_count(), 25000u);
   EXPECT_EQ(m.skeleton.size(), 21u);
-  for (const char* n : {"pelvis", "spine", "chest", "neck", "head", "clavicle_l", "upper_arm_l", "forearm_l", "hand_l",
-                        "clavicle_r", "upper_arm_r", "forearm_r", "hand_r", "thigh_l", "shin_l", "foot_l", "toe_l",
-                        "thigh_r", "shin_r", "foot_r", "toe_r"})
+  for (const char* n :
+       {"pelvis",    "spine",  "chest",      "neck",        "head",      "clavicle_l", "upper_arm_l",
+        "forearm_l", "hand_l", "clavicle_r", "upper_arm_r", "forearm_r", "hand_r",     "thigh_l",
+        "shin_l",    "foot_l", "toe_l",      "thigh_r",     "shin_r",    "foot_r",     "toe_r"})
     EXPECT_GE(m.skeleton.Find(n), 0) << n;
   for (const auto& uv : m.bind.uvs) {
     ASSERT_GE(uv.x(), 0.0f);
@@ -84,8 +84,8 @@ TEST(Humanoid, TriangleCountSkinAndMeshAreWellFormed) {
   }
   RecordProperty("triangles", static_cast<int>(m.bind.triangle_count()));
   RecordProperty("vertices", static_cast<int>(m.bind.vertex_count()));
-  std::printf("humanoid: %zu triangles, %zu vertices, atlas %dx%d\n", m.bind.triangle_count(), m.bind.vertex_count(),
-              m.texture->width(), m.texture->height());
+  std::printf("humanoid: %zu triangles, %zu vertices, atlas %dx%d\n", m.bind.triangle_count(),
+              m.bind.vertex_count(), m.texture->width(), m.texture->height());
   // Detail levels scale the triangle count.
   HumanoidOptions coarse;
   coarse.detail = 1;
@@ -148,7 +148,8 @@ TEST(Humanoid, SurfaceIsClosedWhenWeldedByPosition) {
   int inward = 0;
   for (size_t v = 0; v < m.bind.positions.size(); ++v) {
     const V3& p = m.bind.positions[v];
-    if (p.z() > 1.1f && p.z() < 1.3f && std::abs(p.y()) < 0.12f && m.bind.normals[v].dot(V3(p.x(), p.y(), 0)) < 0)
+    if (p.z() > 1.1f && p.z() < 1.3f && std::abs(p.y()) < 0.12f &&
+        m.bind.normals[v].dot(V3(p.x(), p.y(), 0)) < 0)
       ++inward;
   }
   EXPECT_EQ(inward, 0);
@@ -165,8 +166,10 @@ TEST(Humanoid, RotatingTheLeftForearmMovesOnlyItsVertices) {
   int moved = 0, wrong = 0;
   for (size_t v = 0; v < out.positions.size(); ++v) {
     const float d = (out.positions[v] - m.bind.positions[v]).norm();
-    if (WeightOn(m, v, moving) == 0) wrong += d > 1e-6f;
-    else moved += d > 1e-3f;
+    if (WeightOn(m, v, moving) == 0)
+      wrong += d > 1e-6f;
+    else
+      moved += d > 1e-3f;
   }
   EXPECT_EQ(wrong, 0);
   EXPECT_GT(moved, 500);
@@ -191,9 +194,12 @@ cv::Mat Splat(const TriangleMesh& mesh, const Texture& texture, float pixel, cv:
   const int w = static_cast<int>((y1 - y0) / pixel) + 41, h = static_cast<int>((z1 - z0) / pixel) + 41;
   cv::Mat image(h, w, CV_8UC1, cv::Scalar(90)), depth(h, w, CV_32F, cv::Scalar(-1e9f));
   *silhouette = cv::Mat::zeros(h, w, CV_8UC1);
-  auto px = [&](const V3& p) { return Eigen::Vector2f((p.y() - y0) / pixel + 20, (z1 - p.z()) / pixel + 20); };
+  auto px = [&](const V3& p) {
+    return Eigen::Vector2f((p.y() - y0) / pixel + 20, (z1 - p.z()) / pixel + 20);
+  };
   for (const auto& t : mesh.triangles) {
-    const size_t i0 = static_cast<size_t>(t[0]), i1 = static_cast<size_t>(t[1]), i2 = static_cast<size_t>(t[2]);
+    const size_t i0 = static_cast<size_t>(t[0]), i1 = static_cast<size_t>(t[1]),
+                 i2 = static_cast<size_t>(t[2]);
     const Eigen::Vector2f a = px(mesh.positions[i0]), b = px(mesh.positions[i1]), c = px(mesh.positions[i2]);
     const float area = (b - a).x() * (c - a).y() - (b - a).y() * (c - a).x();
     if (std::abs(area) < 1e-9f) continue;
@@ -208,14 +214,16 @@ cv::Mat Splat(const TriangleMesh& mesh, const Texture& texture, float pixel, cv:
         const float l2 = ((a - c).x() * (q - c).y() - (a - c).y() * (q - c).x()) / area;
         const float l3 = 1 - l1 - l2;
         if (l1 < 0 || l2 < 0 || l3 < 0) continue;
-        const float d = l1 * mesh.positions[i0].x() + l2 * mesh.positions[i1].x() + l3 * mesh.positions[i2].x();
+        const float d =
+            l1 * mesh.positions[i0].x() + l2 * mesh.positions[i1].x() + l3 * mesh.positions[i2].x();
         if (d <= depth.at<float>(y, x)) continue;
         depth.at<float>(y, x) = d;
         const Eigen::Vector2f uv = l1 * mesh.uvs[i0] + l2 * mesh.uvs[i1] + l3 * mesh.uvs[i2];
         const V3 n = (l1 * mesh.normals[i0] + l2 * mesh.normals[i1] + l3 * mesh.normals[i2]).normalized();
         const V3 rgb = texture.Sample(uv, pixel * 450.0f / static_cast<float>(texture.width()));
         const float shade = 0.45f + 0.55f * std::max(0.0f, n.x());
-        image.at<uchar>(y, x) = cv::saturate_cast<uchar>(255 * shade * (0.3f * rgb.x() + 0.59f * rgb.y() + 0.11f * rgb.z()));
+        image.at<uchar>(y, x) =
+            cv::saturate_cast<uchar>(255 * shade * (0.3f * rgb.x() + 0.59f * rgb.y() + 0.11f * rgb.z()));
         silhouette->at<uchar>(y, x) = 255;
       }
   }
@@ -242,8 +250,8 @@ TEST(Humanoid, OrbFindsFeaturesOnThePerson) {
       cv::Mat silhouette;
       const cv::Mat image = Splat(m.bind, *m.texture, distance / 525.0f, &silhouette);
       const int n = OrbInside(image, silhouette);
-      std::printf("seed %d at %.0f m: %d ORB features on the person (%dx%d px)\n", static_cast<int>(seed), distance, n,
-                  image.cols, image.rows);
+      std::printf("seed %d at %.0f m: %d ORB features on the person (%dx%d px)\n", static_cast<int>(seed),
+                  distance, n, image.cols, image.rows);
       EXPECT_GE(n, distance < 2.5f ? 40 : 20) << "seed " << seed << " at " << distance << " m";
     }
   }
@@ -279,14 +287,62 @@ TEST(Humanoid, BadOptionsAreInputErrors) {
   ExpectInputError(make([](HumanoidOptions& o) { o.build = 2.0; }), "build", "2.0");
   ExpectInputError(make([](HumanoidOptions& o) { o.detail = 0; }), "detail", "0");
   const Skeleton& sk = Default().skeleton;
-  ExpectInputError([&] { WalkOptions w; w.speed = -1; MakeWalkAnimation(sk, w); }, "speed", "-1");
-  ExpectInputError([&] { WalkOptions w; w.stride = 3; MakeWalkAnimation(sk, w); }, "stride", "3");
-  ExpectInputError([&] { WalkOptions w; w.stride = 2.4; MakeWalkAnimation(sk, w); }, "stride", "2.4");
-  ExpectInputError([&] { WalkOptions w; w.arm_swing_deg = 90; MakeWalkAnimation(sk, w); }, "arm_swing_deg", "90");
-  ExpectInputError([&] { StandOptions s; s.turn_deg_per_s = 400; MakeStandAnimation(sk, s); }, "turn_deg_per_s", "400");
-  ExpectInputError([&] { SitOptions s; s.seat_height = 0.1; MakeSitAnimation(sk, s); }, "seat_height", "0.1");
-  ExpectInputError([&] { SitOptions s; s.gesture_amplitude = -1; MakeSitAnimation(sk, s); }, "gesture_amplitude", "-1");
-  ExpectInputError([&] { SitOptions s; s.talk_rate_hz = 0; MakeSitAnimation(sk, s); }, "talk_rate_hz", "0");
+  ExpectInputError(
+      [&] {
+        WalkOptions w;
+        w.speed = -1;
+        MakeWalkAnimation(sk, w);
+      },
+      "speed", "-1");
+  ExpectInputError(
+      [&] {
+        WalkOptions w;
+        w.stride = 3;
+        MakeWalkAnimation(sk, w);
+      },
+      "stride", "3");
+  ExpectInputError(
+      [&] {
+        WalkOptions w;
+        w.stride = 2.4;
+        MakeWalkAnimation(sk, w);
+      },
+      "stride", "2.4");
+  ExpectInputError(
+      [&] {
+        WalkOptions w;
+        w.arm_swing_deg = 90;
+        MakeWalkAnimation(sk, w);
+      },
+      "arm_swing_deg", "90");
+  ExpectInputError(
+      [&] {
+        StandOptions s;
+        s.turn_deg_per_s = 400;
+        MakeStandAnimation(sk, s);
+      },
+      "turn_deg_per_s", "400");
+  ExpectInputError(
+      [&] {
+        SitOptions s;
+        s.seat_height = 0.1;
+        MakeSitAnimation(sk, s);
+      },
+      "seat_height", "0.1");
+  ExpectInputError(
+      [&] {
+        SitOptions s;
+        s.gesture_amplitude = -1;
+        MakeSitAnimation(sk, s);
+      },
+      "gesture_amplitude", "-1");
+  ExpectInputError(
+      [&] {
+        SitOptions s;
+        s.talk_rate_hz = 0;
+        MakeSitAnimation(sk, s);
+      },
+      "talk_rate_hz", "0");
   Skeleton broken = sk;
   broken.names[static_cast<size_t>(broken.Find("shin_l"))] = "calf_l";
   ExpectInputError([&] { MakeWalkAnimation(broken, {}); }, "skeleton", "shin_l");
@@ -306,7 +362,8 @@ TEST(Humanoid, SkinTime) {
   const double ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count() / frames;
   RecordProperty("skin_ms_per_frame", std::to_string(ms));
-  std::printf("LocalPose + ForwardKinematics + Skin: %.3f ms per frame (%zu vertices)\n", ms, m.bind.vertex_count());
+  std::printf("LocalPose + ForwardKinematics + Skin: %.3f ms per frame (%zu vertices)\n", ms,
+              m.bind.vertex_count());
 }
 
 // ---- Motions ------------------------------------------------------------------------------------
@@ -374,8 +431,10 @@ TEST(Walk, StanceFootDoesNotSlideAndSwingFootLifts) {
           swing_low = std::min(swing_low, contact);
         }
       }
-      std::printf("walk %.1f m/s stride %.1f side %d: stance sole speed <= %.3f m/s, lowest %.4f m, swing "
-                  "clearance %.3f m\n", speed, stride, side, worst, lowest, swing_low);
+      std::printf(
+          "walk %.1f m/s stride %.1f side %d: stance sole speed <= %.3f m/s, lowest %.4f m, swing "
+          "clearance %.3f m\n",
+          speed, stride, side, worst, lowest, swing_low);
       EXPECT_LT(worst, 0.1 * speed) << speed << " " << side;
       EXPECT_LT(highest_contact, 0.004f) << "stance foot off the ground";
       EXPECT_GT(lowest, -0.005f) << "foot below the floor";
@@ -415,7 +474,8 @@ TEST(Stand, IdleIsSubtleFeetStayAndTurningTurns) {
   float body = 0, feet = 0;
   for (double t = 0; t < 10; t += 0.2) {
     const TriangleMesh cur = Posed(m, *stand, t);
-    for (size_t v = 0; v < cur.positions.size(); ++v) body = std::max(body, (cur.positions[v] - first.positions[v]).norm());
+    for (size_t v = 0; v < cur.positions.size(); ++v)
+      body = std::max(body, (cur.positions[v] - first.positions[v]).norm());
     for (size_t v : sole) feet = std::max(feet, (cur.positions[v] - first.positions[v]).norm());
   }
   std::printf("stand: body moves up to %.3f m, soles %.4f m over 10 s\n", body, feet);
@@ -427,7 +487,8 @@ TEST(Stand, IdleIsSubtleFeetStayAndTurningTurns) {
   auto turning = MakeStandAnimation(m.skeleton, o);
   AffineVector local;
   turning->LocalPose(2.0, &local);
-  const V3 forward = ForwardKinematics(m.skeleton, local)[static_cast<size_t>(m.skeleton.Find("pelvis"))].linear().col(0);
+  const V3 forward =
+      ForwardKinematics(m.skeleton, local)[static_cast<size_t>(m.skeleton.Find("pelvis"))].linear().col(0);
   EXPECT_NEAR(std::atan2(forward.y(), forward.x()) * 180 / M_PI, 90.0, 4.0);
 }
 
@@ -450,11 +511,13 @@ TEST(Sit, TorsoAlmostStillHandsGestureAndPlacement) {
         if (WeightOn(m, v, hands) > 0.999f) hand_move = std::max(hand_move, d);
       }
     }
-    std::printf("sit amplitude %.0f: torso %.4f m, hands %.3f m, any vertex %.3f m over 5 s\n", amplitude, torso_move,
-                hand_move, all_move);
+    std::printf("sit amplitude %.0f: torso %.4f m, hands %.3f m, any vertex %.3f m over 5 s\n", amplitude,
+                torso_move, hand_move, all_move);
     EXPECT_LT(torso_move, 0.015f);
-    if (amplitude > 0) EXPECT_GT(hand_move, 0.05f);
-    else EXPECT_LT(all_move, 0.01f);
+    if (amplitude > 0)
+      EXPECT_GT(hand_move, 0.05f);
+    else
+      EXPECT_LT(all_move, 0.01f);
   }
   // Placement: hip joints at seat height + clearance, thighs horizontal, feet on the floor.
   o.seat_height = 0.45;
