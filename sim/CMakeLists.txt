@@ -2,6 +2,7 @@
 # Depends on core only; sim and filter never include each other.
 doe_add_library(sim
   SOURCES
+    actors.cc
     camera_motion.cc
     detector.cc
     human_motion.cc

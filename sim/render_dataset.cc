@@ -16,6 +16,8 @@
 #include "core/image.h"
 #include "core/text.h"
 #include "core/tum_dataset.h"
+#include "sim/actors.h"
+#include "sim/detector.h"
 #include "sim/embree_renderer.h"
 #include "sim/world_builder.h"
 
@@ -75,6 +77,63 @@ std::string ManifestJson(const SceneDescription& scene, const RenderDatasetOptio
   return manifest.dump(2) + "\n";
 }
 
+// 255 where the surface seen moved more than `threshold` metres since the previous frame.
+cv::Mat MovingMask(const cv::Mat3f& displacement, float threshold) {
+  cv::Mat mask(displacement.size(), CV_8UC1);
+  const float squared = threshold * threshold;
+  for (int y = 0; y < displacement.rows; ++y) {
+    const cv::Vec3f* d = displacement.ptr<cv::Vec3f>(y);
+    uint8_t* out = mask.ptr<uint8_t>(y);
+    for (int x = 0; x < displacement.cols; ++x) out[x] = d[x].dot(d[x]) > squared ? 255 : 0;
+  }
+  return mask;
+}
+
+// Ground-truth boxes of the dynamic objects: the tight box and count of their visible pixels from the
+// instance mask, the full box and the visible fraction from their unoccluded silhouette.
+std::vector<GroundTruthBox> DynamicBoxes(const World& world, const std::vector<std::unique_ptr<Actor>>& actors,
+                                         Renderer& renderer, const PinholeCamera& camera, const Pose& world_from_camera,
+                                         const cv::Mat_<uint16_t>& instance) {
+  std::vector<GroundTruthBox> boxes;
+  if (actors.empty()) return boxes;
+  struct Extent {
+    int count = 0, x0 = INT32_MAX, y0 = INT32_MAX, x1 = -1, y1 = -1;
+  };
+  std::vector<int> slot_of(65536, -1);
+  std::vector<Extent> extents(actors.size());
+  for (size_t a = 0; a < actors.size(); ++a) slot_of[world.objects[actors[a]->object()].instance_id] = static_cast<int>(a);
+  for (int y = 0; y < instance.rows; ++y) {
+    const uint16_t* row = instance[y];
+    for (int x = 0; x < instance.cols; ++x) {
+      const int slot = slot_of[row[x]];
+      if (slot < 0) continue;
+      Extent& e = extents[static_cast<size_t>(slot)];
+      ++e.count, e.x0 = std::min(e.x0, x), e.y0 = std::min(e.y0, y), e.x1 = std::max(e.x1, x), e.y1 = std::max(e.y1, y);
+    }
+  }
+  // Pixel (u, v) covers [u - 0.5, u + 0.5): a box of whole pixels starts half a pixel before its first.
+  auto pixel_box = [](int x0, int y0, int x1, int y1) {
+    return cv::Rect2d(x0 - 0.5, y0 - 0.5, x1 - x0 + 1, y1 - y0 + 1);
+  };
+  for (size_t a = 0; a < actors.size(); ++a) {
+    const Object& object = world.objects[actors[a]->object()];
+    const Silhouette silhouette = renderer.ObjectSilhouette(actors[a]->object(), camera, world_from_camera);
+    const Extent& e = extents[a];
+    if (silhouette.pixels == 0 && e.count == 0) continue;
+    GroundTruthBox box;
+    box.instance_id = object.instance_id;
+    box.class_name = object.class_name;
+    const cv::Rect& f = silhouette.full_box;
+    if (silhouette.pixels > 0) box.full_box = pixel_box(f.x, f.y, f.x + f.width - 1, f.y + f.height - 1);
+    if (e.count > 0) box.visible_box = pixel_box(e.x0, e.y0, e.x1, e.y1);
+    box.visible_pixels = e.count;
+    box.visible_fraction =
+        silhouette.pixels > 0 ? std::min(1.0, static_cast<double>(e.count) / silhouette.pixels) : 0.0;
+    boxes.push_back(box);
+  }
+  return boxes;
+}
+
 }  // namespace
 
 RenderDatasetReport RenderDataset(const SceneDescription& scene, const RenderDatasetOptions& options,
@@ -89,7 +148,8 @@ RenderDatasetReport RenderDataset(const SceneDescription& scene, const RenderDat
     throw InputError("render: backend '" + scene.render.backend + "' is not available in this build (known: embree)");
 
   // Build everything that can fail on bad input before touching the disk.
-  const World world = BuildWorld(scene);
+  std::vector<std::unique_ptr<Actor>> actors;
+  const World world = BuildWorld(scene, &actors);
   const std::unique_ptr<CameraMotion> motion = BuildCameraMotion(scene);
   RenderOptions render_options;
   render_options.supersample = scene.render.supersample;
@@ -107,6 +167,19 @@ RenderDatasetReport RenderDataset(const SceneDescription& scene, const RenderDat
   if (ec) throw InputError((partial / "mask").string() + ": cannot create folder: " + ec.message());
 
   const std::vector<int> png_params = {cv::IMWRITE_PNG_COMPRESSION, scene.output.png_compression};
+  std::filesystem::create_directories(partial / "moving", ec);
+  if (ec) throw InputError((partial / "moving").string() + ": cannot create folder: " + ec.message());
+  // Everything that moves is staged for a time, then made current; frame 0's "previous" state is the
+  // state one frame period earlier, so its moving mask is as meaningful as every other frame's.
+  auto stage = [&](double t) {
+    for (const auto& actor : actors) actor->Stage(t, renderer.get());
+    renderer->AdvanceFrame();
+  };
+  if (!actors.empty()) stage(-1.0 / scene.fps);
+  SimulatedDetector detector(DetectorProfile::FromName(scene.detector.profile), scene.detector.seed,
+                             cv::Size(scene.camera.width, scene.camera.height));
+  nlohmann::json boxes_frames = nlohmann::json::array(), detection_frames = nlohmann::json::array();
+  const float threshold = static_cast<float>(scene.ground_truth.moving_threshold);
   Trajectory groundtruth;
   // A ring of frames in flight: frame k is rendered into slot k % kSlots while the PNGs of the
   // previous frames are encoded as separate tasks on the same TBB pool.
@@ -127,11 +200,19 @@ RenderDatasetReport RenderDataset(const SceneDescription& scene, const RenderDat
       const Pose world_from_camera = motion->WorldFromCamera(t);
       RenderedFrame& frame = frames[slot];
       const auto render_start = std::chrono::steady_clock::now();
+      if (!actors.empty()) stage(t);
       renderer->Render(scene.camera, world_from_camera, &frame);
       render_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - render_start).count();
       groundtruth.Add(stamp, world_from_camera);
       writer.ListFrame(stamp);
       const std::string name = TumDatasetWriter::FileName(stamp);
+      const std::vector<GroundTruthBox> truth = DynamicBoxes(world, actors, *renderer, scene.camera,
+                                                             world_from_camera, frame.instance);
+      boxes_frames.push_back(BoxesToJson(FormatStamp(stamp), truth));
+      detection_frames.push_back(DetectionsToJson(FormatStamp(stamp), detector.Detect(k, truth)));
+      encoders[slot].run([&, name, slot] {
+        WriteImage(partial / "moving" / name, MovingMask(frames[slot].displacement, threshold), png_params);
+      });
       encoders[slot].run([&, name, slot] { WriteImage(partial / "rgb" / name, frames[slot].color, png_params); });
       encoders[slot].run([&, name, slot] {
         WriteDepthImage(partial / "depth" / name, frames[slot].depth, kTumDepthScale, png_params);
@@ -146,6 +227,12 @@ RenderDatasetReport RenderDataset(const SceneDescription& scene, const RenderDat
   }
 
   WriteTextFileAtomic(partial / "instances.json", InstancesJson(world));
+  WriteTextFileAtomic(partial / "boxes.json", nlohmann::json{{"frames", boxes_frames}}.dump(1) + "\n");
+  WriteTextFileAtomic(partial / "detections.json",
+                      nlohmann::json{{"profile", scene.detector.profile}, {"seed", scene.detector.seed},
+                                     {"frames", detection_frames}}
+                              .dump(1) +
+                          "\n");
   CameraSettings settings;
   settings.camera = scene.camera;
   settings.fps = scene.fps;

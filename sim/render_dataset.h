@@ -1,7 +1,10 @@
 // Renders a scene into a TUM RGB-D dataset folder (the work of `doe render`):
 //   rgb/<ts>.png, depth/<ts>.png (16-bit, metres x 5000), mask/<ts>.png (16-bit instance ids),
-//   rgb.txt, depth.txt, associations.txt, groundtruth.txt (world_from_camera per frame),
-//   instances.json, camera.yaml (ORB-SLAM3 settings), scene.yaml (the scene file), manifest.json.
+//   moving/<ts>.png (8-bit, 255 where the surface seen moved more than ground_truth.moving_threshold
+//   in the world since the previous frame), rgb.txt, depth.txt, associations.txt, groundtruth.txt
+//   (world_from_camera per frame), instances.json, boxes.json (per frame, the dynamic objects' full and
+//   visible boxes and visible fractions), detections.json (the simulated detector's output, see
+//   sim/detector.h for both formats), camera.yaml (ORB-SLAM3 settings), scene.yaml, manifest.json.
 // Everything is written into a hidden temporary folder beside the output and renamed into place at
 // the end, so an interrupted render never leaves a folder that looks complete. PNG encoding of one
 // frame overlaps the rendering of the next. Output bytes do not depend on the thread count.

@@ -112,7 +112,7 @@ Object BuildObject(const ObjectDesc& desc) {
 
 }  // namespace
 
-World BuildWorld(const SceneDescription& scene) {
+World BuildWorld(const SceneDescription& scene, std::vector<std::unique_ptr<Actor>>* actors) {
   World world;
   if (scene.office.enabled) {
     OfficeOptions office;
@@ -130,6 +130,16 @@ World BuildWorld(const SceneDescription& scene) {
   }
   for (const ObjectDesc& desc : scene.objects)
     world.objects.push_back(At(desc.location, [&] { return BuildObject(desc); }));
+  const size_t first_scene_object = world.objects.size() - scene.objects.size();
+  std::vector<std::unique_ptr<Actor>> built;
+  for (const PersonDesc& person : scene.people) built.push_back(AddPerson(person, &world));
+  for (const MoverDesc& mover : scene.movers) {
+    Object object = At(mover.object.location, [&] { return BuildObject(mover.object); });
+    object.dynamic = true;
+    world.objects.push_back(std::move(object));
+    built.push_back(MakeMoverActor(world.objects.size() - 1, mover));
+  }
+  if (actors) *actors = std::move(built);
   if (world.objects.empty()) throw InputError(scene.file.string() + ": the scene has no objects (office: false and no objects)");
   if (world.objects.size() > 65535) throw InputError(scene.file.string() + ": more than 65535 objects");
 
@@ -137,9 +147,9 @@ World BuildWorld(const SceneDescription& scene) {
   for (size_t i = 0; i < world.objects.size(); ++i) {
     Object& o = world.objects[i];
     if (!names.insert(o.name).second) {
-      const std::string where = i >= world.objects.size() - scene.objects.size()
-                                    ? scene.objects[i - (world.objects.size() - scene.objects.size())].location.where
-                                    : scene.file.string();
+      const bool from_objects = i >= first_scene_object && i < first_scene_object + scene.objects.size();
+      const std::string where =
+          from_objects ? scene.objects[i - first_scene_object].location.where : scene.file.string();
       throw InputError(where + ": object name '" + o.name + "' is used twice");
     }
     o.instance_id = static_cast<uint16_t>(i + 1);
