@@ -44,7 +44,7 @@ doe_add_gtest(sim_render_test
   LABELS unit)
 
 doe_add_gtest(sim_people_test
-  SOURCES sim/skinning_test.cc
+  SOURCES sim/skinning_test.cc sim/people_ground_truth_test.cc
   DEPS doe::sim
   LABELS unit)
 
@@ -63,7 +63,7 @@ doe_add_gtest(sim_detector_test
 
 doe_add_gtest(cli_test
   SOURCES tools/eval_cli_test.cc tools/render_cli_test.cc tools/cli_runner.cc
-  DEPS doe::core
+  DEPS doe::core opencv_imgproc
   LABELS cli)
 add_dependencies(cli_test doe)
 

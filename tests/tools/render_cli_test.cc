@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "core/camera_yaml.h"
 #include "core/text.h"
@@ -77,9 +78,52 @@ TEST(RenderCli, WritesATumDatasetThatReadsBack) {
   EXPECT_EQ(EntriesIn(dir.path()), 1u);
 }
 
+TEST(RenderCli, WalkingSceneHasBoxesThatContainTheirPixelsAndDetections) {
+  testing::TempDir dir;
+  const auto out = dir.path() / "walk";
+  const auto r = RunDoe({"render", kScenes + "walking_xyz.yaml", "-o", out.string(), "--frames", "64", "--size",
+                         "160x120", "-q"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto boxes = nlohmann::json::parse(Slurp(out / "boxes.json"))["frames"];
+  const auto detections = nlohmann::json::parse(Slurp(out / "detections.json"))["frames"];
+  ASSERT_EQ(boxes.size(), 64u);
+  ASSERT_EQ(detections.size(), 64u);
+  size_t checked = 0, detected = 0, moving_frames = 0;
+  for (const auto& frame : boxes) {
+    const std::string name = frame["timestamp"].get<std::string>() + ".png";
+    const cv::Mat mask = cv::imread((out / "mask" / name).string(), cv::IMREAD_UNCHANGED);
+    const cv::Mat moving = cv::imread((out / "moving" / name).string(), cv::IMREAD_UNCHANGED);
+    ASSERT_EQ(moving.type(), CV_8UC1);
+    if (!frame["boxes"].empty() && cv::countNonZero(moving) > 0) ++moving_frames;
+    for (const auto& box : frame["boxes"]) {
+      EXPECT_EQ(box["class"], "person");
+      const int id = box["instance"];
+      const int visible = box["visible_pixels"];
+      EXPECT_EQ(cv::countNonZero(mask == id), visible);
+      if (visible == 0) continue;
+      const auto vb = box["visible_box"], fb = box["full_box"];
+      cv::Rect tight = cv::boundingRect(mask == id);
+      // The tight box is the pixels' box, half a pixel out on every side; the full box contains it.
+      EXPECT_DOUBLE_EQ(vb[0].get<double>(), tight.x - 0.5);
+      EXPECT_DOUBLE_EQ(vb[2].get<double>(), tight.width);
+      EXPECT_LE(fb[0].get<double>(), vb[0].get<double>());
+      EXPECT_LE(fb[1].get<double>(), vb[1].get<double>());
+      EXPECT_GE(fb[0].get<double>() + fb[2].get<double>(), vb[0].get<double>() + vb[2].get<double>());
+      EXPECT_GE(fb[1].get<double>() + fb[3].get<double>(), vb[1].get<double>() + vb[3].get<double>());
+      EXPECT_GT(box["visible_fraction"].get<double>(), 0.0);
+      EXPECT_LE(box["visible_fraction"].get<double>(), 1.0);
+      ++checked;
+    }
+  }
+  for (const auto& frame : detections) detected += frame["detections"].size();
+  EXPECT_GT(checked, 20u);
+  EXPECT_GT(detected, 10u);
+  EXPECT_GT(moving_frames, 20u);
+}
+
 TEST(RenderCli, OneAndTwoThreadsGiveByteIdenticalDatasets) {
   testing::TempDir dir;
-  const std::vector<std::string> common = {"render", kScenes + "office_halfsphere.yaml", "--frames", "4",
+  const std::vector<std::string> common = {"render", kScenes + "walking_halfsphere.yaml", "--frames", "4",
                                            "--size", "160x120", "-q"};
   auto run = [&](const std::string& name, const std::string& threads) {
     std::vector<std::string> args = common;
@@ -95,7 +139,7 @@ TEST(RenderCli, OneAndTwoThreadsGiveByteIdenticalDatasets) {
     ASSERT_EQ(Slurp(e.path()), Slurp(dir.path() / "two" / relative)) << relative;
     ++compared;
   }
-  EXPECT_EQ(compared, 8u + 3u * 4u);
+  EXPECT_EQ(compared, 10u + 4u * 4u);  // metadata files, and rgb, depth, mask and moving per frame
 }
 
 TEST(RenderCli, SeedChangesTheOutputAndOverridesTheScene) {
