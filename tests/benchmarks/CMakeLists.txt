@@ -5,4 +5,5 @@ doe_set_warnings(doe_bench_eval)
 
 add_executable(doe_bench_render render_benchmark.cc)
 target_link_libraries(doe_bench_render PRIVATE doe::sim benchmark::benchmark)
+target_compile_definitions(doe_bench_render PRIVATE DOE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 doe_set_warnings(doe_bench_render)

@@ -2,6 +2,7 @@
 // z-depth + instance ids), with supersampling or shadows, and a whole `doe render`-style dataset
 // write (PNG encoding overlapped with rendering). Threads: --benchmark_filter and the /threads arg.
 // Run: build/bin/doe_bench_render
+#include <chrono>
 #include <filesystem>
 #include <string>
 
@@ -53,6 +54,32 @@ void BM_RenderOfficeSupersample2(benchmark::State& state) {
   RenderOnly(state, o);
 }
 BENCHMARK(BM_RenderOfficeSupersample2)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The walking scene: two skinned people (about 22k triangles each) staged (animation, skinning, refit)
+// and rendered each frame; "stage_ms" is the per-frame cost of the people alone.
+void BM_RenderWalking(benchmark::State& state) {
+  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<size_t>(state.range(0)));
+  static const SceneDescription scene = ParseSceneFile(std::string(DOE_SOURCE_DIR) + "/scenes/walking_xyz.yaml");
+  std::vector<std::unique_ptr<Actor>> actors;
+  const World world = BuildWorld(scene, &actors);
+  const auto renderer = MakeEmbreeRenderer(world);
+  const auto motion = BuildCameraMotion(scene);
+  RenderedFrame frame;
+  int k = 0;
+  double stage_seconds = 0;
+  for (auto _ : state) {
+    const double t = k++ / 30.0;
+    const auto start = std::chrono::steady_clock::now();
+    for (const auto& a : actors) a->Stage(t, renderer.get());
+    renderer->AdvanceFrame();
+    stage_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    renderer->Render(scene.camera, motion->WorldFromCamera(t), &frame);
+  }
+  state.counters["fps"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["stage_ms_per_person"] = 1e3 * stage_seconds / static_cast<double>(state.iterations()) / 2.0;
+  state.counters["triangles"] = static_cast<double>(world.triangle_count());
+}
+BENCHMARK(BM_RenderWalking)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(3.0);
 
 // 60 frames written as a dataset (rgb, depth, mask PNGs and all metadata), per iteration.
 void BM_RenderDataset60(benchmark::State& state) {
