@@ -16,6 +16,10 @@ namespace doe::sim {
 // move them (see actors.h). InputError naming the scene file's line for a missing mesh or texture.
 World BuildWorld(const SceneDescription& scene, std::vector<std::unique_ptr<Actor>>* actors = nullptr);
 
+// Warnings about a scene that is allowed but probably not meant: a person or mover whose path or place
+// lies outside the office's floor (inside or beyond a wall). One message per entity, with its position.
+std::vector<std::string> SceneWarnings(const SceneDescription& scene);
+
 // The camera motion the scene asks for (InputError for a replay file with fewer than 2 poses).
 std::unique_ptr<CameraMotion> BuildCameraMotion(const SceneDescription& scene);
 

@@ -3,6 +3,7 @@
 
 #include "core/error.h"
 #include "sim/scene.h"
+#include "sim/world_builder.h"
 
 namespace doe::sim {
 namespace {
@@ -152,6 +153,18 @@ detector: {profile: perfect, seed: 4}
   EXPECT_DOUBLE_EQ(s.ground_truth.moving_threshold, 0.005);
   EXPECT_EQ(s.detector.profile, "perfect");
   EXPECT_EQ(s.detector.seed, 4u);
+}
+
+TEST(SceneWarnings, PeopleInsideWallsAreWarnedNotRefused) {
+  const SceneDescription s = ParseSceneText(
+      "people:\n  - {name: ghost, action: sit, position: [2.95, 0, 0]}\n"
+      "  - {name: fine, action: walk, path: [[0, 0], [1, 0]]}\n"
+      "movers:\n  - {path: [[0, 0], [0, 9]]}\n",
+      "scene.yaml", "/base");
+  const auto warnings = SceneWarnings(s);
+  ASSERT_EQ(warnings.size(), 2u);
+  EXPECT_THAT(warnings[0], HasSubstr("scene.yaml:2:5: person 'ghost' at [2.95, 0.00] is inside or beyond a wall"));
+  EXPECT_THAT(warnings[1], HasSubstr("mover 'mover_1' at [0.00, 9.00]"));
 }
 
 TEST(SceneParser, PeopleErrors) {

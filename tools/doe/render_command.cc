@@ -11,6 +11,7 @@
 #include "core/error.h"
 #include "sim/render_dataset.h"
 #include "sim/scene.h"
+#include "sim/world_builder.h"
 #include "tools/doe/command.h"
 #include "tools/doe/progress.h"
 
@@ -50,6 +51,7 @@ int RunRender(const RenderFlags& flags) {
   options.force = flags.force;
   options.program_version = DOE_VERSION;
 
+  for (const std::string& w : sim::SceneWarnings(scene)) std::fprintf(stderr, "doe: warning: %s\n", w.c_str());
   std::signal(SIGINT, OnInterrupt);
   std::signal(SIGTERM, OnInterrupt);
   Progress progress("render", scene.frames, flags.quiet);
