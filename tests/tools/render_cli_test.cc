@@ -192,6 +192,20 @@ TEST_F(RenderCliBadInput, MissingFilesAreNamed) {
   ExpectFailure({Scene("frames: 2\nmotion: {type: replay, file: keep}\n"), "-o", Out()}, "keep");
 }
 
+TEST_F(RenderCliBadInput, BadPeopleModels) {
+  const std::string walk = ", action: walk, path: [[0, -1], [1, -1]]}\n";
+  ExpectFailure({Scene("frames: 2\npeople:\n  - {model: nobody.glb" + walk), "-o", Out()}, "nobody.glb");
+  ExpectFailure({Scene("frames: 2\npeople:\n  - {model: /usr/share/assimp/models/OBJ/box.obj" + walk), "-o", Out()},
+                "has no skin");
+  const std::string x = "/usr/share/assimp/models/X/BCN_Epileptic.X";
+  if (std::filesystem::exists(x)) {
+    ExpectFailure({Scene("frames: 2\npeople:\n  - {model: " + x + ", clip: dance" + walk), "-o", Out()},
+                  "Epileptisch");  // the unknown clip's message lists the available ones
+  }
+  ExpectFailure({Scene("frames: 2\npeople:\n  - {action: walk, path: [[0, 0]]}\n"), "-o", Out()},
+                "at least 2 floor points");
+}
+
 TEST_F(RenderCliBadInput, FlagsOutOfRangeAndExistingOutput) {
   const std::string scene = Scene("frames: 2\n");
   ExpectFailure({scene, "-o", Out(), "--frames", "0"}, "--frames");
