@@ -4,8 +4,10 @@ doe_add_library(core
     association.cc
     camera.cc
     camera_yaml.cc
+    detections.cc
     error.cc
     image.cc
+    json_reader.cc
     metrics.cc
     pose.cc
     text.cc
@@ -13,5 +15,6 @@ doe_add_library(core
     tum_dataset.cc
   DEPS
     Eigen3::Eigen
+    nlohmann_json::nlohmann_json
     opencv_core opencv_imgproc opencv_imgcodecs
 )

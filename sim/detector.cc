@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "core/error.h"
+#include "core/json_reader.h"
 #include "core/text.h"
 
 namespace doe::sim {
@@ -76,14 +77,9 @@ cv::Rect2d ClipToImage(const cv::Rect2d& b, cv::Size image) {
   return {left, top, right - left, bottom - top};
 }
 
-std::string Num(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
 
 void Require(bool ok, const std::string& field, double value, const std::string& rule) {
-  if (!ok) throw InputError("detector profile: " + field + " = " + Num(value) + ": " + rule);
+  if (!ok) throw InputError("detector profile: " + field + " = " + FormatNumber(value) + ": " + rule);
 }
 
 }  // namespace
@@ -307,117 +303,7 @@ double IntersectionOverUnion(const cv::Rect2d& a, const cv::Rect2d& b) {
 
 namespace {
 
-nlohmann::json BoxArray(const cv::Rect2d& b) { return nlohmann::json::array({b.x, b.y, b.width, b.height}); }
 
-// Reads one file's entries, building messages "path: frames[i] (timestamp t): boxes[j]: what".
-class JsonReader {
- public:
-  explicit JsonReader(std::filesystem::path path) : path_(std::move(path)) {}
-
-  [[noreturn]] void Fail(const std::string& where, const std::string& what) const {
-    throw InputError(path_.string() + ": " + (where.empty() ? "" : where + ": ") + what);
-  }
-
-  nlohmann::json Parse() const {
-    const std::string text = ReadTextFile(path_);
-    try {
-      return nlohmann::json::parse(text);
-    } catch (const nlohmann::json::parse_error& e) {
-      Fail("", std::string("not valid JSON: ") + e.what());
-    }
-  }
-
-  void OnlyKeys(const nlohmann::json& object, const std::vector<std::string>& allowed,
-                const std::string& where) const {
-    if (!object.is_object()) Fail(where, "expected an object, got " + std::string(object.type_name()));
-    for (const auto& item : object.items()) {
-      if (std::find(allowed.begin(), allowed.end(), item.key()) == allowed.end()) {
-        std::string list;
-        for (const std::string& a : allowed) list += (list.empty() ? "'" : ", '") + a + "'";
-        Fail(where, "unknown key '" + item.key() + "' (expected " + list + ")");
-      }
-    }
-  }
-
-  const nlohmann::json& Field(const nlohmann::json& object, const std::string& key,
-                              const std::string& where) const {
-    const auto it = object.find(key);
-    if (it == object.end()) Fail(where, "missing '" + key + "'");
-    return *it;
-  }
-
-  std::string String(const nlohmann::json& object, const std::string& key, const std::string& where) const {
-    const nlohmann::json& v = Field(object, key, where);
-    if (!v.is_string() || v.get<std::string>().empty()) {
-      Fail(where, "'" + key + "' must be a non-empty string, got " + v.dump());
-    }
-    return v.get<std::string>();
-  }
-
-  double Number(const nlohmann::json& object, const std::string& key, double lo, double hi, bool open_lo,
-                const std::string& where) const {
-    const nlohmann::json& v = Field(object, key, where);
-    const bool ok = v.is_number() && std::isfinite(v.get<double>()) &&
-                    (open_lo ? v.get<double>() > lo : v.get<double>() >= lo) && v.get<double>() <= hi;
-    if (!ok) {
-      Fail(where, "'" + key + "' must be a number in " + (open_lo ? "(" : "[") + Num(lo) + ", " + Num(hi) +
-                      "], got " + v.dump());
-    }
-    return v.get<double>();
-  }
-
-  int64_t Integer(const nlohmann::json& object, const std::string& key, int64_t lo, int64_t hi,
-                  const std::string& where) const {
-    const nlohmann::json& v = Field(object, key, where);
-    if (!v.is_number_integer() || v.get<int64_t>() < lo || v.get<int64_t>() > hi) {
-      Fail(where, "'" + key + "' must be an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) +
-                      "], got " + v.dump());
-    }
-    return v.get<int64_t>();
-  }
-
-  cv::Rect2d Box(const nlohmann::json& object, const std::string& key, const std::string& where) const {
-    const nlohmann::json& v = Field(object, key, where);
-    bool ok = v.is_array() && v.size() == 4;
-    for (size_t i = 0; ok && i < 4; ++i) ok = v[i].is_number() && std::isfinite(v[i].get<double>());
-    ok = ok && v[2].get<double>() >= 0 && v[3].get<double>() >= 0;
-    if (!ok)
-      Fail(where, "'" + key + "' must be [x, y, w, h] with finite numbers, w, h >= 0, got " + v.dump());
-    return {v[0].get<double>(), v[1].get<double>(), v[2].get<double>(), v[3].get<double>()};
-  }
-
-  // Walks {"frames": [{"timestamp": ..., list_key: [...]}]}, calling entry(object, where) per entry.
-  template <typename T, typename ParseEntry>
-  std::map<std::string, std::vector<T>> Frames(const std::string& list_key, ParseEntry entry) const {
-    const nlohmann::json root = Parse();
-    OnlyKeys(root, {"frames"}, "");
-    const nlohmann::json& frames = Field(root, "frames", "");
-    if (!frames.is_array()) Fail("", "'frames' must be an array, got " + std::string(frames.type_name()));
-    std::map<std::string, std::vector<T>> out;
-    for (size_t i = 0; i < frames.size(); ++i) {
-      std::string where = "frames[" + std::to_string(i) + "]";
-      const nlohmann::json& f = frames[i];
-      OnlyKeys(f, {"timestamp", list_key}, where);
-      const std::string stamp = String(f, "timestamp", where);
-      const auto value = ParseDouble(stamp);
-      if (!value || !std::isfinite(*value))
-        Fail(where, "'timestamp' must be a number in a string, got " + stamp);
-      where += " (timestamp " + stamp + ")";
-      if (out.count(stamp)) Fail(where, "repeated timestamp");
-      const nlohmann::json& list = Field(f, list_key, where);
-      if (!list.is_array()) Fail(where, "'" + list_key + "' must be an array, got " + list.type_name());
-      std::vector<T>& entries = out[stamp];
-      for (size_t j = 0; j < list.size(); ++j) {
-        const std::string entry_where = where + ": " + list_key + "[" + std::to_string(j) + "]";
-        entries.push_back(entry(list[j], entry_where));
-      }
-    }
-    return out;
-  }
-
- private:
-  std::filesystem::path path_;
-};
 
 }  // namespace
 
@@ -426,27 +312,16 @@ nlohmann::json BoxesToJson(const std::string& timestamp, const std::vector<Groun
   for (const GroundTruthBox& b : boxes) {
     list.push_back({{"instance", b.instance_id},
                     {"class", b.class_name},
-                    {"full_box", BoxArray(b.full_box)},
-                    {"visible_box", BoxArray(b.visible_box)},
+                    {"full_box", JsonBox(b.full_box)},
+                    {"visible_box", JsonBox(b.visible_box)},
                     {"visible_pixels", b.visible_pixels},
                     {"visible_fraction", b.visible_fraction}});
   }
   return {{"timestamp", timestamp}, {"boxes", list}};
 }
 
-nlohmann::json DetectionsToJson(const std::string& timestamp, const std::vector<Detection>& detections) {
-  nlohmann::json list = nlohmann::json::array();
-  for (const Detection& d : detections) {
-    list.push_back({{"class", d.class_name},
-                    {"box", BoxArray(d.box)},
-                    {"confidence", d.confidence},
-                    {"instance", d.instance_id}});
-  }
-  return {{"timestamp", timestamp}, {"detections", list}};
-}
-
 BoxesByTimestamp ReadBoxesJson(const std::filesystem::path& path) {
-  const JsonReader r(path);
+  const JsonFileReader r(path);
   return r.Frames<GroundTruthBox>("boxes", [&r](const nlohmann::json& e, const std::string& where) {
     r.OnlyKeys(e, {"instance", "class", "full_box", "visible_box", "visible_pixels", "visible_fraction"},
                where);
@@ -458,22 +333,6 @@ BoxesByTimestamp ReadBoxesJson(const std::filesystem::path& path) {
     b.visible_pixels = static_cast<int>(r.Integer(e, "visible_pixels", 0, 1 << 30, where));
     b.visible_fraction = r.Number(e, "visible_fraction", 0, 1, false, where);
     return b;
-  });
-}
-
-DetectionsByTimestamp ReadDetectionsJson(const std::filesystem::path& path) {
-  const JsonReader r(path);
-  return r.Frames<Detection>("detections", [&r](const nlohmann::json& e, const std::string& where) {
-    r.OnlyKeys(e, {"class", "box", "confidence", "instance"}, where);
-    Detection d;
-    d.class_name = r.String(e, "class", where);
-    d.box = r.Box(e, "box", where);
-    d.confidence = r.Number(e, "confidence", 0, 1, true, where);
-    if (e.contains("instance")) {
-      d.instance_id = static_cast<int>(r.Integer(e, "instance", -1, 65535, where));
-      if (d.instance_id == 0) r.Fail(where, "'instance' must be -1 (false positive) or >= 1, got 0");
-    }
-    return d;
   });
 }
 

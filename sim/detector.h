@@ -33,6 +33,8 @@
 #include <string>
 #include <vector>
 
+#include "core/detections.h"
+
 namespace doe::sim {
 
 // The ground truth of one instance in one frame, as the renderer projects it.
@@ -51,17 +53,11 @@ struct GroundTruthBox {
   double visible_fraction = 0;
 };
 
-// One box a detector reports.
-struct Detection {
-  // The class the detector reports.
-  std::string class_name;
-  // The box (pixels, clipped to the image).
-  cv::Rect2d box;
-  // The detector's score, in (0, 1].
-  double confidence = 0;
-  // The ground-truth instance the box came from, -1 for a false positive.
-  int instance_id = -1;
-};
+// Detection and detections.json live in core (core/detections.h): the filter reads them too.
+using doe::Detection;
+using doe::DetectionsByTimestamp;
+using doe::DetectionsToJson;
+using doe::ReadDetectionsJson;
 
 // Which box of an instance the detector estimates.
 enum class DetectorBoxSource {
@@ -202,16 +198,13 @@ double IntersectionOverUnion(const cv::Rect2d& a, const cv::Rect2d& b);
 // One frame's entry of boxes.json / detections.json (see the file comment):
 // {"timestamp": timestamp, "boxes": [...]} and {"timestamp": timestamp, "detections": [...]}.
 nlohmann::json BoxesToJson(const std::string& timestamp, const std::vector<GroundTruthBox>& boxes);
-nlohmann::json DetectionsToJson(const std::string& timestamp, const std::vector<Detection>& detections);
 
 // The contents of a boxes.json or detections.json file, keyed by the timestamp string exactly as written
 // (std::map orders the strings lexicographically, which is time order only for equally formatted stamps).
 using BoxesByTimestamp = std::map<std::string, std::vector<GroundTruthBox>>;
-using DetectionsByTimestamp = std::map<std::string, std::vector<Detection>>;
 
 // Read the files above. InputError naming the file (and the frame and entry) if the file is missing,
 // not JSON, or does not follow the format.
 BoxesByTimestamp ReadBoxesJson(const std::filesystem::path& path);
-DetectionsByTimestamp ReadDetectionsJson(const std::filesystem::path& path);
 
 }  // namespace doe::sim

@@ -176,8 +176,9 @@ RenderDatasetReport RenderDataset(const SceneDescription& scene, const RenderDat
     renderer->AdvanceFrame();
   };
   if (!actors.empty()) stage(-1.0 / scene.fps);
-  SimulatedDetector detector(DetectorProfile::FromName(scene.detector.profile), scene.detector.seed,
-                             cv::Size(scene.camera.width, scene.camera.height));
+  DetectorProfile profile = DetectorProfile::FromName(scene.detector.profile);
+  profile.one_frame_latency = scene.detector.latency;
+  SimulatedDetector detector(profile, scene.detector.seed, cv::Size(scene.camera.width, scene.camera.height));
   nlohmann::json boxes_frames = nlohmann::json::array(), detection_frames = nlohmann::json::array();
   const float threshold = static_cast<float>(scene.ground_truth.moving_threshold);
   Trajectory groundtruth;

@@ -131,6 +131,7 @@ struct GroundTruthDesc {
 struct DetectorDesc {
   std::string profile = "yolo-tiny";    // yolo-tiny, perfect
   uint64_t seed = 1;                    // defaults to the scene seed
+  bool latency = false;                 // report each frame's detections one frame late
 };
 
 struct RenderDesc {

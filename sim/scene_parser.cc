@@ -342,6 +342,7 @@ SceneDescription ParseSceneText(const std::string& text, const std::string& file
     YamlMap d = m.Map("detector");
     scene.detector.profile = d.Choice("profile", "yolo-tiny", {"yolo-tiny", "perfect"});
     scene.detector.seed = static_cast<uint64_t>(d.Int("seed", static_cast<int64_t>(scene.seed), 0, INT64_MAX));
+    scene.detector.latency = d.Bool("latency", false);
     d.Finish();
   } else {
     m.Node("detector");

@@ -12,6 +12,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/camera_yaml.h"
+#include "core/detections.h"
 #include "core/text.h"
 #include "core/tum_dataset.h"
 #include "tests/core/test_util.h"
@@ -116,6 +117,7 @@ TEST(RenderCli, WalkingSceneHasBoxesThatContainTheirPixelsAndDetections) {
     }
   }
   for (const auto& frame : detections) detected += frame["detections"].size();
+  EXPECT_EQ(ReadDetectionsJson(out / "detections.json").size(), 64u);  // the reader takes its own files
   EXPECT_GT(checked, 20u);
   EXPECT_GT(detected, 10u);
   EXPECT_GT(moving_frames, 20u);

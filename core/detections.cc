@@ -1,0 +1,35 @@
+#include "core/detections.h"
+
+#include "core/json_reader.h"
+
+namespace doe {
+
+nlohmann::json DetectionsToJson(const std::string& timestamp, const std::vector<Detection>& detections) {
+  nlohmann::json list = nlohmann::json::array();
+  for (const Detection& d : detections) {
+    list.push_back({{"class", d.class_name},
+                    {"box", JsonBox(d.box)},
+                    {"confidence", d.confidence},
+                    {"instance", d.instance_id}});
+  }
+  return {{"timestamp", timestamp}, {"detections", list}};
+}
+
+DetectionsByTimestamp ReadDetectionsJson(const std::filesystem::path& path) {
+  const JsonFileReader r(path);
+  return r.Frames<Detection>("detections", [&r](const nlohmann::json& e, const std::string& where) {
+    r.OnlyKeys(e, {"class", "box", "confidence", "instance"}, where);
+    Detection d;
+    d.class_name = r.String(e, "class", where);
+    d.box = r.Box(e, "box", where);
+    d.confidence = r.Number(e, "confidence", 0, 1, true, where);
+    if (e.contains("instance")) {
+      d.instance_id = static_cast<int>(r.Integer(e, "instance", -1, 65535, where));
+      if (d.instance_id == 0) r.Fail(where, "'instance' must be -1 (false positive) or >= 1, got 0");
+    }
+    return d;
+  }, {"frames", "profile", "seed"});
+}
+
+
+}  // namespace doe
