@@ -1,3 +1,11 @@
-# filter: filled by a later issue (see README, "Architecture"). Depends on core only; sim and filter
-# never include each other.
-doe_add_placeholder(filter DEPS doe::core)
+# filter: ORB features, matching between frames and the dynamic-point decisions (DOE and its
+# ablations), usable on its own by a SLAM system. Depends on core only; sim and filter never include
+# each other.
+doe_add_library(filter
+  SOURCES
+    matcher.cc
+    orb_extractor.cc
+  DEPS
+    doe::core
+    opencv_core opencv_imgproc opencv_features2d opencv_calib3d
+)

@@ -1,0 +1,1 @@
+// placeholder: filled in by the filter work (issue 5)

@@ -1,0 +1,1 @@
+// placeholder: tests arrive with the filter work (issue 5)
