@@ -3,6 +3,7 @@
 # each other.
 doe_add_library(filter
   SOURCES
+    dynamic_filter.cc
     matcher.cc
     orb_extractor.cc
   DEPS

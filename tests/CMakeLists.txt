@@ -65,6 +65,10 @@ doe_add_gtest(filter_orb_test
   SOURCES filter/orb_test.cc
   DEPS doe::filter
   LABELS unit)
+doe_add_gtest(filter_test
+  SOURCES filter/dynamic_filter_test.cc
+  DEPS doe::filter
+  LABELS unit)
 
 doe_add_gtest(cli_test
   SOURCES tools/eval_cli_test.cc tools/render_cli_test.cc tools/cli_runner.cc

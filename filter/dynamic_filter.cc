@@ -1,0 +1,239 @@
+#include "filter/dynamic_filter.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <opencv2/calib3d.hpp>
+
+#include "core/error.h"
+
+namespace doe::filter {
+
+namespace {
+
+constexpr int kMinimumForF = 8;
+
+bool InBox(const cv::Point2f& p, const std::vector<cv::Rect2d>& boxes) {
+  for (const cv::Rect2d& b : boxes)
+    if (p.x >= b.x && p.x < b.x + b.width && p.y >= b.y && p.y < b.y + b.height) return true;
+  return false;
+}
+
+double TransferDistance(const cv::Matx33d& h, const cv::Point2f& p1, const cv::Point2f& p2) {
+  const cv::Vec3d q = h * cv::Vec3d(p1.x, p1.y, 1.0);
+  if (std::abs(q[2]) < 1e-12) return 1e9;
+  return std::hypot(q[0] / q[2] - p2.x, q[1] / q[2] - p2.y);
+}
+
+}  // namespace
+
+Variant VariantFromName(const std::string& name) {
+  if (name == "none") return Variant::kNone;
+  if (name == "semantic") return Variant::kSemantic;
+  if (name == "geometric") return Variant::kGeometric;
+  if (name == "doe") return Variant::kDoe;
+  if (name == "oracle") return Variant::kOracle;
+  throw InputError("unknown variant '" + name + "' (known: none, semantic, geometric, doe, oracle)");
+}
+
+const char* VariantName(Variant variant) {
+  switch (variant) {
+    case Variant::kNone: return "none";
+    case Variant::kSemantic: return "semantic";
+    case Variant::kGeometric: return "geometric";
+    case Variant::kDoe: return "doe";
+    case Variant::kOracle: return "oracle";
+  }
+  return "?";
+}
+
+const char* ReasonName(Reason reason) {
+  switch (reason) {
+    case Reason::kKept: return "kept";
+    case Reason::kInBox: return "in_box";
+    case Reason::kOutsideBox: return "outside_box";
+    case Reason::kEpipolar: return "epipolar";
+    case Reason::kUnmatched: return "unmatched";
+    case Reason::kNoGeometry: return "no_geometry";
+    case Reason::kGroundTruth: return "ground_truth";
+  }
+  return "?";
+}
+
+const char* DegeneracyName(Degeneracy degeneracy) {
+  switch (degeneracy) {
+    case Degeneracy::kNone: return "none";
+    case Degeneracy::kTooFewMatches: return "too_few_matches";
+    case Degeneracy::kRankDeficientF: return "rank_deficient_f";
+    case Degeneracy::kHomography: return "homography";
+  }
+  return "?";
+}
+
+void FilterOptions::Check() const {
+  auto fail = [](const std::string& what) { throw InputError("filter: " + what); };
+  if (fixed_theta && !(std::isfinite(*fixed_theta) && *fixed_theta > 0))
+    fail("theta must be a positive number of pixels, got " + std::to_string(*fixed_theta));
+  if (!(min_confidence >= 0 && min_confidence <= 1)) fail("min_confidence must be in [0, 1]");
+  if (min_matches_for_f < kMinimumForF) fail("min_matches_for_f must be at least 8");
+  if (!(ransac_threshold_px > 0)) fail("ransac_threshold_px must be positive");
+  if (!(ransac_confidence > 0 && ransac_confidence < 1)) fail("ransac_confidence must be in (0, 1)");
+  if (ransac_iterations < 1) fail("ransac_iterations must be positive");
+  if (!(homography_ratio > 0 && homography_ratio <= 1)) fail("homography_ratio must be in (0, 1]");
+}
+
+double EpipolarDistance(const cv::Matx33d& f, const cv::Point2f& p1, const cv::Point2f& p2) {
+  const cv::Vec3d line = f * cv::Vec3d(p1.x, p1.y, 1.0);
+  const double norm = std::hypot(line[0], line[1]);
+  if (norm < 1e-12) return 0.0;
+  return std::abs(line[0] * p2.x + line[1] * p2.y + line[2]) / norm;
+}
+
+DynamicFilter::DynamicFilter(FilterOptions options) : options_(std::move(options)) { options_.Check(); }
+
+FilterReport DynamicFilter::Run(const FilterInput& input) const {
+  DOE_CHECK(input.current != nullptr, "the filter needs the current keypoints");
+  const std::vector<cv::KeyPoint>& current = *input.current;
+  FilterReport report;
+  report.keypoints.resize(current.size());
+
+  std::vector<cv::Rect2d> boxes;
+  if (input.detections) {
+    for (const Detection& d : *input.detections) {
+      if (d.confidence < options_.min_confidence) continue;
+      if (std::find(options_.dynamic_classes.begin(), options_.dynamic_classes.end(), d.class_name) ==
+          options_.dynamic_classes.end())
+        continue;
+      boxes.push_back(d.box);
+    }
+  }
+  for (size_t i = 0; i < current.size(); ++i) report.keypoints[i].in_box = InBox(current[i].pt, boxes);
+
+  const bool uses_geometry = options_.variant == Variant::kGeometric || options_.variant == Variant::kDoe;
+  std::vector<cv::DMatch> matches;
+  if (input.matches && input.previous) {
+    for (const cv::DMatch& m : *input.matches) {
+      DOE_CHECK(m.queryIdx >= 0 && static_cast<size_t>(m.queryIdx) < current.size() && m.trainIdx >= 0 &&
+                    static_cast<size_t>(m.trainIdx) < input.previous->size(),
+                "match indices out of range");
+      matches.push_back(m);
+      report.keypoints[static_cast<size_t>(m.queryIdx)].previous = m.trainIdx;
+    }
+  }
+  report.matches = static_cast<int>(matches.size());
+
+  if (uses_geometry) {
+    // doe fits F on the background (matches outside the boxes); geometric uses no boxes at all.
+    const bool boxes_for_f = options_.variant == Variant::kDoe;
+    std::vector<cv::Point2f> p1, p2, p1_out, p2_out;
+    for (const cv::DMatch& m : matches) {
+      const cv::Point2f a = (*input.previous)[static_cast<size_t>(m.trainIdx)].pt;
+      const cv::Point2f b = current[static_cast<size_t>(m.queryIdx)].pt;
+      p1.push_back(a), p2.push_back(b);
+      if (!(boxes_for_f && report.keypoints[static_cast<size_t>(m.queryIdx)].in_box))
+        p1_out.push_back(a), p2_out.push_back(b);
+    }
+    report.matches_outside_boxes = static_cast<int>(p1_out.size());
+    const bool use_outside = static_cast<int>(p1_out.size()) >= options_.min_matches_for_f;
+    report.f_from_all_matches = !use_outside;
+    const std::vector<cv::Point2f>& fit1 = use_outside ? p1_out : p1;
+    const std::vector<cv::Point2f>& fit2 = use_outside ? p2_out : p2;
+    if (static_cast<int>(fit1.size()) < kMinimumForF) {
+      report.degeneracy = Degeneracy::kTooFewMatches;
+    } else {
+      cv::UsacParams params;
+      params.sampler = cv::SAMPLING_UNIFORM;
+      params.score = cv::SCORE_METHOD_MAGSAC;
+      params.loMethod = cv::LOCAL_OPTIM_SIGMA;
+      params.threshold = options_.ransac_threshold_px;
+      params.confidence = options_.ransac_confidence;
+      params.maxIterations = options_.ransac_iterations;
+      params.randomGeneratorState = static_cast<int>(options_.seed & 0x7fffffff);
+      cv::Mat inliers;
+      cv::Mat f;
+      try {
+        f = cv::findFundamentalMat(fit1, fit2, inliers, params);
+      } catch (const cv::Exception&) {
+        f.release();
+      }
+      if (f.rows != 3 || f.cols != 3) {
+        report.degeneracy = Degeneracy::kTooFewMatches;
+      } else {
+        report.fundamental = cv::Matx33d(f.ptr<double>());
+        report.inliers = cv::countNonZero(inliers);
+        cv::Vec3d singular;
+        cv::SVD::compute(cv::Mat(report.fundamental), singular);
+        if (singular[0] <= 0 || singular[1] / singular[0] < 1e-9) report.degeneracy = Degeneracy::kRankDeficientF;
+        // A homography that explains the matches about as well as F (ORB-SLAM's model selection in
+        // spirit): the camera only rotated or did not move, F is undefined, the transfer test applies.
+        if (report.degeneracy == Degeneracy::kNone) {
+          cv::Mat h_inliers;
+          // The transfer error is 2-D where D is 1-D: twice the threshold admits the same noise.
+          const cv::Mat h = cv::findHomography(fit1, fit2, cv::RANSAC, 2.0 * options_.ransac_threshold_px, h_inliers,
+                                               options_.ransac_iterations, options_.ransac_confidence);
+          if (h.rows == 3 && h.cols == 3 &&
+              cv::countNonZero(h_inliers) >= options_.homography_ratio * static_cast<double>(report.inliers)) {
+            report.degeneracy = Degeneracy::kHomography;
+            report.homography = cv::Matx33d(h.ptr<double>());
+          }
+        }
+        if (report.degeneracy == Degeneracy::kNone || report.degeneracy == Degeneracy::kHomography) {
+          report.has_geometry = true;
+          double sum = 0;
+          for (const cv::DMatch& m : matches) {
+            const cv::Point2f a = (*input.previous)[static_cast<size_t>(m.trainIdx)].pt;
+            const cv::Point2f b = current[static_cast<size_t>(m.queryIdx)].pt;
+            const double d = report.degeneracy == Degeneracy::kHomography ? TransferDistance(report.homography, a, b)
+                                                                          : EpipolarDistance(report.fundamental, a, b);
+            report.keypoints[static_cast<size_t>(m.queryIdx)].distance = d;
+            sum += d;
+          }
+          report.theta = options_.fixed_theta ? *options_.fixed_theta : sum / static_cast<double>(matches.size());
+        }
+      }
+    }
+  }
+
+  for (size_t i = 0; i < current.size(); ++i) {
+    KeypointDecision& k = report.keypoints[i];
+    const bool matched = k.previous >= 0;
+    switch (options_.variant) {
+      case Variant::kNone:
+        k.label = Label::kStatic, k.reason = Reason::kKept;
+        break;
+      case Variant::kSemantic:
+        k.label = k.in_box ? Label::kDynamic : Label::kStatic;
+        k.reason = k.in_box ? Reason::kInBox : Reason::kOutsideBox;
+        break;
+      case Variant::kOracle: {
+        DOE_CHECK(input.moving_mask != nullptr && !input.moving_mask->empty(), "the oracle needs the moving mask");
+        const int x = std::clamp(static_cast<int>(std::lround(current[i].pt.x)), 0, input.moving_mask->cols - 1);
+        const int y = std::clamp(static_cast<int>(std::lround(current[i].pt.y)), 0, input.moving_mask->rows - 1);
+        k.label = input.moving_mask->at<uint8_t>(y, x) ? Label::kDynamic : Label::kStatic;
+        k.reason = Reason::kGroundTruth;
+        break;
+      }
+      case Variant::kGeometric:
+      case Variant::kDoe: {
+        const bool boxes_count = options_.variant == Variant::kDoe;
+        if (!report.has_geometry) {
+          k.label = boxes_count && k.in_box ? Label::kDynamic : Label::kStatic;
+          k.reason = Reason::kNoGeometry;
+        } else if (!matched) {
+          k.label = boxes_count && k.in_box ? Label::kDynamic : Label::kStatic;
+          k.reason = Reason::kUnmatched;
+        } else {
+          // Algorithm 1: the same epipolar test inside a box (D <= theta recovers a static point) and
+          // outside every box.
+          k.label = k.distance > report.theta ? Label::kDynamic : Label::kStatic;
+          k.reason = Reason::kEpipolar;
+        }
+        break;
+      }
+    }
+    (k.label == Label::kDynamic ? report.dynamic_count : report.static_count) += 1;
+  }
+  return report;
+}
+
+}  // namespace doe::filter

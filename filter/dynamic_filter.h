@@ -1,0 +1,109 @@
+// The DOE dynamic-feature filter (seed/doe-paper.txt, sections 3.2-3.3, Algorithm 1, Eqs. 1-6) and its
+// ablations, behind one interface:
+//   none       every keypoint is kept (static);
+//   semantic   every keypoint inside a detector box of a dynamic class is removed;
+//   geometric  the epipolar test alone: a matched keypoint with D > theta is removed, no boxes;
+//   doe        Algorithm 1: inside a box, D > theta -> dynamic, else static ("recovered"); outside every
+//              box, the epipolar test alone; unmatched keypoints: inside a box dynamic, outside static;
+//   oracle     the ground truth: a keypoint is dynamic where the moving mask is set.
+// F is estimated robustly (OpenCV's USAC MAGSAC, seeded) from the matches outside the boxes, falling
+// back to all matches when fewer than `min_matches_for_f` lie outside. D is the distance of the
+// current keypoint to the epipolar line of its previous match (Eq. 2, pixels); theta is the mean D
+// over the N matches (Eq. 6) or a fixed value. Degenerate frames are flagged, never a crash:
+// fewer than 8 matches (no geometric test: boxes decide, as `semantic`), a rank-deficient F, and a
+// camera that only rotates or does not move (a homography explains the matches: F is undefined, so
+// D becomes the homography transfer distance |p2 - H p1|, the same test for a rotation-only motion).
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+#include <opencv2/features2d.hpp>
+
+#include "core/detections.h"
+
+namespace doe::filter {
+
+enum class Variant { kNone, kSemantic, kGeometric, kDoe, kOracle };
+// "none", "semantic", "geometric", "doe", "oracle"; InputError listing them for another name.
+Variant VariantFromName(const std::string& name);
+const char* VariantName(Variant variant);
+
+enum class Label : uint8_t { kStatic, kDynamic };
+
+// Why a keypoint got its label.
+enum class Reason : uint8_t {
+  kKept,              // none: nothing is removed
+  kInBox,             // semantic: inside a box
+  kOutsideBox,        // semantic: outside every box
+  kEpipolar,          // geometric / doe: judged by D against theta (see in_box for which branch)
+  kUnmatched,         // no match in the previous frame: dynamic inside a box, static outside
+  kNoGeometry,        // degenerate frame (no F): boxes decide
+  kGroundTruth,       // oracle
+};
+const char* ReasonName(Reason reason);
+
+enum class Degeneracy : uint8_t { kNone, kTooFewMatches, kRankDeficientF, kHomography };
+const char* DegeneracyName(Degeneracy degeneracy);
+
+struct FilterOptions {
+  Variant variant = Variant::kDoe;
+  std::optional<double> fixed_theta;             // pixels; unset = mean D over the matches (Eq. 6)
+  std::vector<std::string> dynamic_classes = {"person"};  // detector classes whose boxes are priors
+  double min_confidence = 0.0;                   // detections below it are ignored
+  int min_matches_for_f = 20;                    // outside-box matches needed to fit F on them alone
+  double ransac_threshold_px = 1.0;              // MAGSAC inlier threshold (pixels)
+  double ransac_confidence = 0.999;
+  int ransac_iterations = 2000;
+  uint64_t seed = 1;                             // RANSAC's random state: runs are deterministic
+  double homography_ratio = 0.8;                 // H inliers >= ratio x F inliers: kHomography
+  void Check() const;                            // throws InputError
+};
+
+// One frame's input. Keypoints are the current frame's; matches pair current (queryIdx) with previous
+// (trainIdx) keypoints, as filter/matcher.h returns them.
+struct FilterInput {
+  const std::vector<cv::KeyPoint>* current = nullptr;
+  const std::vector<cv::KeyPoint>* previous = nullptr;   // may be null for the first frame
+  const std::vector<cv::DMatch>* matches = nullptr;      // may be null or empty
+  const std::vector<Detection>* detections = nullptr;    // may be null: no boxes
+  const cv::Mat* moving_mask = nullptr;                  // CV_8U, oracle only: non-zero = moving
+};
+
+struct KeypointDecision {
+  Label label = Label::kStatic;
+  Reason reason = Reason::kKept;
+  bool in_box = false;       // inside a box of a dynamic class
+  int previous = -1;         // index of the matched previous keypoint, -1 if unmatched
+  double distance = -1.0;    // D (pixels), -1 when unmatched or without geometry
+};
+
+struct FilterReport {
+  std::vector<KeypointDecision> keypoints;  // one per current keypoint
+  cv::Matx33d fundamental = cv::Matx33d::zeros();
+  cv::Matx33d homography = cv::Matx33d::zeros();  // set for Degeneracy::kHomography
+  bool has_geometry = false;   // F (or H) was estimated and D computed
+  bool f_from_all_matches = false;  // too few matches outside the boxes: F fitted on all
+  Degeneracy degeneracy = Degeneracy::kNone;
+  double theta = 0.0;          // the threshold used (pixels)
+  int matches = 0, matches_outside_boxes = 0, inliers = 0;
+  int static_count = 0, dynamic_count = 0;
+};
+
+class DynamicFilter {
+ public:
+  explicit DynamicFilter(FilterOptions options = {});
+  const FilterOptions& options() const { return options_; }
+  FilterReport Run(const FilterInput& input) const;
+
+ private:
+  FilterOptions options_;
+};
+
+// D of Eq. 2: distance (pixels) of p2 to the epipolar line F p1.
+double EpipolarDistance(const cv::Matx33d& fundamental, const cv::Point2f& p1, const cv::Point2f& p2);
+
+}  // namespace doe::filter
