@@ -4,6 +4,7 @@
 doe_add_library(filter
   SOURCES
     dynamic_filter.cc
+    evaluation.cc
     matcher.cc
     orb_extractor.cc
   DEPS

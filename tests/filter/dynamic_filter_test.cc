@@ -253,3 +253,38 @@ TEST(DynamicFilter, OptionsAndNames) {
 
 }  // namespace
 }  // namespace doe::filter
+
+#include "filter/evaluation.h"
+
+namespace doe::filter {
+namespace {
+
+TEST(Evaluation, CountsAgainstTheMasks) {
+  std::vector<cv::KeyPoint> keypoints = {{10.f, 10.f, 31.f}, {30.f, 10.f, 31.f}, {10.f, 30.f, 31.f}, {30.f, 30.f, 31.f}};
+  cv::Mat moving(40, 40, CV_8UC1, cv::Scalar(0));
+  moving(cv::Rect(0, 0, 20, 40)).setTo(255);  // the left two keypoints move
+  cv::Mat instance(40, 40, CV_16UC1, cv::Scalar(1));
+  instance(cv::Rect(0, 0, 40, 20)).setTo(2);  // instance 2 (dynamic) covers the top row
+  const std::vector<bool> dynamic_ids = {false, false, true};
+  const auto truth = TruthAt(keypoints, moving, instance, dynamic_ids);
+  FilterReport report;
+  report.keypoints.resize(4);
+  report.keypoints[0].label = Label::kDynamic;  // moving, removed: TP
+  report.keypoints[1].label = Label::kDynamic;  // static, removed: FP
+  report.keypoints[1].in_box = true;
+  report.keypoints[3].in_box = true;            // static in a box, kept
+  const Evaluation e = Evaluate(report, truth);  // keypoint 2: moving, kept: FN
+  EXPECT_EQ(e.moving.tp, 1);
+  EXPECT_EQ(e.moving.fp, 1);
+  EXPECT_EQ(e.moving.fn, 1);
+  EXPECT_EQ(e.moving.tn, 1);
+  EXPECT_DOUBLE_EQ(e.moving.Precision(), 0.5);
+  EXPECT_DOUBLE_EQ(e.moving.F1(), 0.5);
+  EXPECT_EQ(e.dynamic_instance.tp, 2);  // both removed keypoints are on instance 2
+  EXPECT_EQ(e.static_in_box_total, 2);
+  EXPECT_EQ(e.static_in_box_kept, 1);
+  EXPECT_DOUBLE_EQ(e.StaticKept(), 0.5);
+}
+
+}  // namespace
+}  // namespace doe::filter
