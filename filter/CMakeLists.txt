@@ -5,9 +5,11 @@ doe_add_library(filter
   SOURCES
     dynamic_filter.cc
     evaluation.cc
+    hog_detector.cc
     matcher.cc
+    sequence_filter.cc
     orb_extractor.cc
   DEPS
-    doe::core
-    opencv_core opencv_imgproc opencv_features2d opencv_calib3d
+    doe::core nlohmann_json::nlohmann_json
+    opencv_core opencv_imgproc opencv_features2d opencv_calib3d opencv_objdetect opencv_imgcodecs
 )

@@ -2,6 +2,7 @@
 add_executable(doe
   main.cc
   eval_command.cc
+  filter_command.cc
   progress.cc
   render_command.cc
 )

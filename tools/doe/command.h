@@ -15,5 +15,6 @@ struct Command {
 
 Command AddEvalCommand(CLI::App& root);
 Command AddRenderCommand(CLI::App& root);
+Command AddFilterCommand(CLI::App& root);
 
 }  // namespace doe::cli

@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   std::vector<doe::cli::Command> commands = {
       doe::cli::AddEvalCommand(app),
       doe::cli::AddRenderCommand(app),
+      doe::cli::AddFilterCommand(app),
   };
 
   try {

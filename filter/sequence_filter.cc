@@ -1,0 +1,252 @@
+#include "filter/sequence_filter.h"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <system_error>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "core/error.h"
+#include "core/image.h"
+#include "core/text.h"
+
+namespace doe::filter {
+
+void SequenceFilterOptions::Check() const {
+  filter.Check();
+  orb.Check();
+  match.Check();
+  hog.Check();
+  if (output.empty()) throw InputError("filter: no output folder given");
+  if (overlay_every < 0) throw InputError("filter: overlay interval must be >= 0");
+  if (detections == DetectionSource::kFile && detections_file.empty())
+    throw InputError("filter: no detections file given");
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double Ms(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double, std::milli>(b - a).count(); }
+
+// Detections keyed by their numeric stamp, looked up with a tolerance of half a millisecond.
+class DetectionTable {
+ public:
+  DetectionTable(const DetectionsByTimestamp& by_string, std::string source) : source_(std::move(source)) {
+    for (const auto& [stamp, detections] : by_string) rows_.push_back({std::stod(stamp), detections});
+    std::sort(rows_.begin(), rows_.end(), [](const Row& a, const Row& b) { return a.stamp < b.stamp; });
+  }
+  const std::vector<Detection>& At(double stamp) const {
+    auto it = std::lower_bound(rows_.begin(), rows_.end(), stamp - 5e-4,
+                               [](const Row& r, double t) { return r.stamp < t; });
+    if (it == rows_.end() || std::abs(it->stamp - stamp) > 5e-4)
+      throw InputError(source_ + ": no entry for the frame at timestamp " + FormatStamp(stamp) +
+                       " (every frame needs one, with an empty list when nothing was detected)");
+    return it->detections;
+  }
+
+ private:
+  struct Row {
+    double stamp;
+    std::vector<Detection> detections;
+  };
+  std::vector<Row> rows_;
+  std::string source_;
+};
+
+std::vector<bool> DynamicIds(const std::filesystem::path& instances_json) {
+  const std::string text = ReadTextFile(instances_json);
+  std::vector<bool> ids(65536, false);
+  try {
+    const auto j = nlohmann::json::parse(text);
+    for (const auto& i : j.at("instances")) {
+      const int id = i.at("id").get<int>();
+      if (id < 0 || id > 65535) throw InputError(instances_json.string() + ": instance id out of range");
+      ids[static_cast<size_t>(id)] = i.at("dynamic").get<bool>();
+    }
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(instances_json.string() + ": not a doe instances file: " + e.what());
+  }
+  return ids;
+}
+
+void DrawOverlay(const cv::Mat& color, const std::vector<cv::KeyPoint>& keypoints, const FilterReport& report,
+                 const std::vector<KeypointTruth>* truth, const std::vector<Detection>& detections,
+                 const std::filesystem::path& path) {
+  cv::Mat canvas = color.clone();
+  for (const Detection& d : detections)
+    cv::rectangle(canvas, cv::Rect(cv::Point(static_cast<int>(d.box.x + 0.5), static_cast<int>(d.box.y + 0.5)),
+                                   cv::Size(static_cast<int>(d.box.width), static_cast<int>(d.box.height))),
+                  cv::Scalar(255, 160, 0), 2);
+  for (size_t i = 0; i < keypoints.size(); ++i) {
+    const bool removed = report.keypoints[i].label == Label::kDynamic;
+    cv::Scalar colour = removed ? cv::Scalar(0, 0, 255) : cv::Scalar(0, 200, 0);  // BGR: red removed, green kept
+    if (truth) {
+      const bool moving = (*truth)[i].moving;
+      if (removed && moving) colour = cv::Scalar(0, 0, 255);         // TP: red
+      else if (removed && !moving) colour = cv::Scalar(0, 165, 255); // FP: orange
+      else if (!removed && moving) colour = cv::Scalar(255, 0, 255); // FN: magenta
+      else colour = cv::Scalar(0, 200, 0);                           // TN: green
+    }
+    cv::circle(canvas, keypoints[i].pt, 3, colour, removed ? cv::FILLED : 1, cv::LINE_AA);
+  }
+  WriteImage(path, canvas);
+}
+
+nlohmann::json ConfusionJson(const Confusion& c) {
+  return {{"tp", c.tp}, {"fp", c.fp}, {"fn", c.fn}, {"tn", c.tn},
+          {"precision", c.Precision()}, {"recall", c.Recall()}, {"f1", c.F1()}};
+}
+
+}  // namespace
+
+SequenceFilterResult FilterSequence(const TumDataset& dataset, const SequenceFilterOptions& options,
+                                    const std::function<void(int)>& progress, const std::atomic<bool>* cancel) {
+  options.Check();
+  std::error_code ec;
+  const std::filesystem::path output = std::filesystem::absolute(options.output, ec);
+  if (std::filesystem::exists(output, ec) && !options.force)
+    throw InputError(output.string() + ": exists (use --force to replace it)");
+
+  SequenceFilterResult result;
+  std::optional<DetectionTable> table;
+  if (options.detections == DetectionSource::kDataset) {
+    const auto file = dataset.root() / "detections.json";
+    if (std::filesystem::exists(file, ec)) {
+      table.emplace(ReadDetectionsJson(file), file.string());
+      result.detections = file.string();
+    } else {
+      result.detections = "none (the dataset has no detections.json)";
+    }
+  } else if (options.detections == DetectionSource::kFile) {
+    table.emplace(ReadDetectionsJson(options.detections_file), options.detections_file.string());
+    result.detections = options.detections_file.string();
+  } else {
+    result.detections = options.detections == DetectionSource::kHog ? "hog" : "none";
+  }
+  result.has_ground_truth = std::filesystem::is_directory(dataset.root() / "moving", ec) &&
+                            std::filesystem::exists(dataset.root() / "instances.json", ec);
+  const std::vector<bool> dynamic_ids =
+      result.has_ground_truth ? DynamicIds(dataset.root() / "instances.json") : std::vector<bool>{};
+  if (options.filter.variant == Variant::kOracle && !result.has_ground_truth)
+    throw InputError(dataset.root().string() + ": the oracle variant needs the simulator's moving masks (moving/)");
+
+  const std::filesystem::path partial =
+      output.parent_path() / ("." + output.filename().string() + ".partial-" + std::to_string(::getpid()));
+  std::filesystem::remove_all(partial, ec);
+  std::filesystem::create_directories(partial / "overlays", ec);
+  if (ec) throw InputError(partial.string() + ": cannot create folder: " + ec.message());
+  struct Guard {
+    std::filesystem::path path;
+    ~Guard() {
+      std::error_code e;
+      if (!path.empty()) std::filesystem::remove_all(path, e);
+    }
+  } guard{partial};
+
+  std::ofstream csv(partial / "features.csv");
+  csv << "timestamp,x,y,octave,label,reason,distance,in_box,matched,truth_moving,truth_dynamic_instance\n";
+  const OrbExtractor orb(options.orb);
+  const DynamicFilter filter(options.filter);
+  Features previous;
+  double ms_orb = 0, ms_match = 0, ms_filter = 0;
+  for (size_t k = 0; k < dataset.size(); ++k) {
+    if (cancel && cancel->load()) throw InputError("interrupted: " + output.string() + " was not written");
+    const double stamp = dataset.stamp(k);
+    const RgbdFrame frame = dataset.LoadFrame(k);
+    const std::string name = std::filesystem::path(dataset.rgb()[dataset.frames()[k].first].path).filename().string();
+    cv::Mat moving, instance;
+    if (result.has_ground_truth) {
+      moving = cv::imread((dataset.root() / "moving" / name).string(), cv::IMREAD_UNCHANGED);
+      instance = cv::imread((dataset.root() / "mask" / name).string(), cv::IMREAD_UNCHANGED);
+      if (moving.type() != CV_8UC1 || moving.size() != frame.color.size())
+        throw InputError((dataset.root() / "moving" / name).string() + ": missing or not an 8-bit mask of the image size");
+      if (!instance.empty() && (instance.type() != CV_16UC1 || instance.size() != frame.color.size()))
+        throw InputError((dataset.root() / "mask" / name).string() + ": not a 16-bit mask of the image size");
+    }
+    std::vector<Detection> detections;
+    if (table) detections = table->At(stamp);
+    else if (options.detections == DetectionSource::kHog) detections = DetectPeopleHog(frame.color, options.hog);
+
+    const auto t0 = Clock::now();
+    Features current = orb.Extract(frame.color);
+    const auto t1 = Clock::now();
+    const std::vector<cv::DMatch> matches =
+        k > 0 ? MatchFeatures(previous, current, options.match) : std::vector<cv::DMatch>{};
+    const auto t2 = Clock::now();
+    FilterInput input;
+    input.current = &current.keypoints;
+    input.previous = k > 0 ? &previous.keypoints : nullptr;
+    input.matches = &matches;
+    input.detections = &detections;
+    input.moving_mask = result.has_ground_truth ? &moving : nullptr;
+    const FilterReport report = filter.Run(input);
+    const auto t3 = Clock::now();
+    ms_orb += Ms(t0, t1), ms_match += Ms(t1, t2), ms_filter += Ms(t2, t3);
+
+    std::vector<KeypointTruth> truth;
+    if (result.has_ground_truth) {
+      truth = TruthAt(current.keypoints, moving, instance, dynamic_ids);
+      result.total.Add(Evaluate(report, truth));
+    }
+    result.degenerate[static_cast<int>(report.degeneracy)] += 1;
+    result.keypoints += static_cast<long>(current.keypoints.size());
+    result.removed += report.dynamic_count;
+    char row[256];
+    for (size_t i = 0; i < current.keypoints.size(); ++i) {
+      const KeypointDecision& d = report.keypoints[i];
+      const cv::KeyPoint& p = current.keypoints[i];
+      std::snprintf(row, sizeof(row), "%s,%.2f,%.2f,%d,%s,%s,%.4f,%d,%d,", FormatStamp(stamp).c_str(), p.pt.x, p.pt.y,
+                    p.octave, d.label == Label::kDynamic ? "dynamic" : "static", ReasonName(d.reason), d.distance,
+                    d.in_box ? 1 : 0, d.previous >= 0 ? 1 : 0);
+      csv << row;
+      if (result.has_ground_truth) csv << (truth[i].moving ? 1 : 0) << "," << (truth[i].dynamic_instance ? 1 : 0);
+      else csv << ",";
+      csv << "\n";
+    }
+    if (options.overlay_every > 0 && k % static_cast<size_t>(options.overlay_every) == 0)
+      DrawOverlay(frame.color, current.keypoints, report, result.has_ground_truth ? &truth : nullptr, detections,
+                  partial / "overlays" / name);
+    previous = std::move(current);
+    ++result.frames;
+    if (progress) progress(result.frames);
+  }
+  csv.close();
+  if (!csv) throw InputError((partial / "features.csv").string() + ": write failed (disk full?)");
+  const double n = std::max(1, result.frames);
+  result.ms_orb = ms_orb / n, result.ms_match = ms_match / n, result.ms_filter = ms_filter / n;
+
+  nlohmann::json metrics = {
+      {"variant", VariantName(options.filter.variant)},
+      {"frames", result.frames},
+      {"detections", result.detections},
+      {"ground_truth", result.has_ground_truth},
+      {"theta", options.filter.fixed_theta ? nlohmann::json(*options.filter.fixed_theta) : nlohmann::json("mean")},
+      {"keypoints", result.keypoints},
+      {"removed", result.removed},
+      {"degenerate_frames",
+       {{"too_few_matches", result.degenerate[1]}, {"rank_deficient_f", result.degenerate[2]},
+        {"homography", result.degenerate[3]}}},
+      {"ms_per_frame", {{"orb", result.ms_orb}, {"match", result.ms_match}, {"filter", result.ms_filter}}},
+  };
+  if (result.has_ground_truth) {
+    const Confusion& c = result.total.moving;
+    metrics.update(nlohmann::json{{"tp", c.tp}, {"fp", c.fp}, {"fn", c.fn}, {"tn", c.tn},
+                                  {"precision", c.Precision()}, {"recall", c.Recall()}, {"f1", c.F1()},
+                                  {"static_kept", result.total.StaticKept()},
+                                  {"static_in_box_kept", result.total.StaticInBoxKept()},
+                                  {"against_dynamic_instances", ConfusionJson(result.total.dynamic_instance)}});
+  }
+  WriteTextFileAtomic(partial / "metrics.json", metrics.dump(2) + "\n");
+  if (std::filesystem::exists(output, ec)) std::filesystem::remove_all(output, ec);
+  std::filesystem::rename(partial, output, ec);
+  if (ec) throw InputError(output.string() + ": cannot move the results into place: " + ec.message());
+  guard.path.clear();
+  return result;
+}
+
+}  // namespace doe::filter
