@@ -123,38 +123,38 @@ std::vector<cv::KeyPoint> DistributeQuadtree(const std::vector<cv::KeyPoint>& kp
   return kept;
 }
 
-// FAST on the level's detection region [border, size - border) with the cell rule: in each cell the
-// corners of threshold ini_fast, or those of min_fast if the cell has none. One detection at min_fast
-// gives both sets: OpenCV's FAST score of a corner does not depend on the threshold, a pixel is a
-// corner at threshold t exactly when its score is >= t, and non-maximum suppression at the higher
-// threshold keeps exactly the suppressed min_fast corners whose score reaches it.
+// FAST with non-maximum suppression on the level's detection region [border, size - border) at
+// threshold ini_fast, then again at min_fast in each cell of about `cell` pixels that found nothing
+// (the cell plus FAST's 3-pixel ring, so the cells tile the region without overlap).
 std::vector<cv::KeyPoint> DetectFastInCells(const cv::Mat& level, int border, const OrbOptions& o) {
   const int x0 = border - 3, y0 = border - 3;
-  const int w = level.cols - 2 * border + 6, h = level.rows - 2 * border + 6;
+  const int inner_w = level.cols - 2 * border, inner_h = level.rows - 2 * border;
   std::vector<cv::KeyPoint> corners;
-  cv::FAST(level(cv::Rect(x0, y0, w, h)), corners, o.min_fast, true);
-  const int inner_w = w - 6, inner_h = h - 6;
+  cv::FAST(level(cv::Rect(x0, y0, inner_w + 6, inner_h + 6)), corners, o.ini_fast, true);
   const int cols = std::max(1, inner_w / o.cell), rows = std::max(1, inner_h / o.cell);
   const int cell_w = (inner_w + cols - 1) / cols, cell_h = (inner_h + rows - 1) / rows;
-  std::vector<int> strong(static_cast<size_t>(cols * rows), 0);
-  auto cell_of = [&](const cv::KeyPoint& k) {
+  std::vector<int> found(static_cast<size_t>(cols * rows), 0);
+  for (cv::KeyPoint& k : corners) {
     const int cx = std::min(cols - 1, (static_cast<int>(k.pt.x) - 3) / cell_w);
     const int cy = std::min(rows - 1, (static_cast<int>(k.pt.y) - 3) / cell_h);
-    return static_cast<size_t>(cy * cols + cx);
-  };
-  for (const cv::KeyPoint& k : corners) {
-    if (k.response >= static_cast<float>(o.ini_fast)) ++strong[cell_of(k)];
+    ++found[static_cast<size_t>(cy * cols + cx)];
+    k.pt += cv::Point2f(static_cast<float>(x0), static_cast<float>(y0));
   }
-  std::vector<cv::KeyPoint> kept;
-  kept.reserve(corners.size());
-  for (cv::KeyPoint k : corners) {
-    if (k.response >= static_cast<float>(o.ini_fast) || strong[cell_of(k)] == 0) {
-      k.pt.x += static_cast<float>(x0);
-      k.pt.y += static_cast<float>(y0);
-      kept.push_back(k);
+  std::vector<cv::KeyPoint> weak;
+  for (int cy = 0; cy < rows; ++cy) {
+    for (int cx = 0; cx < cols; ++cx) {
+      if (found[static_cast<size_t>(cy * cols + cx)] > 0) continue;
+      const int cw = std::min(cell_w, inner_w - cx * cell_w), ch = std::min(cell_h, inner_h - cy * cell_h);
+      if (cw <= 0 || ch <= 0) continue;
+      const cv::Point origin(x0 + cx * cell_w, y0 + cy * cell_h);
+      cv::FAST(level(cv::Rect(origin.x, origin.y, cw + 6, ch + 6)), weak, o.min_fast, true);
+      for (cv::KeyPoint k : weak) {
+        k.pt += cv::Point2f(static_cast<float>(origin.x), static_cast<float>(origin.y));
+        corners.push_back(k);
+      }
     }
   }
-  return kept;
+  return corners;
 }
 
 // Intensity centroid of the disc of radius `radius` around the keypoint; angle in degrees [0, 360).

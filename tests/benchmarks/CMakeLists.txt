@@ -7,3 +7,7 @@ add_executable(doe_bench_render render_benchmark.cc)
 target_link_libraries(doe_bench_render PRIVATE doe::sim benchmark::benchmark)
 target_compile_definitions(doe_bench_render PRIVATE DOE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 doe_set_warnings(doe_bench_render)
+
+add_executable(doe_bench_orb orb_benchmark.cc)
+target_link_libraries(doe_bench_orb PRIVATE doe::filter benchmark::benchmark)
+doe_set_warnings(doe_bench_orb)
