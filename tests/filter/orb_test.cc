@@ -368,6 +368,49 @@ TEST(MatchFeatures, RotatedImageStillMatches) {
   EXPECT_GT(good, 0.9 * static_cast<double>(matches.size())) << good << " of " << matches.size();
 }
 
+// The brief's definition, written with OpenCV's brute-force matcher.
+std::vector<cv::DMatch> BfMatcherReference(const Features& prev, const Features& cur, const MatchOptions& o) {
+  const cv::BFMatcher matcher(cv::NORM_HAMMING);
+  std::vector<std::vector<cv::DMatch>> knn;
+  matcher.knnMatch(cur.descriptors, prev.descriptors, knn, 2);
+  std::vector<cv::DMatch> backward;
+  matcher.match(prev.descriptors, cur.descriptors, backward);
+  std::vector<cv::DMatch> out;
+  for (const auto& c : knn) {
+    if (c.empty() || c[0].distance > static_cast<float>(o.max_distance)) continue;
+    if (c.size() > 1 && o.ratio < 1.0 && !(c[0].distance < o.ratio * c[1].distance)) continue;
+    if (o.mutual && backward[static_cast<size_t>(c[0].trainIdx)].trainIdx != c[0].queryIdx) continue;
+    out.push_back(c[0]);
+  }
+  return out;
+}
+
+TEST(MatchFeatures, SameAsOpenCvBruteForceMatcher) {
+  const Pair p = ShiftedPair(TexturedImage(700, 540, 61), cv::Point(7, 3), cv::Size(640, 480));
+  const cv::Mat tile = TexturedImage(37, 37, 62);
+  cv::Mat repetitive;
+  cv::repeat(tile, 14, 18, repetitive);
+  const OrbExtractor orb;
+  const Features a = orb.Extract(p.previous), b = orb.Extract(p.current), c = orb.Extract(repetitive);
+  MatchOptions loose;
+  loose.ratio = 0.95;
+  loose.max_distance = 100;
+  MatchOptions one_way;
+  one_way.mutual = false;
+  for (const MatchOptions& o : {MatchOptions(), loose, one_way}) {
+    for (const auto& [prev, cur] : {std::pair{&a, &b}, std::pair{&b, &c}}) {
+      const std::vector<cv::DMatch> ours = MatchFeatures(*prev, *cur, o);
+      const std::vector<cv::DMatch> ref = BfMatcherReference(*prev, *cur, o);
+      ASSERT_EQ(ours.size(), ref.size());
+      for (size_t i = 0; i < ours.size(); ++i) {
+        EXPECT_EQ(ours[i].queryIdx, ref[i].queryIdx);
+        EXPECT_EQ(ours[i].trainIdx, ref[i].trainIdx);
+        EXPECT_EQ(ours[i].distance, ref[i].distance);
+      }
+    }
+  }
+}
+
 TEST(MatchFeatures, EmptyInputsGiveNoMatches) {
   const Features f = OrbExtractor().Extract(Image640());
   const Features empty;
