@@ -1,0 +1,172 @@
+// `doe filter` on a short rendered walking scene: every variant runs, the metrics are consistent with
+// the per-feature file, the oracle is exact, DOE relates to its ablations as the paper argues where
+// it robustly does; bad input is exit code 2 with a message naming the file or value.
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <unistd.h>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "core/text.h"
+#include "tests/core/test_util.h"
+#include "tests/tools/cli_runner.h"
+
+namespace doe {
+namespace {
+
+using ::testing::HasSubstr;
+using testing::RunDoe;
+
+std::string Slurp(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// One rendered dataset shared by the tests of a process (rendered on first use, removed at exit).
+struct RenderedWalking {
+  std::filesystem::path path =
+      std::filesystem::temp_directory_path() / ("doe_filter_cli_walking_" + std::to_string(::getpid()));
+  RenderedWalking() {
+    std::filesystem::remove_all(path);
+    const auto r = RunDoe({"render", std::string(DOE_SOURCE_DIR) + "/scenes/walking_xyz.yaml", "-o", path.string(),
+                           "--frames", "45", "--size", "320x240", "-q"});
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+  }
+  ~RenderedWalking() {
+    std::error_code ec;
+    std::filesystem::remove_all(path, ec);
+  }
+};
+
+const std::filesystem::path& Walking() {
+  static const RenderedWalking walking;
+  return walking.path;
+}
+
+nlohmann::json Filter(const std::string& variant, const std::filesystem::path& out,
+                      std::vector<std::string> extra = {}) {
+  std::vector<std::string> args = {"filter", Walking().string(), "--variant", variant, "-o", out.string(), "-q"};
+  args.insert(args.end(), extra.begin(), extra.end());
+  const auto r = RunDoe(args);
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  return nlohmann::json::parse(Slurp(out / "metrics.json"));
+}
+
+TEST(FilterCli, VariantsOracleAndAblations) {
+  testing::TempDir dir;
+  const auto none = Filter("none", dir.path() / "none");
+  const auto semantic = Filter("semantic", dir.path() / "semantic");
+  const auto geometric = Filter("geometric", dir.path() / "geometric");
+  const auto doe = Filter("doe", dir.path() / "doe", {"--overlays", "every:20"});
+  const auto oracle = Filter("oracle", dir.path() / "oracle");
+  for (const char* key : {"variant", "frames", "tp", "fp", "fn", "tn", "precision", "recall", "f1", "static_kept",
+                          "static_in_box_kept", "ms_per_frame"})
+    EXPECT_TRUE(doe.contains(key)) << key;
+  EXPECT_EQ(doe["frames"], 45);
+  EXPECT_EQ(none["tp"], 0);
+  EXPECT_EQ(none["fp"], 0);
+  ASSERT_GT(oracle["tp"].get<long>(), 100);  // people were seen
+  EXPECT_EQ(oracle["fp"], 0);
+  EXPECT_EQ(oracle["fn"], 0);
+  EXPECT_DOUBLE_EQ(oracle["precision"].get<double>(), 1.0);
+  // The same keypoints for every variant: the positives are fixed by the ground truth.
+  EXPECT_EQ(doe["tp"].get<long>() + doe["fn"].get<long>(), oracle["tp"].get<long>());
+  EXPECT_EQ(semantic["tp"].get<long>() + semantic["fn"].get<long>(), oracle["tp"].get<long>());
+  // semantic throws away every static point in a box; doe recovers some (Algorithm 1), and finds far
+  // more of the moving points than the epipolar test alone.
+  EXPECT_EQ(semantic["static_in_box_kept"].get<double>(), 0.0);
+  EXPECT_GT(doe["static_in_box_kept"].get<double>(), 0.1);
+  EXPECT_GT(doe["recall"].get<double>(), geometric["recall"].get<double>() + 0.2);
+  // features.csv: one row per keypoint, the labels add up to the metrics.
+  const std::string csv = Slurp(dir.path() / "doe" / "features.csv");
+  long rows = -1, dynamic = 0;
+  std::istringstream lines(csv);
+  for (std::string line; std::getline(lines, line);) {
+    ++rows;
+    if (line.find(",dynamic,") != std::string::npos) ++dynamic;
+  }
+  EXPECT_EQ(rows, doe["keypoints"].get<long>());
+  EXPECT_EQ(dynamic, doe["tp"].get<long>() + doe["fp"].get<long>());
+  EXPECT_TRUE(std::filesystem::exists(dir.path() / "doe" / "overlays" / "0.000000.png"));
+}
+
+TEST(FilterCli, DeterministicAndFixedTheta) {
+  testing::TempDir dir;
+  Filter("doe", dir.path() / "a");
+  Filter("doe", dir.path() / "b");
+  EXPECT_EQ(Slurp(dir.path() / "a" / "features.csv"), Slurp(dir.path() / "b" / "features.csv"));
+  const auto fixed = Filter("doe", dir.path() / "c", {"--theta", "0.8"});
+  EXPECT_EQ(fixed["theta"], 0.8);
+}
+
+TEST(FilterCli, ExternalDetectionsHogAndNoBoxes) {
+  testing::TempDir dir;
+  // The dataset's own file given explicitly gives the same result as the default.
+  const auto own = Filter("semantic", dir.path() / "own");
+  const auto given = Filter("semantic", dir.path() / "given", {"--detections", (Walking() / "detections.json").string()});
+  EXPECT_EQ(own["fp"], given["fp"]);
+  const auto none = Filter("semantic", dir.path() / "none", {"--detector", "none"});
+  EXPECT_EQ(none["tp"], 0);
+  const auto hog = Filter("semantic", dir.path() / "hog", {"--detector", "hog"});
+  EXPECT_EQ(hog["detections"], "hog");
+}
+
+class FilterCliBadInput : public ::testing::Test {
+ protected:
+  testing::TempDir dir_;
+  std::string Out() const { return (dir_.path() / "out").string(); }
+};
+
+TEST_F(FilterCliBadInput, UnknownVariantDetectorAndFlags) {
+  auto r = RunDoe({"filter", Walking().string(), "--variant", "magic", "-o", Out()});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.err, HasSubstr("unknown variant 'magic' (known: none, semantic, geometric, doe, oracle)"));
+  r = RunDoe({"filter", Walking().string(), "--detector", "yolo", "-o", Out()});
+  EXPECT_EQ(r.exit_code, 2);
+  r = RunDoe({"filter", Walking().string(), "--overlays", "sometimes", "-o", Out()});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.err, HasSubstr("--overlays"));
+  EXPECT_FALSE(std::filesystem::exists(Out()));
+}
+
+TEST_F(FilterCliBadInput, BadOrMismatchedDetectionsFiles) {
+  const auto bad = dir_.path() / "bad.json";
+  std::ofstream(bad) << R"({"frames": [{"timestamp": "0.000000", "detections": [{"class": "person", "box": [1, 2]}]}]})";
+  auto r = RunDoe({"filter", Walking().string(), "--detections", bad.string(), "-o", Out()});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.err, HasSubstr("bad.json: frames[0] (timestamp 0.000000): detections[0]"));
+  const auto other = dir_.path() / "other.json";
+  std::ofstream(other) << R"({"frames": [{"timestamp": "7.5", "detections": []}]})";
+  r = RunDoe({"filter", Walking().string(), "--detections", other.string(), "-o", Out()});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.err, HasSubstr("no entry for the frame at timestamp 0.000000"));
+  EXPECT_FALSE(std::filesystem::exists(Out()));
+  for (const auto& e : std::filesystem::directory_iterator(dir_.path()))
+    EXPECT_EQ(e.path().extension(), ".json") << e.path();  // no partial results folder left behind
+}
+
+TEST_F(FilterCliBadInput, DatasetWithoutMasksWorksWithoutMetricsButNotForTheOracle) {
+  // A copy of the dataset without the simulator's ground truth, as a real TUM download has none.
+  const auto plain = dir_.path() / "plain";
+  std::filesystem::copy(Walking(), plain, std::filesystem::copy_options::recursive);
+  std::filesystem::remove_all(plain / "moving");
+  std::filesystem::remove(plain / "instances.json");
+  auto r = RunDoe({"filter", plain.string(), "--variant", "doe", "-o", Out()});
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("has no ground-truth masks"));
+  const auto metrics = nlohmann::json::parse(Slurp(dir_.path() / "out" / "metrics.json"));
+  EXPECT_FALSE(metrics.contains("precision"));
+  EXPECT_EQ(metrics["ground_truth"], false);
+  r = RunDoe({"filter", plain.string(), "--variant", "oracle", "-o", (dir_.path() / "o").string()});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.err, HasSubstr("the oracle variant needs"));
+}
+
+}  // namespace
+}  // namespace doe
