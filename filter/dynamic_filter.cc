@@ -166,15 +166,24 @@ FilterReport DynamicFilter::Run(const FilterInput& input) const {
         if (singular[0] <= 0 || singular[1] / singular[0] < 1e-9) report.degeneracy = Degeneracy::kRankDeficientF;
         // A homography that explains the matches about as well as F (ORB-SLAM's model selection in
         // spirit): the camera only rotated or did not move, F is undefined, the transfer test applies.
+        // H is a least-squares fit on F's inliers (one solve, no second RANSAC); the transfer error is
+        // 2-D where D is 1-D, so twice the threshold admits the same noise.
         if (report.degeneracy == Degeneracy::kNone) {
-          cv::Mat h_inliers;
-          // The transfer error is 2-D where D is 1-D: twice the threshold admits the same noise.
-          const cv::Mat h = cv::findHomography(fit1, fit2, cv::RANSAC, 2.0 * options_.ransac_threshold_px, h_inliers,
-                                               options_.ransac_iterations, options_.ransac_confidence);
-          if (h.rows == 3 && h.cols == 3 &&
-              cv::countNonZero(h_inliers) >= options_.homography_ratio * static_cast<double>(report.inliers)) {
-            report.degeneracy = Degeneracy::kHomography;
-            report.homography = cv::Matx33d(h.ptr<double>());
+          std::vector<cv::Point2f> in1, in2;
+          for (int k = 0; k < inliers.rows * inliers.cols; ++k) {
+            if (!inliers.at<uint8_t>(k)) continue;
+            in1.push_back(fit1[static_cast<size_t>(k)]), in2.push_back(fit2[static_cast<size_t>(k)]);
+          }
+          const cv::Mat h = in1.size() >= 8 ? cv::findHomography(in1, in2, 0) : cv::Mat();
+          if (h.rows == 3 && h.cols == 3) {
+            const cv::Matx33d hm(h.ptr<double>());
+            int h_inliers = 0;
+            for (size_t k = 0; k < fit1.size(); ++k)
+              h_inliers += TransferDistance(hm, fit1[k], fit2[k]) < 2.0 * options_.ransac_threshold_px;
+            if (h_inliers >= options_.homography_ratio * static_cast<double>(report.inliers)) {
+              report.degeneracy = Degeneracy::kHomography;
+              report.homography = hm;
+            }
           }
         }
         if (report.degeneracy == Degeneracy::kNone || report.degeneracy == Degeneracy::kHomography) {

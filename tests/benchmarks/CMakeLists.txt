@@ -11,3 +11,7 @@ doe_set_warnings(doe_bench_render)
 add_executable(doe_bench_orb orb_benchmark.cc)
 target_link_libraries(doe_bench_orb PRIVATE doe::filter benchmark::benchmark)
 doe_set_warnings(doe_bench_orb)
+
+add_executable(doe_bench_filter filter_benchmark.cc)
+target_link_libraries(doe_bench_filter PRIVATE doe::filter benchmark::benchmark)
+doe_set_warnings(doe_bench_filter)

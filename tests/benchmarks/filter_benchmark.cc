@@ -1,0 +1,59 @@
+// The cost of the filter stage on one core: F (MAGSAC), the homography check, D for every match and
+// the decisions, for 1000 keypoints with about 800 matches (10 % pushed off their epipolar lines) and
+// two person boxes. Run: build/bin/doe_bench_filter
+#include <random>
+
+#include <benchmark/benchmark.h>
+#include <opencv2/core.hpp>
+
+#include "filter/dynamic_filter.h"
+
+namespace doe::filter {
+namespace {
+
+struct Frame {
+  std::vector<cv::KeyPoint> previous, current;
+  std::vector<cv::DMatch> matches;
+  std::vector<Detection> detections;
+};
+
+// A camera moving 2 cm sideways and turning slightly in front of points 1-5 m away (f = 535 px).
+Frame MakeFrame() {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-1, 1), depth(1, 5);
+  std::normal_distribution<double> noise(0.0, 0.5);
+  Frame f;
+  for (int i = 0; i < 1000; ++i) {
+    const double x = 320 + 300 * u(rng), y = 240 + 220 * u(rng), z = depth(rng);
+    const double flow_x = 535.0 * 0.02 / z + 2.0, flow_y = 0.5;
+    const double push = i % 10 == 0 ? 6.0 : 0.0;
+    f.previous.emplace_back(static_cast<float>(x + noise(rng)), static_cast<float>(y + noise(rng)), 31.f);
+    f.current.emplace_back(static_cast<float>(x + flow_x + noise(rng)), static_cast<float>(y + flow_y + push + noise(rng)),
+                           31.f);
+    if (i % 5 != 4) f.matches.emplace_back(i, i, 0.f);
+  }
+  f.detections = {{"person", cv::Rect2d(50, 60, 150, 380), 0.8, 1}, {"person", cv::Rect2d(400, 100, 120, 300), 0.7, 2}};
+  return f;
+}
+
+void BM_FilterStage(benchmark::State& state) {
+  cv::setNumThreads(1);
+  const Frame f = MakeFrame();
+  FilterOptions options;
+  options.variant = static_cast<Variant>(state.range(0));
+  const DynamicFilter filter(options);
+  FilterInput input;
+  input.current = &f.current;
+  input.previous = &f.previous;
+  input.matches = &f.matches;
+  input.detections = &f.detections;
+  for (auto _ : state) benchmark::DoNotOptimize(filter.Run(input));
+  state.SetLabel(VariantName(options.variant));
+}
+BENCHMARK(BM_FilterStage)->Arg(static_cast<int>(Variant::kDoe))->Arg(static_cast<int>(Variant::kGeometric))
+    ->Arg(static_cast<int>(Variant::kSemantic))->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace doe::filter
+
+BENCHMARK_MAIN();
