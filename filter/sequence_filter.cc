@@ -148,6 +148,8 @@ SequenceFilterResult FilterSequence(const TumDataset& dataset, const SequenceFil
     }
   } guard{partial};
 
+  std::ofstream frames_csv(partial / "frames.csv");
+  frames_csv << "timestamp,keypoints,matches,removed,theta,degeneracy,boxes,tp,fp,fn,tn\n";
   std::ofstream csv(partial / "features.csv");
   csv << "timestamp,x,y,octave,label,reason,distance,in_box,matched,truth_moving,truth_dynamic_instance\n";
   const OrbExtractor orb(options.orb);
@@ -189,9 +191,20 @@ SequenceFilterResult FilterSequence(const TumDataset& dataset, const SequenceFil
     ms_orb += Ms(t0, t1), ms_match += Ms(t1, t2), ms_filter += Ms(t2, t3);
 
     std::vector<KeypointTruth> truth;
+    Evaluation frame_evaluation;
     if (result.has_ground_truth) {
       truth = TruthAt(current.keypoints, moving, instance, dynamic_ids);
-      result.total.Add(Evaluate(report, truth));
+      frame_evaluation = Evaluate(report, truth);
+      result.total.Add(frame_evaluation);
+    }
+    frames_csv << FormatStamp(stamp) << "," << current.keypoints.size() << "," << report.matches << ","
+               << report.dynamic_count << "," << report.theta << "," << DegeneracyName(report.degeneracy) << ","
+               << detections.size() << ",";
+    if (result.has_ground_truth) {
+      const Confusion& c = frame_evaluation.moving;
+      frames_csv << c.tp << "," << c.fp << "," << c.fn << "," << c.tn << "\n";
+    } else {
+      frames_csv << ",,,\n";
     }
     result.degenerate[static_cast<int>(report.degeneracy)] += 1;
     result.keypoints += static_cast<long>(current.keypoints.size());
@@ -216,7 +229,8 @@ SequenceFilterResult FilterSequence(const TumDataset& dataset, const SequenceFil
     if (progress) progress(result.frames);
   }
   csv.close();
-  if (!csv) throw InputError((partial / "features.csv").string() + ": write failed (disk full?)");
+  frames_csv.close();
+  if (!csv || !frames_csv) throw InputError(partial.string() + ": writing the CSV files failed (disk full?)");
   const double n = std::max(1, result.frames);
   result.ms_orb = ms_orb / n, result.ms_match = ms_match / n, result.ms_filter = ms_filter / n;
 

@@ -3,6 +3,8 @@
 // simulator's ground truth (moving/, mask/, instances.json) - their per-feature evaluation. Writes
 //   features.csv   one row per keypoint: timestamp, x, y, octave, label, reason, D, in_box, matched,
 //                  and the truth (moving, dynamic_instance; empty without ground truth);
+//   frames.csv     one row per frame: timestamp, keypoints, matches, removed, theta, degeneracy, boxes,
+//                  and TP, FP, FN, TN (empty without ground truth);
 //   metrics.json   totals (TP, FP, FN, TN, precision, recall, F1, static points kept, static points in
 //                  boxes kept), per-stage timing, degenerate-frame counts;
 //   overlays/      every N-th frame: keypoints coloured by outcome, detector boxes drawn.

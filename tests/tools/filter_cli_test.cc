@@ -94,6 +94,19 @@ TEST(FilterCli, VariantsOracleAndAblations) {
   EXPECT_EQ(rows, doe["keypoints"].get<long>());
   EXPECT_EQ(dynamic, doe["tp"].get<long>() + doe["fp"].get<long>());
   EXPECT_TRUE(std::filesystem::exists(dir.path() / "doe" / "overlays" / "0.000000.png"));
+  // frames.csv: one row per frame whose TP column adds up to the total.
+  std::istringstream frame_lines(Slurp(dir.path() / "doe" / "frames.csv"));
+  long frame_rows = -1, tp = 0;
+  for (std::string line; std::getline(frame_lines, line); ++frame_rows) {
+    if (frame_rows < 0) continue;
+    std::vector<std::string> fields;
+    std::stringstream ss(line);
+    for (std::string f; std::getline(ss, f, ',');) fields.push_back(f);
+    ASSERT_EQ(fields.size(), 11u) << line;
+    tp += std::stol(fields[7]);
+  }
+  EXPECT_EQ(frame_rows, 45);
+  EXPECT_EQ(tp, doe["tp"].get<long>());
 }
 
 TEST(FilterCli, DeterministicAndFixedTheta) {
