@@ -28,6 +28,8 @@ add_subdirectory(filter)
 add_subdirectory(slam)
 add_subdirectory(tools)
 
+include(DoeInstall)
+
 if(DOE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

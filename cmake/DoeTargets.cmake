@@ -22,8 +22,10 @@ function(doe_add_library name)
   set(target doe_${name})
   add_library(${target} ${ARG_SOURCES})
   add_library(doe::${name} ALIAS ${target})
-  target_include_directories(${target} PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
+  target_include_directories(${target} PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
+                                               $<INSTALL_INTERFACE:include/doe>)
   target_link_libraries(${target} PUBLIC ${ARG_DEPS})
+  set_target_properties(${target} PROPERTIES EXPORT_NAME ${name})
   doe_set_warnings(${target})
 endfunction()
 

@@ -94,3 +94,8 @@ endif()
 if(DOE_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
 endif()
+
+# The filter library installs and works on its own (find_package(doe), doe::filter).
+add_test(NAME install_consumer
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/check_install.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
+set_tests_properties(install_consumer PROPERTIES LABELS "install" TIMEOUT 300)
