@@ -8,6 +8,7 @@ doe_add_library(core
     error.cc
     image.cc
     json_reader.cc
+    output_folder.cc
     metrics.cc
     pose.cc
     text.cc

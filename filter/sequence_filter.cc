@@ -1,7 +1,5 @@
 #include "filter/sequence_filter.h"
 
-#include <unistd.h>
-
 #include <chrono>
 #include <cstdio>
 #include <fstream>
@@ -13,6 +11,7 @@
 
 #include "core/error.h"
 #include "core/image.h"
+#include "core/output_folder.h"
 #include "core/text.h"
 
 namespace doe::filter {
@@ -108,9 +107,9 @@ SequenceFilterResult FilterSequence(const TumDataset& dataset, const SequenceFil
                                     const std::function<void(int)>& progress, const std::atomic<bool>* cancel) {
   options.Check();
   std::error_code ec;
-  const std::filesystem::path output = std::filesystem::absolute(options.output, ec);
-  if (std::filesystem::exists(output, ec) && !options.force)
-    throw InputError(output.string() + ": exists (use --force to replace it)");
+  OutputFolder folder(options.output, options.force);
+  const std::filesystem::path& partial = folder.path();
+  folder.Subfolder("overlays");
 
   SequenceFilterResult result;
   std::optional<DetectionTable> table;
@@ -135,19 +134,6 @@ SequenceFilterResult FilterSequence(const TumDataset& dataset, const SequenceFil
   if (options.filter.variant == Variant::kOracle && !result.has_ground_truth)
     throw InputError(dataset.root().string() + ": the oracle variant needs the simulator's moving masks (moving/)");
 
-  const std::filesystem::path partial =
-      output.parent_path() / ("." + output.filename().string() + ".partial-" + std::to_string(::getpid()));
-  std::filesystem::remove_all(partial, ec);
-  std::filesystem::create_directories(partial / "overlays", ec);
-  if (ec) throw InputError(partial.string() + ": cannot create folder: " + ec.message());
-  struct Guard {
-    std::filesystem::path path;
-    ~Guard() {
-      std::error_code e;
-      if (!path.empty()) std::filesystem::remove_all(path, e);
-    }
-  } guard{partial};
-
   std::ofstream frames_csv(partial / "frames.csv");
   frames_csv << "timestamp,keypoints,matches,removed,theta,degeneracy,boxes,tp,fp,fn,tn\n";
   std::ofstream csv(partial / "features.csv");
@@ -157,7 +143,7 @@ SequenceFilterResult FilterSequence(const TumDataset& dataset, const SequenceFil
   Features previous;
   double ms_orb = 0, ms_match = 0, ms_filter = 0;
   for (size_t k = 0; k < dataset.size(); ++k) {
-    if (cancel && cancel->load()) throw InputError("interrupted: " + output.string() + " was not written");
+    if (cancel && cancel->load()) throw InputError("interrupted: " + options.output.string() + " was not written");
     const double stamp = dataset.stamp(k);
     const RgbdFrame frame = dataset.LoadFrame(k);
     const std::string name = std::filesystem::path(dataset.rgb()[dataset.frames()[k].first].path).filename().string();
@@ -256,10 +242,7 @@ SequenceFilterResult FilterSequence(const TumDataset& dataset, const SequenceFil
                                   {"against_dynamic_instances", ConfusionJson(result.total.dynamic_instance)}});
   }
   WriteTextFileAtomic(partial / "metrics.json", metrics.dump(2) + "\n");
-  if (std::filesystem::exists(output, ec)) std::filesystem::remove_all(output, ec);
-  std::filesystem::rename(partial, output, ec);
-  if (ec) throw InputError(output.string() + ": cannot move the results into place: " + ec.message());
-  guard.path.clear();
+  folder.Commit();
   return result;
 }
 

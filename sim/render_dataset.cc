@@ -1,7 +1,6 @@
 #include "sim/render_dataset.h"
 
 #include <tbb/task_group.h>
-#include <unistd.h>
 
 #include <chrono>
 #include <cstdio>
@@ -14,6 +13,7 @@
 #include "core/camera_yaml.h"
 #include "core/error.h"
 #include "core/image.h"
+#include "core/output_folder.h"
 #include "core/text.h"
 #include "core/tum_dataset.h"
 #include "sim/actors.h"
@@ -28,21 +28,6 @@ void RenderDatasetOptions::Check() const {
 }
 
 namespace {
-
-// Removes a folder tree on destruction unless released (the temporary dataset on any error).
-class FolderGuard {
- public:
-  explicit FolderGuard(std::filesystem::path path) : path_(std::move(path)) {}
-  ~FolderGuard() {
-    if (path_.empty()) return;
-    std::error_code ec;
-    std::filesystem::remove_all(path_, ec);
-  }
-  void Release() { path_.clear(); }
-
- private:
-  std::filesystem::path path_;
-};
 
 std::string InstancesJson(const World& world) {
   nlohmann::json list = nlohmann::json::array();
@@ -142,8 +127,9 @@ RenderDatasetReport RenderDataset(const SceneDescription& scene, const RenderDat
   const auto start = std::chrono::steady_clock::now();
   std::error_code ec;
   const std::filesystem::path output = std::filesystem::absolute(options.output, ec);
-  if (std::filesystem::exists(output, ec) && !options.force)
-    throw InputError(output.string() + ": exists (use --force to replace it)");
+  std::filesystem::create_directories(output.parent_path(), ec);
+  OutputFolder folder(output, options.force);  // refuses an existing output before the slow set-up
+  const std::filesystem::path& partial = folder.path();
   if (scene.render.backend != "embree")
     throw InputError("render: backend '" + scene.render.backend + "' is not available in this build (known: embree)");
 
@@ -157,18 +143,11 @@ RenderDatasetReport RenderDataset(const SceneDescription& scene, const RenderDat
   const std::unique_ptr<Renderer> renderer = MakeEmbreeRenderer(world, render_options);
 
   const double setup_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  std::filesystem::create_directories(output.parent_path(), ec);
-  const std::filesystem::path partial =
-      output.parent_path() / ("." + output.filename().string() + ".partial-" + std::to_string(::getpid()));
-  std::filesystem::remove_all(partial, ec);
-  FolderGuard guard(partial);
   TumDatasetWriter writer(partial);
-  std::filesystem::create_directories(partial / "mask", ec);
-  if (ec) throw InputError((partial / "mask").string() + ": cannot create folder: " + ec.message());
+  folder.Subfolder("mask");
 
   const std::vector<int> png_params = {cv::IMWRITE_PNG_COMPRESSION, scene.output.png_compression};
-  std::filesystem::create_directories(partial / "moving", ec);
-  if (ec) throw InputError((partial / "moving").string() + ": cannot create folder: " + ec.message());
+  folder.Subfolder("moving");
   // Everything that moves is staged for a time, then made current; frame 0's "previous" state is the
   // state one frame period earlier, so its moving mask is as meaningful as every other frame's.
   auto stage = [&](double t) {
@@ -242,10 +221,7 @@ RenderDatasetReport RenderDataset(const SceneDescription& scene, const RenderDat
   writer.Finish(groundtruth, "doe render " + scene.name);
   WriteTextFileAtomic(partial / "manifest.json", ManifestJson(scene, options, world));
 
-  if (std::filesystem::exists(output, ec)) std::filesystem::remove_all(output, ec);
-  std::filesystem::rename(partial, output, ec);
-  if (ec) throw InputError(output.string() + ": cannot move the finished dataset into place: " + ec.message());
-  guard.Release();
+  folder.Commit();
 
   RenderDatasetReport report;
   report.frames = scene.frames;
