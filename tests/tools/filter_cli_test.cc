@@ -116,6 +116,10 @@ TEST(FilterCli, DeterministicAndFixedTheta) {
   EXPECT_EQ(Slurp(dir.path() / "a" / "features.csv"), Slurp(dir.path() / "b" / "features.csv"));
   const auto fixed = Filter("doe", dir.path() / "c", {"--theta", "0.8"});
   EXPECT_EQ(fixed["theta"], 0.8);
+  // Looser matching pairs more keypoints: fewer are left unmatched (and removed) inside the boxes.
+  const auto strict = Filter("doe", dir.path() / "d");
+  const auto loose = Filter("doe", dir.path() / "e", {"--match-ratio", "1.0", "--no-mutual"});
+  EXPECT_GT(loose["static_in_box_kept"].get<double>(), strict["static_in_box_kept"].get<double>());
 }
 
 TEST(FilterCli, ExternalDetectionsHogAndNoBoxes) {
@@ -142,6 +146,9 @@ TEST_F(FilterCliBadInput, UnknownVariantDetectorAndFlags) {
   EXPECT_THAT(r.err, HasSubstr("unknown variant 'magic' (known: none, semantic, geometric, doe, oracle)"));
   r = RunDoe({"filter", Walking().string(), "--detector", "yolo", "-o", Out()});
   EXPECT_EQ(r.exit_code, 2);
+  r = RunDoe({"filter", Walking().string(), "--match-ratio", "1.5", "-o", Out()});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.err, HasSubstr("--match-ratio"));
   r = RunDoe({"filter", Walking().string(), "--overlays", "sometimes", "-o", Out()});
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_THAT(r.err, HasSubstr("--overlays"));

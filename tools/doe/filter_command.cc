@@ -22,13 +22,17 @@ extern "C" void OnFilterInterrupt(int) { g_filter_interrupted.store(true); }
 struct FilterFlags {
   std::string dataset, output, variant = "doe", detections, detector, overlays;
   std::optional<double> theta;
-  bool force = false, quiet = false, json = false;
+  double match_ratio = 0.8;
+  bool no_mutual = false;
+  bool force = false, quiet = false;
 };
 
 int RunFilter(const FilterFlags& flags) {
   filter::SequenceFilterOptions options;
   options.filter.variant = filter::VariantFromName(flags.variant);
   options.filter.fixed_theta = flags.theta;
+  options.match.ratio = flags.match_ratio;
+  options.match.mutual = !flags.no_mutual;
   options.output = flags.output;
   options.force = flags.force;
   if (!flags.detections.empty() && !flags.detector.empty())
@@ -97,6 +101,9 @@ Command AddFilterCommand(CLI::App& root) {
   app->add_option("--theta", flags->theta, "fixed epipolar threshold in pixels (default: the mean D, Eq. 6)")
       ->check(CLI::PositiveNumber);
   app->add_option("--overlays", flags->overlays, "every:N - overlay images of every N-th frame");
+  app->add_option("--match-ratio", flags->match_ratio, "matching ratio test, best / second best (default 0.8)")
+      ->check(CLI::Range(0.01, 1.0));
+  app->add_flag("--no-mutual", flags->no_mutual, "matching without the mutual (cross) check");
   app->add_flag("--force", flags->force, "replace the output folder if it exists");
   app->add_flag("-q,--quiet", flags->quiet, "no progress on stderr");
   return {app, [flags] { return RunFilter(*flags); }};
