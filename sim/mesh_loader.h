@@ -19,6 +19,9 @@
 #include "sim/mesh.h"
 
 struct aiScene;
+namespace Assimp {
+class Importer;
+}  // namespace Assimp
 
 namespace doe::sim {
 
@@ -50,5 +53,11 @@ LoadedMesh LoadMeshFile(const std::filesystem::path& path, float scale = 1.0f);
 // InputError naming `model` as LoadMeshFile does.
 cv::Mat LoadModelTexture(const std::filesystem::path& model, const aiScene& scene,
                          const std::vector<bool>& used_materials, std::string* source);
+
+// The import both loaders share: checks `scale` (finite, > 0) and the file, then reads it triangulated,
+// with identical vertices joined and smooth normals generated where missing. The scene belongs to
+// `importer`. InputError naming the path for a bad scale, a missing file, an import failure (with
+// assimp's message) or a file without meshes.
+const aiScene* ImportModelFile(Assimp::Importer& importer, const std::filesystem::path& path, float scale);
 
 }  // namespace doe::sim

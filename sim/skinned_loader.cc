@@ -353,19 +353,8 @@ class ClipAnimation : public Animation {
 }  // namespace
 
 SkinnedModel LoadSkinnedModel(const fs::path& path, float scale) {
-  if (!(std::isfinite(scale) && scale > 0.0f))
-    Fail(path, "scale must be finite and > 0, got " + std::to_string(scale));
-  std::error_code ec;
-  if (!fs::exists(path, ec)) Fail(path, "no such file");
-  if (!fs::is_regular_file(path, ec)) Fail(path, "not a regular file");
-
   Assimp::Importer importer;
-  importer.SetPropertyBool(AI_CONFIG_IMPORT_NO_SKELETON_MESHES, true);
-  const aiScene* scene =
-      importer.ReadFile(path.string(), aiProcess_Triangulate | aiProcess_JoinIdenticalVertices |
-                                           aiProcess_GenSmoothNormals);
-  if (scene == nullptr) Fail(path, std::string("assimp cannot import it: ") + importer.GetErrorString());
-  if (scene->mRootNode == nullptr || scene->mNumMeshes == 0) Fail(path, "the file holds no mesh");
+  const aiScene* scene = ImportModelFile(importer, path, scale);
 
   std::vector<std::pair<const aiNode*, const aiMesh*>> instances;
   CollectInstances(*scene->mRootNode, *scene, &instances);
