@@ -18,3 +18,6 @@ find_package(embree 3 REQUIRED)      # target: embree; header <embree3/rtcore.h>
 find_package(TBB REQUIRED)           # target: TBB::tbb
 find_package(yaml-cpp REQUIRED)      # target: yaml-cpp
 find_package(assimp REQUIRED)        # target: assimp::assimp (reports 5.2.4 for Debian's 5.2.5)
+
+# slam
+find_package(Ceres 2 REQUIRED)       # target: Ceres::ceres (local bundle adjustment)

@@ -5,6 +5,7 @@ doe_add_library(filter
   SOURCES
     dynamic_filter.cc
     evaluation.cc
+    frame_inputs.cc
     hog_detector.cc
     matcher.cc
     sequence_filter.cc

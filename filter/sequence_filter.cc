@@ -32,47 +32,6 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double Ms(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double, std::milli>(b - a).count(); }
 
-// Detections keyed by their numeric stamp, looked up with a tolerance of half a millisecond.
-class DetectionTable {
- public:
-  DetectionTable(const DetectionsByTimestamp& by_string, std::string source) : source_(std::move(source)) {
-    for (const auto& [stamp, detections] : by_string) rows_.push_back({std::stod(stamp), detections});
-    std::sort(rows_.begin(), rows_.end(), [](const Row& a, const Row& b) { return a.stamp < b.stamp; });
-  }
-  const std::vector<Detection>& At(double stamp) const {
-    auto it = std::lower_bound(rows_.begin(), rows_.end(), stamp - 5e-4,
-                               [](const Row& r, double t) { return r.stamp < t; });
-    if (it == rows_.end() || std::abs(it->stamp - stamp) > 5e-4)
-      throw InputError(source_ + ": no entry for the frame at timestamp " + FormatStamp(stamp) +
-                       " (every frame needs one, with an empty list when nothing was detected)");
-    return it->detections;
-  }
-
- private:
-  struct Row {
-    double stamp;
-    std::vector<Detection> detections;
-  };
-  std::vector<Row> rows_;
-  std::string source_;
-};
-
-std::vector<bool> DynamicIds(const std::filesystem::path& instances_json) {
-  const std::string text = ReadTextFile(instances_json);
-  std::vector<bool> ids(65536, false);
-  try {
-    const auto j = nlohmann::json::parse(text);
-    for (const auto& i : j.at("instances")) {
-      const int id = i.at("id").get<int>();
-      if (id < 0 || id > 65535) throw InputError(instances_json.string() + ": instance id out of range");
-      ids[static_cast<size_t>(id)] = i.at("dynamic").get<bool>();
-    }
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(instances_json.string() + ": not a doe instances file: " + e.what());
-  }
-  return ids;
-}
-
 void DrawOverlay(const cv::Mat& color, const std::vector<cv::KeyPoint>& keypoints, const FilterReport& report,
                  const std::vector<KeypointTruth>* truth, const std::vector<Detection>& detections,
                  const std::filesystem::path& path) {
@@ -112,25 +71,11 @@ SequenceFilterResult FilterSequence(const TumDataset& dataset, const SequenceFil
   folder.Subfolder("overlays");
 
   SequenceFilterResult result;
-  std::optional<DetectionTable> table;
-  if (options.detections == DetectionSource::kDataset) {
-    const auto file = dataset.root() / "detections.json";
-    if (std::filesystem::exists(file, ec)) {
-      table.emplace(ReadDetectionsJson(file), file.string());
-      result.detections = file.string();
-    } else {
-      result.detections = "none (the dataset has no detections.json)";
-    }
-  } else if (options.detections == DetectionSource::kFile) {
-    table.emplace(ReadDetectionsJson(options.detections_file), options.detections_file.string());
-    result.detections = options.detections_file.string();
-  } else {
-    result.detections = options.detections == DetectionSource::kHog ? "hog" : "none";
-  }
-  result.has_ground_truth = std::filesystem::is_directory(dataset.root() / "moving", ec) &&
-                            std::filesystem::exists(dataset.root() / "instances.json", ec);
-  const std::vector<bool> dynamic_ids =
-      result.has_ground_truth ? DynamicIds(dataset.root() / "instances.json") : std::vector<bool>{};
+  const DetectionProvider boxes(dataset, options.detections, options.detections_file, options.hog);
+  result.detections = boxes.description();
+  const GroundTruthMasks ground_truth(dataset);
+  result.has_ground_truth = ground_truth.available();
+  const std::vector<bool>& dynamic_ids = ground_truth.dynamic_ids();
   if (options.filter.variant == Variant::kOracle && !result.has_ground_truth)
     throw InputError(dataset.root().string() + ": the oracle variant needs the simulator's moving masks (moving/)");
 
@@ -148,17 +93,8 @@ SequenceFilterResult FilterSequence(const TumDataset& dataset, const SequenceFil
     const RgbdFrame frame = dataset.LoadFrame(k);
     const std::string name = std::filesystem::path(dataset.rgb()[dataset.frames()[k].first].path).filename().string();
     cv::Mat moving, instance;
-    if (result.has_ground_truth) {
-      moving = cv::imread((dataset.root() / "moving" / name).string(), cv::IMREAD_UNCHANGED);
-      instance = cv::imread((dataset.root() / "mask" / name).string(), cv::IMREAD_UNCHANGED);
-      if (moving.type() != CV_8UC1 || moving.size() != frame.color.size())
-        throw InputError((dataset.root() / "moving" / name).string() + ": missing or not an 8-bit mask of the image size");
-      if (!instance.empty() && (instance.type() != CV_16UC1 || instance.size() != frame.color.size()))
-        throw InputError((dataset.root() / "mask" / name).string() + ": not a 16-bit mask of the image size");
-    }
-    std::vector<Detection> detections;
-    if (table) detections = table->At(stamp);
-    else if (options.detections == DetectionSource::kHog) detections = DetectPeopleHog(frame.color, options.hog);
+    if (result.has_ground_truth) ground_truth.Load(k, frame.color.size(), &moving, &instance);
+    const std::vector<Detection> detections = boxes.At(stamp, frame.color);
 
     const auto t0 = Clock::now();
     Features current = orb.Extract(frame.color);

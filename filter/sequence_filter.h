@@ -19,19 +19,13 @@
 #include "core/tum_dataset.h"
 #include "filter/dynamic_filter.h"
 #include "filter/evaluation.h"
+#include "filter/frame_inputs.h"
 #include "filter/hog_detector.h"
 #include "filter/matcher.h"
 #include "filter/orb_extractor.h"
 
 namespace doe::filter {
 
-// Where the detector boxes come from.
-enum class DetectionSource {
-  kDataset,  // the dataset's own detections.json (the simulated detector); none if it has no file
-  kFile,     // a detections.json given by path
-  kHog,      // OpenCV's HOG people detector on each frame
-  kNone,     // no boxes
-};
 
 struct SequenceFilterOptions {
   FilterOptions filter;

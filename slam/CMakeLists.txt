@@ -1,2 +1,12 @@
-# slam: the RGB-D tracker, filled by a later issue (see README, "Architecture").
-doe_add_placeholder(slam DEPS doe::core doe::filter)
+# slam: the RGB-D tracker (pose optimisation, local bundle adjustment, map, tracking) and the
+# sequence runner behind `doe track`. Depends on core and filter.
+doe_add_library(slam
+  SOURCES
+    bundle_adjuster.cc
+    map.cc
+    pose_optimizer.cc
+    tracker.cc
+  DEPS
+    doe::core doe::filter Ceres::ceres
+    opencv_core opencv_calib3d
+)

@@ -99,3 +99,8 @@ endif()
 add_test(NAME install_consumer
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/check_install.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
 set_tests_properties(install_consumer PROPERTIES LABELS "install" TIMEOUT 300)
+
+doe_add_gtest(slam_test
+  SOURCES slam/tracker_test.cc
+  DEPS doe::slam
+  LABELS unit)

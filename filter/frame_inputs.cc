@@ -1,0 +1,86 @@
+#include "filter/frame_inputs.h"
+
+#include <algorithm>
+#include <cmath>
+#include <system_error>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "core/error.h"
+#include "core/text.h"
+
+namespace doe::filter {
+
+DetectionProvider::DetectionProvider(const TumDataset& dataset, DetectionSource source,
+                                     const std::filesystem::path& file, const HogOptions& hog)
+    : source_(source), hog_(hog) {
+  std::filesystem::path table;
+  std::error_code ec;
+  if (source == DetectionSource::kDataset) {
+    table = dataset.root() / "detections.json";
+    if (!std::filesystem::exists(table, ec)) {
+      description_ = "none (the dataset has no detections.json)";
+      table.clear();
+    }
+  } else if (source == DetectionSource::kFile) {
+    if (file.empty()) throw InputError("no detections file given");
+    table = file;
+  } else {
+    description_ = source == DetectionSource::kHog ? "hog" : "none";
+  }
+  if (!table.empty()) {
+    for (const auto& [stamp, detections] : ReadDetectionsJson(table)) rows_.push_back({std::stod(stamp), detections});
+    std::sort(rows_.begin(), rows_.end(), [](const Row& a, const Row& b) { return a.stamp < b.stamp; });
+    have_table_ = true;
+    file_ = description_ = table.string();
+  }
+}
+
+std::vector<Detection> DetectionProvider::At(double stamp, const cv::Mat& color) const {
+  if (have_table_) {
+    auto it = std::lower_bound(rows_.begin(), rows_.end(), stamp - 5e-4,
+                               [](const Row& r, double t) { return r.stamp < t; });
+    if (it == rows_.end() || std::abs(it->stamp - stamp) > 5e-4)
+      throw InputError(file_ + ": no entry for the frame at timestamp " + FormatStamp(stamp) +
+                       " (every frame needs one, with an empty list when nothing was detected)");
+    return it->detections;
+  }
+  if (source_ == DetectionSource::kHog) return DetectPeopleHog(color, hog_);
+  return {};
+}
+
+GroundTruthMasks::GroundTruthMasks(const TumDataset& dataset) : dataset_(&dataset) {
+  std::error_code ec;
+  const auto instances = dataset.root() / "instances.json";
+  available_ = std::filesystem::is_directory(dataset.root() / "moving", ec) && std::filesystem::exists(instances, ec);
+  if (!available_) return;
+  const std::string text = ReadTextFile(instances);
+  dynamic_ids_.assign(65536, false);
+  try {
+    const auto j = nlohmann::json::parse(text);
+    for (const auto& i : j.at("instances")) {
+      const int id = i.at("id").get<int>();
+      if (id < 0 || id > 65535) throw InputError(instances.string() + ": instance id out of range");
+      dynamic_ids_[static_cast<size_t>(id)] = i.at("dynamic").get<bool>();
+    }
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(instances.string() + ": not a doe instances file: " + e.what());
+  }
+}
+
+void GroundTruthMasks::Load(size_t frame, cv::Size size, cv::Mat* moving, cv::Mat* instance) const {
+  const std::string name =
+      std::filesystem::path(dataset_->rgb()[dataset_->frames()[frame].first].path).filename().string();
+  const auto moving_path = dataset_->root() / "moving" / name, instance_path = dataset_->root() / "mask" / name;
+  *moving = cv::imread(moving_path.string(), cv::IMREAD_UNCHANGED);
+  if (moving->type() != CV_8UC1 || moving->size() != size)
+    throw InputError(moving_path.string() + ": missing or not an 8-bit mask of the image size");
+  if (instance) {
+    *instance = cv::imread(instance_path.string(), cv::IMREAD_UNCHANGED);
+    if (!instance->empty() && (instance->type() != CV_16UC1 || instance->size() != size))
+      throw InputError(instance_path.string() + ": not a 16-bit mask of the image size");
+  }
+}
+
+}  // namespace doe::filter

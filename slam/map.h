@@ -1,0 +1,73 @@
+// The tracker's map: keyframes (a pose, their keypoints and descriptors, and which map point each
+// keypoint observes) and map points (a 3D position, a descriptor, and counters for culling). Storage
+// is bounded: beyond TrackerOptions::max_keyframes the oldest keyframe outside the local window is
+// dropped together with the points no remaining keyframe observes, so memory does not grow with the
+// length of a sequence.
+#pragma once
+
+#include <cstdint>
+#include <deque>
+#include <map>
+#include <memory>
+#include <vector>
+
+#include <Eigen/Core>
+#include <opencv2/core/mat.hpp>
+#include <opencv2/core/types.hpp>
+
+#include "core/pose.h"
+
+namespace doe::slam {
+
+struct MapPoint {
+  long id = 0;
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  // world frame
+  cv::Mat descriptor;                                  // 1 x 32 CV_8U
+  int octave = 0;                                      // of the keypoint that created it
+  double distance = 1.0;                               // from the camera that created it (metres)
+  long first_keyframe = 0;
+  int visible = 0;                                     // frames it was projected into
+  int found = 0;                                       // frames it was matched in
+  std::map<long, int> observations;                    // keyframe id -> keypoint index
+  bool bad = false;
+};
+
+struct KeyFrame {
+  long id = 0;
+  long frame = 0;                       // index of the frame it was made from
+  Pose world_from_camera = Pose::Identity();
+  std::vector<cv::KeyPoint> keypoints;  // undistorted
+  cv::Mat descriptors;                  // N x 32
+  std::vector<float> depth;             // metres, 0 = none
+  std::vector<long> points;             // map point id per keypoint, -1 = none
+  int tracked = 0;                      // map points it saw when it was made (tracking quality reference)
+};
+
+class Map {
+ public:
+  KeyFrame& AddKeyFrame(KeyFrame keyframe);
+  MapPoint& AddPoint(MapPoint point);
+  KeyFrame* FindKeyFrame(long id);
+  MapPoint* FindPoint(long id);
+  const std::deque<std::unique_ptr<KeyFrame>>& keyframes() const { return keyframes_; }
+  size_t point_count() const { return points_.size(); }
+  long next_point_id() const { return next_point_id_; }
+  long next_keyframe_id() const { return next_keyframe_id_; }
+
+  // Adds an observation of point `id` by keypoint `index` of keyframe `kf`.
+  void Observe(long id, KeyFrame* kf, int index);
+  // Removes a point and every observation of it.
+  void ErasePoint(long id);
+  // Removes the oldest keyframe whose id is not in `protect`, and points left without observations.
+  void EraseOldestKeyFrame(const std::vector<long>& protect);
+  // Keyframes sharing at least `min_shared` points with keyframe `id`, most shared first (ties: newer first).
+  std::vector<std::pair<long, int>> Covisible(long id, int min_shared) const;
+  void Clear();
+
+ private:
+  std::deque<std::unique_ptr<KeyFrame>> keyframes_;   // by id, oldest first
+  std::map<long, std::unique_ptr<MapPoint>> points_;  // ordered by id: iteration is deterministic
+  long next_point_id_ = 0, next_keyframe_id_ = 0;
+};
+
+}  // namespace doe::slam
