@@ -4,9 +4,11 @@ doe_add_library(slam
   SOURCES
     bundle_adjuster.cc
     map.cc
+    opencv_odometry.cc
     pose_optimizer.cc
+    sequence_tracker.cc
     tracker.cc
   DEPS
     doe::core doe::filter Ceres::ceres
-    opencv_core opencv_calib3d
+    opencv_core opencv_calib3d opencv_imgproc opencv_rgbd
 )

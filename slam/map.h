@@ -40,7 +40,7 @@ struct KeyFrame {
   cv::Mat descriptors;                  // N x 32
   std::vector<float> depth;             // metres, 0 = none
   std::vector<long> points;             // map point id per keypoint, -1 = none
-  int tracked = 0;                      // map points it saw when it was made (tracking quality reference)
+  int tracked = -1;                     // inliers of the first frame tracked after it (-1 = not yet)
 };
 
 class Map {

@@ -274,10 +274,15 @@ bool Tracker::Relocalise(const Frame& f, Pose* camera_from_world, std::vector<lo
   return false;
 }
 
-bool Tracker::NeedKeyFrame(const Frame& f, const Pose& camera_from_world, int inliers) const {
+bool Tracker::NeedKeyFrame(const Frame& f, const Pose& camera_from_world, int inliers) {
   if (frame_index_ - last_keyframe_frame_ >= options_.keyframe_max_frames) return true;
-  const KeyFrame* ref = const_cast<Map&>(map_).FindKeyFrame(reference_keyframe_);
+  KeyFrame* ref = map_.FindKeyFrame(reference_keyframe_);
   if (!ref) return true;
+  // The quality reference: what the first frame tracked after the keyframe matched.
+  if (ref->tracked < 0) {
+    ref->tracked = inliers;
+    return false;
+  }
   if (inliers < options_.keyframe_quality * ref->tracked) return true;
   const Pose relative = camera_from_world * ref->world_from_camera;
   if (relative.translation().norm() > options_.keyframe_translation) return true;
@@ -313,7 +318,6 @@ void Tracker::InsertKeyFrame(const Frame& f, const Pose& camera_from_world, cons
     const long id = map_.AddPoint(std::move(p)).id;
     map_.Observe(id, &kf, static_cast<int>(i));
   }
-  for (long p : kf.points) kf.tracked += p >= 0 ? 1 : 0;
   last_keyframe_frame_ = frame_index_;
   reference_keyframe_ = kf.id;
   while (static_cast<int>(map_.keyframes().size()) > options_.max_keyframes) {

@@ -92,7 +92,7 @@ class Tracker {
                          double radius, bool count_visible, std::vector<long>* matched) ;
   int OptimiseWithMatches(const Frame& f, Pose* camera_from_world, std::vector<long>* matched);
   bool Relocalise(const Frame& f, Pose* camera_from_world, std::vector<long>* matched);
-  bool NeedKeyFrame(const Frame& f, const Pose& camera_from_world, int inliers) const;
+  bool NeedKeyFrame(const Frame& f, const Pose& camera_from_world, int inliers);
   void InsertKeyFrame(const Frame& f, const Pose& camera_from_world, const std::vector<long>& matched);
   double LocalBundleAdjust();
 

@@ -5,6 +5,7 @@ add_executable(doe
   filter_command.cc
   progress.cc
   render_command.cc
+  track_command.cc
 )
 target_include_directories(doe PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(doe PRIVATE doe::core doe::sim doe::filter doe::slam

@@ -16,5 +16,6 @@ struct Command {
 Command AddEvalCommand(CLI::App& root);
 Command AddRenderCommand(CLI::App& root);
 Command AddFilterCommand(CLI::App& root);
+Command AddTrackCommand(CLI::App& root);
 
 }  // namespace doe::cli

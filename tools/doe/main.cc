@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
       doe::cli::AddEvalCommand(app),
       doe::cli::AddRenderCommand(app),
       doe::cli::AddFilterCommand(app),
+      doe::cli::AddTrackCommand(app),
   };
 
   try {
