@@ -8,6 +8,7 @@ doe_add_library(filter
     frame_inputs.cc
     hog_detector.cc
     matcher.cc
+    overlay.cc
     sequence_filter.cc
     orb_extractor.cc
   DEPS

@@ -13,6 +13,7 @@
 #include "core/image.h"
 #include "core/output_folder.h"
 #include "core/text.h"
+#include "filter/overlay.h"
 
 namespace doe::filter {
 
@@ -31,29 +32,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 double Ms(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double, std::milli>(b - a).count(); }
-
-void DrawOverlay(const cv::Mat& color, const std::vector<cv::KeyPoint>& keypoints, const FilterReport& report,
-                 const std::vector<KeypointTruth>* truth, const std::vector<Detection>& detections,
-                 const std::filesystem::path& path) {
-  cv::Mat canvas = color.clone();
-  for (const Detection& d : detections)
-    cv::rectangle(canvas, cv::Rect(cv::Point(static_cast<int>(d.box.x + 0.5), static_cast<int>(d.box.y + 0.5)),
-                                   cv::Size(static_cast<int>(d.box.width), static_cast<int>(d.box.height))),
-                  cv::Scalar(255, 160, 0), 2);
-  for (size_t i = 0; i < keypoints.size(); ++i) {
-    const bool removed = report.keypoints[i].label == Label::kDynamic;
-    cv::Scalar colour = removed ? cv::Scalar(0, 0, 255) : cv::Scalar(0, 200, 0);  // BGR: red removed, green kept
-    if (truth) {
-      const bool moving = (*truth)[i].moving;
-      if (removed && moving) colour = cv::Scalar(0, 0, 255);         // TP: red
-      else if (removed && !moving) colour = cv::Scalar(0, 165, 255); // FP: orange
-      else if (!removed && moving) colour = cv::Scalar(255, 0, 255); // FN: magenta
-      else colour = cv::Scalar(0, 200, 0);                           // TN: green
-    }
-    cv::circle(canvas, keypoints[i].pt, 3, colour, removed ? cv::FILLED : 1, cv::LINE_AA);
-  }
-  WriteImage(path, canvas);
-}
 
 nlohmann::json ConfusionJson(const Confusion& c) {
   return {{"tp", c.tp}, {"fp", c.fp}, {"fn", c.fn}, {"tn", c.tn},
@@ -144,7 +122,7 @@ SequenceFilterResult FilterSequence(const TumDataset& dataset, const SequenceFil
       csv << "\n";
     }
     if (options.overlay_every > 0 && k % static_cast<size_t>(options.overlay_every) == 0)
-      DrawOverlay(frame.color, current.keypoints, report, result.has_ground_truth ? &truth : nullptr, detections,
+      DrawFilterOverlay(frame.color, current.keypoints, report, result.has_ground_truth ? &truth : nullptr, detections,
                   partial / "overlays" / name);
     previous = std::move(current);
     ++result.frames;

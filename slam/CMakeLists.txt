@@ -9,6 +9,6 @@ doe_add_library(slam
     sequence_tracker.cc
     tracker.cc
   DEPS
-    doe::core doe::filter Ceres::ceres
+    doe::core doe::filter Ceres::ceres TBB::tbb nlohmann_json::nlohmann_json
     opencv_core opencv_calib3d opencv_imgproc opencv_rgbd
 )

@@ -7,6 +7,8 @@
 #include <system_error>
 
 #include <nlohmann/json.hpp>
+#include <tbb/global_control.h>
+#include <tbb/parallel_for.h>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -14,6 +16,7 @@
 #include "core/error.h"
 #include "core/output_folder.h"
 #include "core/text.h"
+#include "filter/overlay.h"
 #include "slam/opencv_odometry.h"
 
 namespace doe::slam {
@@ -142,151 +145,153 @@ cv::Mat DenseMask(filter::Variant variant, cv::Size size, const std::vector<Dete
 
 }  // namespace
 
-SequenceTrackResult TrackSequence(const TumDataset& dataset, const SequenceTrackOptions& options,
-                                  const std::function<void(int)>& progress, const std::atomic<bool>* cancel) {
-  options.Check();
-  SequenceTrackResult result;
-  double yaml_depth_scale = kTumDepthScale;
-  const PinholeCamera camera = CameraForDataset(dataset, options.camera, &result.camera_source, &yaml_depth_scale);
-  const double depth_scale = options.depth_scale.value_or(yaml_depth_scale);
-  if (dataset.size() == 0) throw InputError(dataset.root().string() + ": the dataset has no frames");
-  const size_t frames = options.max_frames > 0 ? std::min<size_t>(dataset.size(), static_cast<size_t>(options.max_frames))
-                                               : dataset.size();
-  {
-    const RgbdFrame first = dataset.LoadFrame(0, depth_scale);
-    if (first.color.cols != camera.width || first.color.rows != camera.height)
-      throw InputError(result.camera_source + ": the camera is " + std::to_string(camera.width) + "x" +
-                       std::to_string(camera.height) + " but the images of " + dataset.root().string() + " are " +
-                       std::to_string(first.color.cols) + "x" + std::to_string(first.color.rows));
-    if (cv::countNonZero(first.depth > 0) == 0)
-      throw InputError(dataset.root().string() + ": the first depth image has no valid pixel (is depth missing?)");
+TrackerFrame MakeTrackerFrame(double stamp, const filter::Features& features, const filter::FilterReport& report,
+                              const cv::Mat1f& depth, const PinholeCamera& camera, double scale_factor) {
+  TrackerFrame tf;
+  tf.stamp = stamp;
+  tf.keypoints = Undistorted(PixelCentred(features.keypoints, scale_factor), camera);
+  tf.descriptors = features.descriptors;
+  const size_t n = features.keypoints.size();
+  tf.depth.resize(n);
+  tf.usable.resize(n);
+  for (size_t i = 0; i < n; ++i) {
+    const cv::Point2f& p = features.keypoints[i].pt;
+    const int x = std::clamp(static_cast<int>(std::lround(p.x)), 0, depth.cols - 1);
+    const int y = std::clamp(static_cast<int>(std::lround(p.y)), 0, depth.rows - 1);
+    const int radius = std::max(1, static_cast<int>(std::lround(std::pow(scale_factor, features.keypoints[i].octave))));
+    tf.depth[i] = DepthAt(depth, x, y, radius);
+    tf.usable[i] = report.keypoints[i].label == filter::Label::kStatic ? 1 : 0;
   }
+  return tf;
+}
 
-  OutputFolder folder(options.output, options.force);
-  const std::filesystem::path& partial = folder.path();
-  const filter::DetectionProvider boxes(dataset, options.detections, options.detections_file, options.hog);
-  result.detections = boxes.description();
-  const filter::GroundTruthMasks ground_truth(dataset);
-  result.has_ground_truth_masks = ground_truth.available();
-  if (options.filter.variant == filter::Variant::kOracle && !ground_truth.available())
-    throw InputError(dataset.root().string() + ": the oracle variant needs the simulator's moving masks (moving/)");
+namespace {
 
-  const filter::OrbExtractor orb(options.orb);
-  const filter::DynamicFilter dynamic_filter(options.filter);
-  PinholeCamera pinhole = camera;
-  pinhole.distortion = {};
-  Tracker tracker(pinhole, options.tracker);
+// One variant's filter, tracker and outputs over a sequence.
+struct VariantState {
+  VariantState(const SequenceTrackOptions& options, const VariantRun& run, const PinholeCamera& camera)
+      : folder(run.output, options.force), filter([&] {
+          filter::FilterOptions f = options.filter;
+          f.variant = run.variant;
+          return f;
+        }()),
+        tracker([&] {
+          PinholeCamera pinhole = camera;
+          pinhole.distortion = {};
+          return pinhole;
+        }(), options.tracker) {
+    result.variant = run.variant;
+    result.output = run.output;
+    if (options.kind == TrackerKind::kOpencvRgbd) dense.emplace(camera);
+    if (options.overlay_every > 0) folder.Subfolder("overlays");
+    csv.open(folder.path() / "frames.csv");
+    csv << "timestamp,status,usable,removed,matches,inliers,keyframe,tp,fp,fn,tn\n";
+  }
+  OutputFolder folder;
+  filter::DynamicFilter filter;
+  Tracker tracker;
   std::optional<OpencvRgbdOdometry> dense;
-  if (options.kind == TrackerKind::kOpencvRgbd) dense.emplace(camera);
-
-  std::ofstream csv(partial / "frames.csv");
-  csv << "timestamp,status,usable,removed,matches,inliers,keyframe,tp,fp,fn,tn\n";
+  std::ofstream csv;
   Trajectory trajectory;
-  filter::Features previous;
-  double ms_orb = 0, ms_match = 0, ms_filter = 0, ms_track = 0, ms_total = 0;
-  for (size_t k = 0; k < frames; ++k) {
-    if (cancel && cancel->load()) throw InputError("interrupted: " + options.output.string() + " was not written");
-    const auto t_start = Clock::now();
-    const double stamp = dataset.stamp(k);
-    const RgbdFrame frame = dataset.LoadFrame(k, depth_scale);
-    if (frame.color.cols != camera.width || frame.color.rows != camera.height)
-      throw InputError(dataset.root().string() + ": frame " + FormatStamp(stamp) + " has another image size");
-    cv::Mat moving, instance;
-    if (ground_truth.available()) ground_truth.Load(k, frame.color.size(), &moving, &instance);
-    const std::vector<Detection> detections = boxes.At(stamp, frame.color);
+  SequenceTrackResult result;
+  double ms_filter = 0, ms_track = 0;
+};
 
-    TrackResult r;
-    filter::Evaluation evaluation;
-    int usable = 0, removed = 0;
-    if (dense) {
-      const cv::Mat mask = DenseMask(options.filter.variant, frame.color.size(), detections, moving,
-                                     options.filter.dynamic_classes, options.filter.min_confidence);
-      const auto t0 = Clock::now();
-      r = dense->Track(frame.color, frame.depth, mask);
-      ms_track += Ms(t0, Clock::now());
-    } else {
-      const auto t0 = Clock::now();
-      filter::Features current = orb.Extract(frame.color);
-      const auto t1 = Clock::now();
-      const std::vector<cv::DMatch> matches =
-          k > 0 ? filter::MatchFeatures(previous, current, options.match) : std::vector<cv::DMatch>{};
-      const auto t2 = Clock::now();
-      filter::FilterInput input;
-      input.current = &current.keypoints;
-      input.previous = k > 0 ? &previous.keypoints : nullptr;
-      input.matches = &matches;
-      input.detections = &detections;
-      input.moving_mask = ground_truth.available() ? &moving : nullptr;
-      const filter::FilterReport report = dynamic_filter.Run(input);
-      const auto t3 = Clock::now();
-      TrackerFrame tf;
-      tf.stamp = stamp;
-      tf.keypoints = Undistorted(PixelCentred(current.keypoints, options.orb.scale_factor), camera);
-      tf.descriptors = current.descriptors;
-      tf.depth.resize(current.keypoints.size());
-      tf.usable.resize(current.keypoints.size());
-      for (size_t i = 0; i < current.keypoints.size(); ++i) {
-        const cv::Point2f& p = current.keypoints[i].pt;
-        const int x = std::clamp(static_cast<int>(std::lround(p.x)), 0, frame.depth.cols - 1);
-        const int y = std::clamp(static_cast<int>(std::lround(p.y)), 0, frame.depth.rows - 1);
-        const int radius = std::max(1, static_cast<int>(std::lround(std::pow(options.orb.scale_factor, current.keypoints[i].octave))));
-        tf.depth[i] = DepthAt(frame.depth, x, y, radius);
-        tf.usable[i] = report.keypoints[i].label == filter::Label::kStatic ? 1 : 0;
-        usable += tf.usable[i];
-      }
-      removed = report.dynamic_count;
-      r = tracker.Track(tf);
-      const auto t4 = Clock::now();
-      ms_orb += Ms(t0, t1), ms_match += Ms(t1, t2), ms_filter += Ms(t2, t3), ms_track += Ms(t3, t4);
-      if (ground_truth.available()) {
-        evaluation = filter::Evaluate(report, filter::TruthAt(current.keypoints, moving, instance, ground_truth.dynamic_ids()));
-        result.filter_total.Add(evaluation);
-      }
-      result.keypoints += static_cast<long>(current.keypoints.size());
-      result.removed += removed;
-      previous = std::move(current);
+// What every variant shares in one frame.
+struct SharedFrame {
+  size_t index = 0;
+  double stamp = 0;
+  RgbdFrame frame;
+  cv::Mat moving, instance;
+  std::vector<Detection> detections;
+  const filter::Features* current = nullptr;
+  const filter::Features* previous = nullptr;  // null for the first frame
+  const std::vector<cv::DMatch>* matches = nullptr;
+  std::vector<filter::KeypointTruth> truth;    // with ground-truth masks
+  std::string name;                            // image file name (overlays)
+};
+
+void StepVariant(VariantState& v, const SequenceTrackOptions& options, const PinholeCamera& camera,
+                 const SharedFrame& s, bool has_masks) {
+  TrackResult r;
+  filter::Evaluation evaluation;
+  int usable = 0, removed = 0;
+  if (v.dense) {
+    const cv::Mat mask = DenseMask(v.result.variant, s.frame.color.size(), s.detections, s.moving,
+                                   options.filter.dynamic_classes, options.filter.min_confidence);
+    const auto t0 = Clock::now();
+    r = v.dense->Track(s.frame.color, s.frame.depth, mask);
+    v.ms_track += Ms(t0, Clock::now());
+  } else {
+    const auto t0 = Clock::now();
+    filter::FilterInput input;
+    input.current = &s.current->keypoints;
+    input.previous = s.previous ? &s.previous->keypoints : nullptr;
+    input.matches = s.matches;
+    input.detections = &s.detections;
+    input.moving_mask = has_masks ? &s.moving : nullptr;
+    const filter::FilterReport report = v.filter.Run(input);
+    const auto t1 = Clock::now();
+    const TrackerFrame tf = MakeTrackerFrame(s.stamp, *s.current, report, s.frame.depth, camera, options.orb.scale_factor);
+    for (uint8_t u : tf.usable) usable += u;
+    removed = report.dynamic_count;
+    r = v.tracker.Track(tf);
+    v.ms_filter += Ms(t0, t1), v.ms_track += Ms(t1, Clock::now());
+    if (has_masks) {
+      evaluation = filter::Evaluate(report, s.truth);
+      v.result.filter_total.Add(evaluation);
     }
-    ms_total += Ms(t_start, Clock::now());
-    trajectory.Add(stamp, r.world_from_camera);
-    result.status[static_cast<int>(r.status)] += 1;
-    result.keyframes += r.keyframe ? 1 : 0;
-    csv << FormatStamp(stamp) << "," << TrackStatusName(r.status) << "," << usable << "," << removed << ","
-        << r.matches << "," << r.inliers << "," << (r.keyframe ? 1 : 0) << ",";
-    if (ground_truth.available() && !dense) {
-      const filter::Confusion& c = evaluation.moving;
-      csv << c.tp << "," << c.fp << "," << c.fn << "," << c.tn << "\n";
-    } else {
-      csv << ",,,\n";
-    }
-    ++result.frames;
-    if (progress) progress(result.frames);
+    v.result.keypoints += static_cast<long>(s.current->keypoints.size());
+    v.result.removed += removed;
+    if (options.overlay_every > 0 && s.index % static_cast<size_t>(options.overlay_every) == 0)
+      filter::DrawFilterOverlay(s.frame.color, s.current->keypoints, report, has_masks ? &s.truth : nullptr,
+                                s.detections, v.folder.path() / "overlays" / s.name);
   }
-  csv.close();
-  if (!csv) throw InputError(partial.string() + ": writing frames.csv failed (disk full?)");
-  const double n = std::max(1, result.frames);
-  result.ms_orb = ms_orb / n, result.ms_match = ms_match / n, result.ms_filter = ms_filter / n;
-  result.ms_track = ms_track / n, result.ms_total = ms_total / n;
-  WriteTumTrajectory(partial / "trajectory.txt", trajectory,
-                     std::string("doe track: tracker ") + TrackerKindName(options.kind) + ", variant " +
-                         filter::VariantName(options.filter.variant) + ", world_from_camera");
+  v.trajectory.Add(s.stamp, r.world_from_camera);
+  v.result.status[static_cast<int>(r.status)] += 1;
+  v.result.keyframes += r.keyframe ? 1 : 0;
+  v.csv << FormatStamp(s.stamp) << "," << TrackStatusName(r.status) << "," << usable << "," << removed << ","
+        << r.matches << "," << r.inliers << "," << (r.keyframe ? 1 : 0) << ",";
+  if (has_masks && !v.dense) {
+    const filter::Confusion& c = evaluation.moving;
+    v.csv << c.tp << "," << c.fp << "," << c.fn << "," << c.tn << "\n";
+  } else {
+    v.csv << ",,,\n";
+  }
+  ++v.result.frames;
+}
 
+void FinishVariant(VariantState& v, const TumDataset& dataset, const SequenceTrackOptions& options,
+                   double ms_shared_orb, double ms_shared_match, double ms_shared_io) {
+  SequenceTrackResult& result = v.result;
+  v.csv.close();
+  if (!v.csv) throw InputError(v.folder.path().string() + ": writing frames.csv failed (disk full?)");
+  const double n = std::max(1, result.frames);
+  result.ms_orb = ms_shared_orb, result.ms_match = ms_shared_match;
+  result.ms_filter = v.ms_filter / n, result.ms_track = v.ms_track / n;
+  result.ms_total = ms_shared_io + result.ms_orb + result.ms_match + result.ms_filter + result.ms_track;
+  WriteTumTrajectory(v.folder.path() / "trajectory.txt", v.trajectory,
+                     std::string("doe track: tracker ") + TrackerKindName(options.kind) + ", variant " +
+                         filter::VariantName(result.variant) + ", world_from_camera");
   if (dataset.groundtruth() && !dataset.groundtruth()->empty()) {
     try {
-      result.ate = ComputeAte(*dataset.groundtruth(), trajectory);
+      result.ate = ComputeAte(*dataset.groundtruth(), v.trajectory);
       RpeOptions rpe;
       rpe.delta = 1.0;
       rpe.unit = DeltaUnit::kSeconds;
-      result.rpe = ComputeRpe(*dataset.groundtruth(), trajectory, rpe);
+      result.rpe = ComputeRpe(*dataset.groundtruth(), v.trajectory, rpe);
     } catch (const InputError& e) {
       result.evaluation_note = e.what();
+      result.ate.reset();
+      result.rpe.reset();
     }
   } else {
     result.evaluation_note = "the dataset has no groundtruth.txt";
   }
-
   nlohmann::json metrics = {
-      {"variant", filter::VariantName(options.filter.variant)},
+      {"variant", filter::VariantName(result.variant)},
       {"tracker", TrackerKindName(options.kind)},
+      {"dataset", dataset.root().string()},
       {"frames", result.frames},
       {"frames_tracked", result.tracked()},
       {"frames_lost", result.status[static_cast<int>(TrackStatus::kLost)]},
@@ -307,16 +312,111 @@ SequenceTrackResult TrackSequence(const TumDataset& dataset, const SequenceTrack
   } else {
     metrics["evaluation_note"] = result.evaluation_note;
   }
-  if (result.has_ground_truth_masks && !dense) {
+  if (result.has_ground_truth_masks && !v.dense) {
     const filter::Confusion& c = result.filter_total.moving;
     metrics["filter"] = {{"tp", c.tp}, {"fp", c.fp}, {"fn", c.fn}, {"tn", c.tn}, {"precision", c.Precision()},
                          {"recall", c.Recall()}, {"f1", c.F1()}, {"static_kept", result.filter_total.StaticKept()},
                          {"static_in_box_kept", result.filter_total.StaticInBoxKept()},
                          {"keypoints", result.keypoints}, {"removed", result.removed}};
   }
-  WriteTextFileAtomic(partial / "metrics.json", metrics.dump(2) + "\n");
-  folder.Commit();
-  return result;
+  WriteTextFileAtomic(v.folder.path() / "metrics.json", metrics.dump(2) + "\n");
+}
+
+}  // namespace
+
+std::vector<SequenceTrackResult> TrackSequenceVariants(const TumDataset& dataset, const SequenceTrackOptions& options,
+                                                       const std::vector<VariantRun>& runs,
+                                                       const std::function<void(int)>& progress,
+                                                       const std::atomic<bool>* cancel) {
+  options.Check();
+  if (runs.empty()) throw InputError("track: no variants to run");
+  if (options.threads < 1) throw InputError("track: threads must be >= 1, got " + std::to_string(options.threads));
+  for (const VariantRun& run : runs) {
+    SequenceTrackOptions check = options;
+    check.filter.variant = run.variant;
+    check.output = run.output;
+    check.Check();
+  }
+  std::string camera_source;
+  double yaml_depth_scale = kTumDepthScale;
+  const PinholeCamera camera = CameraForDataset(dataset, options.camera, &camera_source, &yaml_depth_scale);
+  const double depth_scale = options.depth_scale.value_or(yaml_depth_scale);
+  if (dataset.size() == 0) throw InputError(dataset.root().string() + ": the dataset has no frames");
+  const size_t frames = options.max_frames > 0 ? std::min<size_t>(dataset.size(), static_cast<size_t>(options.max_frames))
+                                               : dataset.size();
+  {
+    const RgbdFrame first = dataset.LoadFrame(0, depth_scale);
+    if (first.color.cols != camera.width || first.color.rows != camera.height)
+      throw InputError(camera_source + ": the camera is " + std::to_string(camera.width) + "x" +
+                       std::to_string(camera.height) + " but the images of " + dataset.root().string() + " are " +
+                       std::to_string(first.color.cols) + "x" + std::to_string(first.color.rows));
+    if (cv::countNonZero(first.depth > 0) == 0)
+      throw InputError(dataset.root().string() + ": the first depth image has no valid pixel (is depth missing?)");
+  }
+  const filter::DetectionProvider boxes(dataset, options.detections, options.detections_file, options.hog);
+  const filter::GroundTruthMasks ground_truth(dataset);
+  const bool has_masks = ground_truth.available();
+  for (const VariantRun& run : runs)
+    if (run.variant == filter::Variant::kOracle && !has_masks)
+      throw InputError(dataset.root().string() + ": the oracle variant needs the simulator's moving masks (moving/)");
+
+  std::vector<std::unique_ptr<VariantState>> states;
+  for (const VariantRun& run : runs) {
+    states.push_back(std::make_unique<VariantState>(options, run, camera));
+    states.back()->result.camera_source = camera_source;
+    states.back()->result.detections = boxes.description();
+    states.back()->result.has_ground_truth_masks = has_masks;
+  }
+  const bool need_features = options.kind == TrackerKind::kDoe;
+  const filter::OrbExtractor orb(options.orb);
+  filter::Features previous, current;
+  double ms_orb = 0, ms_match = 0, ms_io = 0;
+  tbb::global_control parallelism(tbb::global_control::max_allowed_parallelism, static_cast<size_t>(options.threads));
+  for (size_t k = 0; k < frames; ++k) {
+    if (cancel && cancel->load())
+      throw InputError("interrupted: " + runs.front().output.string() + (runs.size() > 1 ? " and the others" : "") +
+                       " not written");
+    SharedFrame s;
+    s.index = k;
+    s.stamp = dataset.stamp(k);
+    const auto t0 = Clock::now();
+    s.frame = dataset.LoadFrame(k, depth_scale);
+    if (s.frame.color.cols != camera.width || s.frame.color.rows != camera.height)
+      throw InputError(dataset.root().string() + ": frame " + FormatStamp(s.stamp) + " has another image size");
+    if (has_masks) ground_truth.Load(k, s.frame.color.size(), &s.moving, &s.instance);
+    s.detections = boxes.At(s.stamp, s.frame.color);
+    s.name = std::filesystem::path(dataset.rgb()[dataset.frames()[k].first].path).filename().string();
+    const auto t1 = Clock::now();
+    std::vector<cv::DMatch> matches;
+    if (need_features) {
+      current = orb.Extract(s.frame.color);
+      const auto t2 = Clock::now();
+      if (k > 0) matches = filter::MatchFeatures(previous, current, options.match);
+      const auto t3 = Clock::now();
+      ms_orb += Ms(t1, t2), ms_match += Ms(t2, t3);
+      s.current = &current;
+      s.previous = k > 0 ? &previous : nullptr;
+      s.matches = &matches;
+      if (has_masks) s.truth = filter::TruthAt(current.keypoints, s.moving, s.instance, ground_truth.dynamic_ids());
+    }
+    ms_io += Ms(t0, t1);
+    tbb::parallel_for(size_t{0}, states.size(), [&](size_t i) { StepVariant(*states[i], options, camera, s, has_masks); });
+    if (need_features) std::swap(previous, current);
+    if (progress) progress(static_cast<int>(k + 1));
+  }
+  const double n = std::max<double>(1.0, static_cast<double>(frames));
+  std::vector<SequenceTrackResult> results;
+  for (auto& v : states) FinishVariant(*v, dataset, options, ms_orb / n, ms_match / n, ms_io / n);
+  for (auto& v : states) {
+    v->folder.Commit();
+    results.push_back(v->result);
+  }
+  return results;
+}
+
+SequenceTrackResult TrackSequence(const TumDataset& dataset, const SequenceTrackOptions& options,
+                                  const std::function<void(int)>& progress, const std::atomic<bool>* cancel) {
+  return TrackSequenceVariants(dataset, options, {{options.filter.variant, options.output}}, progress, cancel).front();
 }
 
 }  // namespace doe::slam

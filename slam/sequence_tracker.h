@@ -47,12 +47,16 @@ struct SequenceTrackOptions {
   std::optional<PinholeCamera> camera;
   std::optional<double> depth_scale;  // PNG value per metre; unset = camera.yaml's or TUM's 5000
   int max_frames = 0;                 // 0 = all
+  int overlay_every = 0;              // 0 = none; N = overlays/ of every N-th frame (and the first)
+  int threads = 1;                    // variants run side by side on this many threads (results do not depend on it)
   std::filesystem::path output;
   bool force = false;
   void Check() const;  // throws InputError
 };
 
 struct SequenceTrackResult {
+  filter::Variant variant = filter::Variant::kDoe;
+  std::filesystem::path output;
   int frames = 0;
   int status[4] = {0, 0, 0, 0};  // frames per TrackStatus
   int keyframes = 0;
@@ -70,6 +74,25 @@ struct SequenceTrackResult {
 SequenceTrackResult TrackSequence(const TumDataset& dataset, const SequenceTrackOptions& options,
                                   const std::function<void(int)>& progress = {},
                                   const std::atomic<bool>* cancel = nullptr);
+
+// Several variants over the same frames at once (what `doe run` does): images, masks, boxes, ORB
+// and matching are computed once per frame, then each variant filters and tracks on its own (in
+// parallel up to options.threads). options.filter.variant and options.output are ignored; each run
+// writes its own folder, all appear only when every run is complete.
+struct VariantRun {
+  filter::Variant variant = filter::Variant::kDoe;
+  std::filesystem::path output;
+};
+std::vector<SequenceTrackResult> TrackSequenceVariants(const TumDataset& dataset, const SequenceTrackOptions& options,
+                                                       const std::vector<VariantRun>& runs,
+                                                       const std::function<void(int)>& progress = {},
+                                                       const std::atomic<bool>* cancel = nullptr);
+
+// The tracker's view of one frame: the keypoints pixel-centred (see the .cc) and undistorted, their
+// depth (0 where the keypoint's neighbourhood straddles a depth discontinuity), and usable = the
+// filter's static label.
+TrackerFrame MakeTrackerFrame(double stamp, const filter::Features& features, const filter::FilterReport& report,
+                              const cv::Mat1f& depth, const PinholeCamera& camera, double scale_factor);
 
 // The camera for a dataset: `given` if set, else its camera.yaml, else a TUM preset recognised from
 // the folder name (rgbd_dataset_freiburg1_xyz -> fr1). InputError when none applies. `source` says
