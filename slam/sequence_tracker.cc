@@ -328,7 +328,6 @@ std::vector<SequenceTrackResult> TrackSequenceVariants(const TumDataset& dataset
                                                        const std::vector<VariantRun>& runs,
                                                        const std::function<void(int)>& progress,
                                                        const std::atomic<bool>* cancel) {
-  options.Check();
   if (runs.empty()) throw InputError("track: no variants to run");
   if (options.threads < 1) throw InputError("track: threads must be >= 1, got " + std::to_string(options.threads));
   for (const VariantRun& run : runs) {

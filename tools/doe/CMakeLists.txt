@@ -6,6 +6,9 @@ add_executable(doe
   progress.cc
   render_command.cc
   track_command.cc
+  run_command.cc
+  run_report.cc
+  svg_plot.cc
 )
 target_include_directories(doe PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(doe PRIVATE doe::core doe::sim doe::filter doe::slam

@@ -17,5 +17,6 @@ Command AddEvalCommand(CLI::App& root);
 Command AddRenderCommand(CLI::App& root);
 Command AddFilterCommand(CLI::App& root);
 Command AddTrackCommand(CLI::App& root);
+Command AddRunCommand(CLI::App& root);
 
 }  // namespace doe::cli

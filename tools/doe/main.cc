@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
       doe::cli::AddRenderCommand(app),
       doe::cli::AddFilterCommand(app),
       doe::cli::AddTrackCommand(app),
+      doe::cli::AddRunCommand(app),
   };
 
   try {

@@ -1,0 +1,171 @@
+// `doe run`: one command from a scene file to the summary tables and the self-contained report, and
+// the validation gates on short walking and sitting scenes (60 frames at 320x240) that catch
+// regressions of filter and tracker. The full-length runs are behind the ctest label "long".
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <unistd.h>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "tests/core/test_util.h"
+#include "tests/tools/cli_runner.h"
+
+namespace doe {
+namespace {
+
+using ::testing::HasSubstr;
+using testing::RunDoe;
+
+std::string Slurp(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+size_t Count(const std::string& text, const std::string& what) {
+  size_t n = 0;
+  for (size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + what.size())) ++n;
+  return n;
+}
+
+// doe run of a scene, once per process and scene.
+struct RunOutput {
+  std::filesystem::path path;
+  testing::RunResult result;
+  RunOutput(const std::string& scene, int frames) {
+    path = std::filesystem::temp_directory_path() / ("doe_run_cli_" + scene + "_" + std::to_string(::getpid()));
+    std::filesystem::remove_all(path);
+    result = RunDoe({"run", std::string(DOE_SOURCE_DIR) + "/scenes/" + scene + ".yaml", "-o", path.string(),
+                     "--frames", std::to_string(frames), "--size", "320x240", "--overlays", "20", "-q"});
+  }
+  ~RunOutput() {
+    std::error_code ec;
+    std::filesystem::remove_all(path, ec);
+  }
+  nlohmann::json Summary() const { return nlohmann::json::parse(Slurp(path / "summary.json")); }
+};
+
+const RunOutput& Walking() {
+  static const RunOutput run("walking_xyz", 60);
+  return run;
+}
+const RunOutput& Sitting() {
+  static const RunOutput run("sitting_xyz", 60);
+  return run;
+}
+
+TEST(RunCli, WritesSummaryTablesAndAllVariants) {
+  const RunOutput& run = Walking();
+  ASSERT_EQ(run.result.exit_code, 0) << run.result.err;
+  const nlohmann::json s = run.Summary();
+  EXPECT_EQ(s["rendered"], true);
+  EXPECT_EQ(s["frames"], 60);
+  for (const char* v : {"none", "semantic", "geometric", "doe", "oracle"}) {
+    ASSERT_TRUE(s["variants"].contains(v)) << v;
+    const auto& m = s["variants"][v];
+    for (const char* key : {"ate", "rpe", "filter", "frames_tracked", "ms_per_frame", "ate_improvement_percent"})
+      EXPECT_TRUE(m.contains(key)) << v << " " << key;
+    EXPECT_TRUE(std::filesystem::exists(run.path / v / "trajectory.txt")) << v;
+  }
+  EXPECT_DOUBLE_EQ(s["variants"]["none"]["ate_improvement_percent"].get<double>(), 0.0);
+  // The improvement is computed from the ATEs it sits beside.
+  const double none = s["variants"]["none"]["ate"]["rmse"], doe = s["variants"]["doe"]["ate"]["rmse"];
+  EXPECT_NEAR(s["variants"]["doe"]["ate_improvement_percent"].get<double>(), 100 * (none - doe) / none, 1e-9);
+  EXPECT_TRUE(std::filesystem::exists(run.path / "dataset" / "rgb.txt"));
+  const std::string md = Slurp(run.path / "summary.md");
+  EXPECT_THAT(md, HasSubstr("| variant | ATE RMSE (m) | ATE impr."));
+  EXPECT_THAT(md, HasSubstr("| variant | precision | recall | F1 | static kept |"));
+  EXPECT_THAT(run.result.out, HasSubstr("| doe |"));
+  EXPECT_THAT(run.result.out, HasSubstr("report.html"));
+}
+
+TEST(RunCli, ReportIsSelfContainedWithPlotsAndOverlays) {
+  const RunOutput& run = Walking();
+  ASSERT_EQ(run.result.exit_code, 0) << run.result.err;
+  const std::string html = Slurp(run.path / "report.html");
+  EXPECT_EQ(html.rfind("<!DOCTYPE html>", 0), 0u);
+  EXPECT_THAT(html, HasSubstr("</html>"));
+  for (const char* id : {"table-trajectory", "table-filter", "trajectories", "ate-over-time", "precision-recall",
+                         "counts", "overlays"})
+    EXPECT_THAT(html, HasSubstr(std::string("id=\"") + id + "\"")) << id;
+  // Nothing is fetched: no scripts, stylesheets or images by URL (the SVG namespace is not a fetch).
+  for (const char* fetch : {"src=\"http", "href=\"http", "src=\"//", "href=\"//", "url("})
+    EXPECT_EQ(html.find(fetch), std::string::npos) << fetch;
+  EXPECT_EQ(html.find("<script"), std::string::npos);
+  // Five plots; the trajectory plot has the ground truth and one line per variant.
+  EXPECT_EQ(Count(html, "<svg "), 5);
+  for (const char* label : {"ground truth", "none", "semantic", "geometric", "doe", "oracle"})
+    EXPECT_THAT(html, HasSubstr(std::string("class=\"series\" data-label=\"") + label + "\"")) << label;
+  // Precision/recall bars carry the values of summary.json.
+  const nlohmann::json s = run.Summary();
+  char recall[64];
+  std::snprintf(recall, sizeof(recall), "data-group=\"doe\" data-metric=\"recall\" data-value=\"%g\"",
+                s["variants"]["doe"]["filter"]["recall"].get<double>());
+  EXPECT_THAT(html, HasSubstr(recall));
+  // Overlays embedded as images, for the variants that remove features.
+  // (libstdc++'s std::regex recurses per character: no regex over the megabytes of base64.)
+  EXPECT_GE(Count(html, "<img class=\"overlay\""), 4);
+  EXPECT_EQ(Count(html, "<img class=\"overlay\""), Count(html, "src=\"data:image/jpeg;base64,"));
+}
+
+// Regression gates, set below what the current code measures (in parentheses, 60 frames at 320x240):
+// they fail when a change makes filter or tracker clearly worse.
+TEST(RunValidation, WalkingGates) {
+  const RunOutput& run = Walking();
+  ASSERT_EQ(run.result.exit_code, 0) << run.result.err;
+  const auto v = run.Summary()["variants"];
+  EXPECT_EQ(v["oracle"]["filter"]["precision"], 1.0);
+  EXPECT_EQ(v["oracle"]["filter"]["recall"], 1.0);
+  EXPECT_GT(v["doe"]["filter"]["recall"].get<double>(), 0.6);
+  EXPECT_GT(v["doe"]["filter"]["recall"].get<double>(), v["geometric"]["filter"]["recall"].get<double>() + 0.2);
+  EXPECT_GT(v["doe"]["filter"]["precision"].get<double>(), 0.12);
+  EXPECT_GT(v["doe"]["filter"]["static_in_box_kept"].get<double>(), 0.15);
+  for (const char* name : {"none", "semantic", "geometric", "doe", "oracle"}) {
+    EXPECT_EQ(v[name]["frames_tracked"], 60) << name;
+    EXPECT_LT(v[name]["ate"]["rmse"].get<double>(), 0.015) << name;
+  }
+  EXPECT_LT(v["doe"]["ate"]["rmse"].get<double>(), 2.0 * v["oracle"]["ate"]["rmse"].get<double>());
+}
+
+TEST(RunValidation, SittingGates) {
+  const RunOutput& run = Sitting();
+  ASSERT_EQ(run.result.exit_code, 0) << run.result.err;
+  const auto v = run.Summary()["variants"];
+  EXPECT_EQ(v["oracle"]["filter"]["precision"], 1.0);
+  // DOE's point on sitting people: it gives back static features that the boxes would throw away.
+  EXPECT_GT(v["doe"]["filter"]["static_in_box_kept"].get<double>(), 0.3);
+  EXPECT_EQ(v["semantic"]["filter"]["static_in_box_kept"], 0.0);
+  EXPECT_GT(v["doe"]["filter"]["static_kept"].get<double>(), v["semantic"]["filter"]["static_kept"].get<double>());
+  for (const char* name : {"none", "semantic", "geometric", "doe", "oracle"}) {
+    EXPECT_EQ(v[name]["frames_tracked"], 60) << name;
+    EXPECT_LT(v[name]["ate"]["rmse"].get<double>(), 0.015) << name;
+  }
+}
+
+class RunCliBadInput : public ::testing::Test {
+ protected:
+  testing::TempDir dir;
+  std::filesystem::path Out() const { return dir.path() / "out"; }
+};
+
+TEST_F(RunCliBadInput, UnknownVariantMissingInputAndSceneFlagsOnADataset) {
+  const std::string scene = std::string(DOE_SOURCE_DIR) + "/scenes/walking_xyz.yaml";
+  auto r = RunDoe({"run", scene, "-o", Out().string(), "--variants", "none,magic", "-q"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.err, HasSubstr("unknown variant 'magic'"));
+  r = RunDoe({"run", (dir.path() / "nothing.yaml").string(), "-o", Out().string(), "-q"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.err, HasSubstr("neither a scene file nor a dataset folder"));
+  r = RunDoe({"run", dir.path().string(), "-o", Out().string(), "--seed", "3", "-q"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.err, HasSubstr("apply to scene files"));
+  EXPECT_FALSE(std::filesystem::exists(Out()));
+}
+
+}  // namespace
+}  // namespace doe

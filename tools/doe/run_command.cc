@@ -1,0 +1,181 @@
+// doe run SCENE|DATASET -o OUT: the validation run in one command - render the scene (or take a
+// dataset), run filter and tracker for every variant over one pass of the frames, evaluate, and
+// write summary.json, summary.md and report.html. OUT appears only when complete.
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <memory>
+#include <optional>
+#include <sstream>
+#include <string>
+
+#include <tbb/global_control.h>
+#include <tbb/info.h>
+
+#include "core/error.h"
+#include "core/output_folder.h"
+#include "core/tum_dataset.h"
+#include "sim/render_dataset.h"
+#include "sim/scene.h"
+#include "sim/world_builder.h"
+#include "slam/sequence_tracker.h"
+#include "tools/doe/command.h"
+#include "tools/doe/progress.h"
+#include "tools/doe/run_report.h"
+
+namespace doe::cli {
+
+namespace {
+
+std::atomic<bool> g_run_interrupted{false};
+extern "C" void OnRunInterrupt(int) { g_run_interrupted.store(true); }
+
+struct RunFlags {
+  std::string input, output, variants = "none,semantic,geometric,doe,oracle", size, detector_profile,
+                             tracker = "doe";
+  std::optional<int> frames;
+  std::optional<uint64_t> seed;
+  std::optional<double> theta;
+  int threads = 0, overlays = 90;
+  bool force = false, quiet = false, json = false;
+};
+
+std::vector<filter::Variant> ParseVariants(const std::string& list) {
+  std::vector<filter::Variant> out;
+  std::stringstream ss(list);
+  std::string name;
+  while (std::getline(ss, name, ',')) {
+    if (name.empty()) continue;
+    const filter::Variant v = filter::VariantFromName(name);
+    if (std::find(out.begin(), out.end(), v) != out.end()) throw InputError("--variants: '" + name + "' given twice");
+    out.push_back(v);
+  }
+  if (out.empty()) throw InputError("--variants: no variant given (known: none, semantic, geometric, doe, oracle)");
+  return out;
+}
+
+int RunRun(const RunFlags& flags) {
+  using Clock = std::chrono::steady_clock;
+  const std::vector<filter::Variant> variants = ParseVariants(flags.variants);
+  std::error_code ec;
+  const bool is_dataset = std::filesystem::is_directory(flags.input, ec);
+  if (!is_dataset && !std::filesystem::is_regular_file(flags.input, ec))
+    throw InputError(flags.input + ": neither a scene file nor a dataset folder");
+  if (is_dataset && (flags.seed || !flags.size.empty() || !flags.detector_profile.empty()))
+    throw InputError("--seed, --size and --detector-profile apply to scene files, and " + flags.input +
+                     " is a dataset folder");
+  const int threads = flags.threads > 0 ? flags.threads : static_cast<int>(tbb::info::default_concurrency());
+  std::signal(SIGINT, OnRunInterrupt);
+  std::signal(SIGTERM, OnRunInterrupt);
+
+  // Check everything that can be checked before spending minutes on rendering.
+  std::optional<sim::SceneDescription> scene;
+  if (!is_dataset) {
+    scene = sim::ParseSceneFile(flags.input, flags.seed);
+    if (flags.frames) scene->frames = *flags.frames;
+    if (!flags.size.empty()) {
+      int w = 0, h = 0;
+      char x = 0, rest = 0;
+      if (std::sscanf(flags.size.c_str(), "%d%c%d%c", &w, &x, &h, &rest) != 3 || (x != 'x' && x != 'X') || w < 1 ||
+          h < 1 || w > 16384 || h > 16384)
+        throw InputError("--size: expected WIDTHxHEIGHT with each in [1, 16384], got '" + flags.size + "'");
+      scene->camera = scene->camera.Resized(w, h);
+    }
+    if (!flags.detector_profile.empty()) {
+      if (flags.detector_profile != "yolo-tiny" && flags.detector_profile != "perfect")
+        throw InputError("--detector-profile: unknown profile '" + flags.detector_profile +
+                         "' (known: yolo-tiny, perfect)");
+      scene->detector.profile = flags.detector_profile;
+    }
+    for (const std::string& w : sim::SceneWarnings(*scene)) std::fprintf(stderr, "doe: warning: %s\n", w.c_str());
+  }
+  slam::SequenceTrackOptions options;
+  options.filter.fixed_theta = flags.theta;
+  options.kind = slam::TrackerKindFromName(flags.tracker);
+  options.overlay_every = flags.overlays;
+  options.threads = std::min<int>(threads, static_cast<int>(variants.size()));
+  if (is_dataset && flags.frames) options.max_frames = *flags.frames;
+  for (filter::Variant v : variants) {
+    slam::SequenceTrackOptions check = options;
+    check.filter.variant = v;
+    check.output = "x";
+    check.Check();
+  }
+
+  OutputFolder folder(flags.output, flags.force);
+  RunSummary run;
+  run.source = flags.input;
+  run.rendered = !is_dataset;
+  std::filesystem::path dataset_path = flags.input;
+  if (scene) {
+    tbb::global_control parallelism(tbb::global_control::max_allowed_parallelism, static_cast<size_t>(threads));
+    sim::RenderDatasetOptions render;
+    render.output = folder.path() / "dataset";
+    render.program_version = DOE_VERSION;
+    Progress progress("render", scene->frames, flags.quiet);
+    const auto report = sim::RenderDataset(*scene, render, [&](int d) { progress.Update(d); }, &g_run_interrupted);
+    progress.Finish("");
+    run.render_seconds = report.seconds;
+    dataset_path = render.output;
+  }
+  const TumDataset dataset = TumDataset::Open(dataset_path);
+  for (const std::string& w : dataset.warnings()) std::fprintf(stderr, "doe: warning: %s\n", w.c_str());
+  run.dataset = scene ? std::filesystem::path(flags.output) / "dataset" : dataset_path;
+  std::vector<slam::VariantRun> runs;
+  for (filter::Variant v : variants) runs.push_back({v, folder.path() / filter::VariantName(v)});
+  const long total = options.max_frames > 0 ? std::min<long>(options.max_frames, static_cast<long>(dataset.size()))
+                                            : static_cast<long>(dataset.size());
+  const auto t0 = Clock::now();
+  {
+    Progress progress("track " + std::to_string(variants.size()) + " variants", total, flags.quiet);
+    run.results = slam::TrackSequenceVariants(dataset, options, runs, [&](int d) { progress.Update(d); },
+                                              &g_run_interrupted);
+    progress.Finish("");
+  }
+  run.track_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  WriteRunReport(run, dataset, folder.path());
+  folder.Commit();
+  if (flags.json) {
+    std::printf("%s\n", SummaryJson(run).dump(2).c_str());
+  } else {
+    std::printf("%s\n", SummaryMarkdown(run).c_str());
+    std::printf("report: %s/report.html (summary.json, summary.md; per variant: trajectory.txt, frames.csv, "
+                "metrics.json%s)\n",
+                flags.output.c_str(), flags.overlays > 0 ? ", overlays/" : "");
+  }
+  return 0;
+}
+
+}  // namespace
+
+Command AddRunCommand(CLI::App& root) {
+  auto flags = std::make_shared<RunFlags>();
+  CLI::App* app = root.add_subcommand(
+      "run",
+      "The validation run: render SCENE (a scene file) or take DATASET (a TUM-layout folder), run the\n"
+      "dynamic-feature filter and the tracker for every variant over one pass of the frames, and write\n"
+      "OUT/summary.json, OUT/summary.md (ATE/RPE with the improvement over `none`, precision/recall) and\n"
+      "OUT/report.html (self-contained: plots and overlays). OUT appears only when complete.");
+  app->add_option("INPUT", flags->input, "scene file or dataset folder")->required();
+  app->add_option("-o,--output", flags->output, "results folder to create")->required();
+  app->add_option("--variants", flags->variants, "comma-separated (default none,semantic,geometric,doe,oracle)");
+  app->add_option("--frames", flags->frames, "number of frames (scene: render this many; dataset: the first N)")
+      ->check(CLI::Range(1, 1000000));
+  app->add_option("--size", flags->size, "scene only: image size WIDTHxHEIGHT (intrinsics scaled)");
+  app->add_option("--seed", flags->seed, "scene only: replaces the scene's seed");
+  app->add_option("--detector-profile", flags->detector_profile, "scene only: yolo-tiny or perfect");
+  app->add_option("--theta", flags->theta, "fixed epipolar threshold in pixels (default: the mean D)")
+      ->check(CLI::PositiveNumber);
+  app->add_option("--tracker", flags->tracker, "doe (default) or opencv-rgbd");
+  app->add_option("--threads", flags->threads, "threads for rendering and the variants (default: all cores)")
+      ->check(CLI::Range(0, 256));
+  app->add_option("--overlays", flags->overlays, "overlay images of every N-th frame per variant (0 = none; default 90)")
+      ->check(CLI::Range(0, 1000000));
+  app->add_flag("--force", flags->force, "replace the output folder if it exists");
+  app->add_flag("-q,--quiet", flags->quiet, "no progress on stderr");
+  app->add_flag("--json", flags->json, "print summary.json instead of the tables");
+  return {app, [flags] { return RunRun(*flags); }};
+}
+
+}  // namespace doe::cli

@@ -1,0 +1,37 @@
+// The outputs of `doe run`: summary.json (every metric per variant), summary.md (tables in the style
+// of the DOE paper's Tables 2-4: ATE and RPE RMSE with the improvement over `none`, and the filter's
+// precision, recall, F1 and static points kept) and report.html (self-contained: inline SVG plots of
+// the trajectories, ATE over time, precision/recall, per-frame feature counts, and overlay images
+// embedded as data URIs - it opens without network access).
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "core/tum_dataset.h"
+#include "slam/sequence_tracker.h"
+
+namespace doe::cli {
+
+struct RunSummary {
+  std::string source;                 // the scene file or dataset given
+  std::filesystem::path dataset;      // the dataset tracked
+  bool rendered = false;
+  double render_seconds = 0, track_seconds = 0;
+  std::vector<slam::SequenceTrackResult> results;  // one per variant, folders committed
+};
+
+nlohmann::json SummaryJson(const RunSummary& run);
+std::string SummaryMarkdown(const RunSummary& run);
+std::string ReportHtml(const RunSummary& run, const TumDataset& dataset);
+
+// Writes summary.json, summary.md and report.html into `folder`.
+void WriteRunReport(const RunSummary& run, const TumDataset& dataset, const std::filesystem::path& folder);
+
+// Improvement of `value` over `baseline` in per cent, as the paper quotes it: (baseline - value) / baseline.
+double ImprovementPercent(double baseline, double value);
+
+}  // namespace doe::cli
