@@ -276,14 +276,16 @@ void FinishVariant(VariantState& v, const TumDataset& dataset, const SequenceTra
   if (dataset.groundtruth() && !dataset.groundtruth()->empty()) {
     try {
       result.ate = ComputeAte(*dataset.groundtruth(), v.trajectory);
+    } catch (const InputError& e) {
+      result.evaluation_note = std::string("ATE: ") + e.what();
+    }
+    try {
       RpeOptions rpe;
       rpe.delta = 1.0;
       rpe.unit = DeltaUnit::kSeconds;
       result.rpe = ComputeRpe(*dataset.groundtruth(), v.trajectory, rpe);
     } catch (const InputError& e) {
-      result.evaluation_note = e.what();
-      result.ate.reset();
-      result.rpe.reset();
+      result.evaluation_note += (result.evaluation_note.empty() ? "" : "; ") + std::string("RPE per 1 s: ") + e.what();
     }
   } else {
     result.evaluation_note = "the dataset has no groundtruth.txt";
@@ -307,11 +309,11 @@ void FinishVariant(VariantState& v, const TumDataset& dataset, const SequenceTra
   if (result.ate) {
     metrics["ate"] = StatsJson(result.ate->stats);
     metrics["ate"]["alignment"] = "se3";
+  }
+  if (result.rpe)
     metrics["rpe"] = {{"delta", 1.0}, {"unit", "s"}, {"translation", StatsJson(result.rpe->translation)},
                       {"rotation_deg", StatsJson(result.rpe->rotation_deg)}};
-  } else {
-    metrics["evaluation_note"] = result.evaluation_note;
-  }
+  if (!result.evaluation_note.empty()) metrics["evaluation_note"] = result.evaluation_note;
   if (result.has_ground_truth_masks && !v.dense) {
     const filter::Confusion& c = result.filter_total.moving;
     metrics["filter"] = {{"tp", c.tp}, {"fp", c.fp}, {"fn", c.fn}, {"tn", c.tn}, {"precision", c.Precision()},

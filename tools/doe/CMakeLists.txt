@@ -9,6 +9,8 @@ add_executable(doe
   run_command.cc
   run_report.cc
   svg_plot.cc
+  sweep_command.cc
+  sweep_manifest.cc
 )
 target_include_directories(doe PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(doe PRIVATE doe::core doe::sim doe::filter doe::slam

@@ -18,5 +18,6 @@ Command AddRenderCommand(CLI::App& root);
 Command AddFilterCommand(CLI::App& root);
 Command AddTrackCommand(CLI::App& root);
 Command AddRunCommand(CLI::App& root);
+Command AddSweepCommand(CLI::App& root);
 
 }  // namespace doe::cli

@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
       doe::cli::AddFilterCommand(app),
       doe::cli::AddTrackCommand(app),
       doe::cli::AddRunCommand(app),
+      doe::cli::AddSweepCommand(app),
   };
 
   try {

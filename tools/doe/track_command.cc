@@ -72,11 +72,13 @@ int RunTrack(const TrackFlags& flags) {
               r.status[static_cast<int>(slam::TrackStatus::kRelocalised)],
               std::max(0, r.status[static_cast<int>(slam::TrackStatus::kInitialised)] - 1),
               r.status[static_cast<int>(slam::TrackStatus::kLost)], r.keyframes);
-  if (r.ate) {
-    std::printf("  ATE RMSE %.4f m (mean %.4f, max %.4f, %zu poses); RPE per 1 s RMSE %.4f m, %.3f deg\n",
-                r.ate->stats.rmse, r.ate->stats.mean, r.ate->stats.max, r.ate->stats.count, r.rpe->translation.rmse,
-                r.rpe->rotation_deg.rmse);
-  } else if (!flags.quiet) {
+  if (r.ate)
+    std::printf("  ATE RMSE %.4f m (mean %.4f, max %.4f, %zu poses)\n", r.ate->stats.rmse, r.ate->stats.mean,
+                r.ate->stats.max, r.ate->stats.count);
+  if (r.rpe)
+    std::printf("  RPE per 1 s RMSE %.4f m, %.3f deg (%zu pairs)\n", r.rpe->translation.rmse, r.rpe->rotation_deg.rmse,
+                r.rpe->translation.count);
+  if (!r.evaluation_note.empty() && !flags.quiet) {
     std::fprintf(stderr, "doe: note: no trajectory error: %s\n", r.evaluation_note.c_str());
   }
   if (r.has_ground_truth_masks && options.kind == slam::TrackerKind::kDoe) {
