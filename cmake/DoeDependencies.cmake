@@ -18,3 +18,15 @@ find_package(embree 3 REQUIRED)      # target: embree; header <embree3/rtcore.h>
 find_package(TBB REQUIRED)           # target: TBB::tbb
 find_package(yaml-cpp REQUIRED)      # target: yaml-cpp
 find_package(assimp REQUIRED)        # target: assimp::assimp (reports 5.2.4 for Debian's 5.2.5)
+
+# The OSMesa renderer backend (optional): libOSMesa alone, never GLVND's libGL - libOSMesa exports the
+# gl* entry points itself. Without it the backend is left out and `--backend osmesa` says so.
+find_package(PkgConfig)
+if(PkgConfig_FOUND)
+  pkg_check_modules(OSMESA IMPORTED_TARGET osmesa)
+endif()
+if(TARGET PkgConfig::OSMESA)
+  message(STATUS "OSMesa ${OSMESA_VERSION} found: the osmesa renderer backend is built")
+else()
+  message(STATUS "OSMesa not found (Debian: libosmesa6-dev): the osmesa renderer backend is left out")
+endif()

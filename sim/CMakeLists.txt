@@ -8,6 +8,7 @@ doe_add_library(sim
     human_motion.cc
     humanoid.cc
     embree_renderer.cc
+    make_renderer.cc
     yaml_reader.cc
     mesh.cc
     mesh_loader.cc
@@ -25,3 +26,8 @@ doe_add_library(sim
     embree TBB::tbb yaml-cpp assimp::assimp nlohmann_json::nlohmann_json
     opencv_core opencv_imgproc opencv_imgcodecs
 )
+if(TARGET PkgConfig::OSMESA)
+  target_sources(doe_sim PRIVATE osmesa_renderer.cc)
+  target_link_libraries(doe_sim PRIVATE PkgConfig::OSMESA)
+  target_compile_definitions(doe_sim PUBLIC DOE_HAVE_OSMESA=1)
+endif()

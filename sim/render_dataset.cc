@@ -18,7 +18,7 @@
 #include "core/tum_dataset.h"
 #include "sim/actors.h"
 #include "sim/detector.h"
-#include "sim/embree_renderer.h"
+#include "sim/make_renderer.h"
 #include "sim/world_builder.h"
 
 namespace doe::sim {
@@ -130,8 +130,7 @@ RenderDatasetReport RenderDataset(const SceneDescription& scene, const RenderDat
   std::filesystem::create_directories(output.parent_path(), ec);
   OutputFolder folder(output, options.force);  // refuses an existing output before the slow set-up
   const std::filesystem::path& partial = folder.path();
-  if (scene.render.backend != "embree")
-    throw InputError("render: backend '" + scene.render.backend + "' is not available in this build (known: embree)");
+  CheckRendererBackend(scene.render.backend);
 
   // Build everything that can fail on bad input before touching the disk.
   std::vector<std::unique_ptr<Actor>> actors;
@@ -140,7 +139,7 @@ RenderDatasetReport RenderDataset(const SceneDescription& scene, const RenderDat
   RenderOptions render_options;
   render_options.supersample = scene.render.supersample;
   render_options.shadows = scene.render.shadows;
-  const std::unique_ptr<Renderer> renderer = MakeEmbreeRenderer(world, render_options);
+  const std::unique_ptr<Renderer> renderer = MakeRenderer(scene.render.backend, world, render_options);
 
   const double setup_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   TumDatasetWriter writer(partial);

@@ -116,6 +116,12 @@ void Texture::BuildPyramid() {
 int Texture::width() const { return levels_[0].width; }
 int Texture::height() const { return levels_[0].height; }
 
+Texture::LevelView Texture::level(int i) const {
+  DOE_CHECK(i >= 0 && i < levels(), "mip level out of range");
+  const Level& l = levels_[static_cast<size_t>(i)];
+  return {l.width, l.height, l.texels.data()};
+}
+
 Eigen::Vector3f Texture::Bilinear(const Level& level, float u, float v) const {
   // Texel i's centre is at (i + 0.5) / width.
   const float x = u * level.fwidth - 0.5f;

@@ -26,6 +26,13 @@ class Texture {
   int width() const;
   int height() const;
   int levels() const { return static_cast<int>(levels_.size()); }
+  // Level i of the mip pyramid (0 = full size; each next one max(1, n / 2) per axis), row-major rgb in
+  // [0, 1], for backends that upload the same pyramid to a GPU.
+  struct LevelView {
+    int width = 0, height = 0;
+    const Eigen::Vector3f* texels = nullptr;
+  };
+  LevelView level(int i) const;
 
  private:
   struct Level {

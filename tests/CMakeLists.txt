@@ -48,6 +48,13 @@ doe_add_gtest(sim_people_test
   DEPS doe::sim
   LABELS unit)
 
+if(TARGET PkgConfig::OSMESA)
+  doe_add_gtest(sim_osmesa_test
+    SOURCES sim/osmesa_renderer_test.cc
+    DEPS doe::sim
+    LABELS unit)
+endif()
+
 doe_add_gtest(sim_skinload_test
   SOURCES sim/skinned_loader_test.cc
   DEPS doe::sim
@@ -71,10 +78,13 @@ doe_add_gtest(filter_test
   LABELS unit)
 
 doe_add_gtest(cli_test
-  SOURCES tools/eval_cli_test.cc tools/render_cli_test.cc tools/filter_cli_test.cc tools/cli_runner.cc
+  SOURCES tools/eval_cli_test.cc tools/render_cli_test.cc tools/render_osmesa_cli_test.cc tools/filter_cli_test.cc tools/cli_runner.cc
   DEPS doe::core opencv_imgproc
   LABELS cli)
 add_dependencies(cli_test doe)
+if(TARGET PkgConfig::OSMESA)
+  target_compile_definitions(cli_test PRIVATE DOE_HAVE_OSMESA=1)
+endif()
 
 # doe eval against an independent numpy implementation of the TUM tools' definitions
 # (tests/reference). Debian's python3 is where tools/setup.sh installs numpy.
