@@ -679,9 +679,17 @@ class OsmesaRenderer final : public Renderer {
     const Eigen::Matrix3f r = camera_from_world.linear().cast<float>();
     const Eigen::Vector3f t = camera_from_world.translation().cast<float>();
     const Eigen::Vector4f p = Projection(camera);
+    // The surfaces in view, nearest first: the early depth test then skips most hidden fragments.
+    draw_order_.clear();
+    for (size_t i = 0; i < surfaces_.size(); ++i) {
+      const Eigen::AlignedBox3f& box = surfaces_[i].bounds;
+      if (OutsideFrustum(box, r, t, p)) continue;
+      draw_order_.push_back({box.squaredExteriorDistance(eye), i});
+    }
+    std::sort(draw_order_.begin(), draw_order_.end());
     glActiveTexture(GL_TEXTURE0);
-    for (const DrawSurface& d : surfaces_) {
-      if (OutsideFrustum(d.bounds, r, t, p)) continue;
+    for (const auto& [distance, index] : draw_order_) {
+      const DrawSurface& d = surfaces_[index];
       glBindTexture(GL_TEXTURE_2D, d.texture);
       glUniform1f(uniforms_.log2_size, d.log2_size);
       glUniform1i(uniforms_.has_normals, d.has_normals ? 1 : 0);
@@ -740,6 +748,7 @@ class OsmesaRenderer final : public Renderer {
   std::vector<DrawSurface> surfaces_;
   bool any_dynamic_ = false;
   FrameTargets main_, super_;
+  std::vector<std::pair<float, size_t>> draw_order_;  // (squared distance to the eye, surface), per frame
 };
 
 }  // namespace

@@ -1,8 +1,11 @@
-// Rendering speed of the Embree backend on the default office at 640x480: render only (colour +
-// z-depth + instance ids), with supersampling or shadows, and a whole `doe render`-style dataset
-// write (PNG encoding overlapped with rendering). Threads: --benchmark_filter and the /threads arg.
+// Rendering speed of the Embree and OSMesa backends on the default office at 640x480: render only
+// (colour + z-depth + instance ids), with supersampling or shadows, and a whole `doe render`-style
+// dataset write (PNG encoding overlapped with rendering). Threads: --benchmark_filter and the /threads
+// arg. llvmpipe takes its thread count once per process (LP_NUM_THREADS, set by the first OSMesa
+// renderer), so run one OSMesa thread count per process, e.g. --benchmark_filter=Osmesa.*/2$.
 // Run: build/bin/doe_bench_render
 #include <chrono>
+#include <ctime>
 #include <filesystem>
 #include <string>
 
@@ -11,6 +14,7 @@
 
 #include "sim/camera_motion.h"
 #include "sim/embree_renderer.h"
+#include "sim/make_renderer.h"
 #include "sim/render_dataset.h"
 #include "sim/scene.h"
 #include "sim/world_builder.h"
@@ -18,28 +22,41 @@
 namespace doe::sim {
 namespace {
 
+// CPU time of the whole process (all threads, the backends' own pools included), in seconds: per
+// frame, a figure that other load on the machine does not inflate the way wall time is inflated.
+double ProcessCpuSeconds() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
 const SceneDescription& Office() {
   static const SceneDescription scene = ParseSceneText("name: bench\nmotion: {type: xyz}\n", "bench.yaml", ".");
   return scene;
 }
 
-void RenderOnly(benchmark::State& state, RenderOptions options) {
+void RenderOnly(benchmark::State& state, RenderOptions options, const std::string& backend = "embree") {
   tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<size_t>(state.range(0)));
   const World world = BuildWorld(Office());
-  const auto renderer = MakeEmbreeRenderer(world, options);
+  const auto renderer = MakeRenderer(backend, world, options);
   const auto motion = BuildCameraMotion(Office());
   RenderedFrame frame;
   int k = 0;
+  const double cpu = ProcessCpuSeconds();
   for (auto _ : state) {
     renderer->Render(Office().camera, motion->WorldFromCamera(k++ / 30.0), &frame);
     benchmark::DoNotOptimize(frame.depth.data);
   }
   state.counters["fps"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["cpu_ms_per_frame"] = 1e3 * (ProcessCpuSeconds() - cpu) / static_cast<double>(state.iterations());
   state.counters["triangles"] = static_cast<double>(world.triangle_count());
 }
 
 void BM_RenderOffice(benchmark::State& state) { RenderOnly(state, {}); }
 BENCHMARK(BM_RenderOffice)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_RenderOfficeOsmesa(benchmark::State& state) { RenderOnly(state, {}, "osmesa"); }
+BENCHMARK(BM_RenderOfficeOsmesa)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_RenderOfficeShadows(benchmark::State& state) {
   RenderOptions o;
@@ -55,18 +72,22 @@ void BM_RenderOfficeSupersample2(benchmark::State& state) {
 }
 BENCHMARK(BM_RenderOfficeSupersample2)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-// The walking scene: two skinned people (about 22k triangles each) staged (animation, skinning, refit)
-// and rendered each frame; "stage_ms" is the per-frame cost of the people alone.
-void BM_RenderWalking(benchmark::State& state) {
+// The walking scene: two skinned people (about 22k triangles each) staged (animation, skinning, refit
+// or buffer upload) and rendered each frame; "stage_ms_per_person" is the per-frame cost of the people
+// alone. The people's unoccluded silhouettes (for ground-truth boxes, once per person and frame in
+// `doe render`) are timed outside the frame loop: "silhouette_ms_per_person".
+void Walking(benchmark::State& state, const std::string& backend) {
   tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<size_t>(state.range(0)));
   static const SceneDescription scene = ParseSceneFile(std::string(DOE_SOURCE_DIR) + "/scenes/walking_xyz.yaml");
   std::vector<std::unique_ptr<Actor>> actors;
   const World world = BuildWorld(scene, &actors);
-  const auto renderer = MakeEmbreeRenderer(world);
+  RenderOptions options;
+  const auto renderer = MakeRenderer(backend, world, options);
   const auto motion = BuildCameraMotion(scene);
   RenderedFrame frame;
   int k = 0;
-  double stage_seconds = 0;
+  double stage_seconds = 0, silhouette_seconds = 0;
+  const double cpu = ProcessCpuSeconds();
   for (auto _ : state) {
     const double t = k++ / 30.0;
     const auto start = std::chrono::steady_clock::now();
@@ -74,17 +95,30 @@ void BM_RenderWalking(benchmark::State& state) {
     renderer->AdvanceFrame();
     stage_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     renderer->Render(scene.camera, motion->WorldFromCamera(t), &frame);
+    state.PauseTiming();
+    const auto silhouettes = std::chrono::steady_clock::now();
+    for (const auto& a : actors)
+      benchmark::DoNotOptimize(renderer->ObjectSilhouette(a->object(), scene.camera, motion->WorldFromCamera(t)));
+    silhouette_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - silhouettes).count();
+    state.ResumeTiming();
   }
-  state.counters["fps"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
-  state.counters["stage_ms_per_person"] = 1e3 * stage_seconds / static_cast<double>(state.iterations()) / 2.0;
+  const double n = static_cast<double>(state.iterations());
+  state.counters["fps"] = benchmark::Counter(n, benchmark::Counter::kIsRate);
+  state.counters["stage_ms_per_person"] = 1e3 * stage_seconds / n / 2.0;
+  state.counters["silhouette_ms_per_person"] = 1e3 * silhouette_seconds / n / 2.0;
+  state.counters["cpu_ms_per_frame"] = 1e3 * (ProcessCpuSeconds() - cpu) / n;  // silhouettes included
   state.counters["triangles"] = static_cast<double>(world.triangle_count());
 }
+void BM_RenderWalking(benchmark::State& state) { Walking(state, "embree"); }
 BENCHMARK(BM_RenderWalking)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(3.0);
+void BM_RenderWalkingOsmesa(benchmark::State& state) { Walking(state, "osmesa"); }
+BENCHMARK(BM_RenderWalkingOsmesa)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(3.0);
 
 // 60 frames written as a dataset (rgb, depth, mask PNGs and all metadata), per iteration.
-void BM_RenderDataset60(benchmark::State& state) {
+void Dataset60(benchmark::State& state, const std::string& backend) {
   tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<size_t>(state.range(0)));
   SceneDescription scene = Office();
+  scene.render.backend = backend;
   scene.frames = 60;
   RenderDatasetOptions options;
   options.output = std::filesystem::temp_directory_path() / "doe_bench_render_dataset";
@@ -101,7 +135,11 @@ void BM_RenderDataset60(benchmark::State& state) {
   // Frames per second once the world is built: rendering with PNG writing overlapped.
   state.counters["fps_after_setup"] = n * scene.frames / after_setup;
 }
+void BM_RenderDataset60(benchmark::State& state) { Dataset60(state, "embree"); }
 BENCHMARK(BM_RenderDataset60)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(2);
+
+void BM_RenderDataset60Osmesa(benchmark::State& state) { Dataset60(state, "osmesa"); }
+BENCHMARK(BM_RenderDataset60Osmesa)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(2);
 
 }  // namespace
 }  // namespace doe::sim

@@ -4,6 +4,7 @@
 #include "sim/osmesa_renderer.h"
 
 #include <cmath>
+#include <cstdio>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -223,7 +224,7 @@ void ExpectAgreement(const Agreement& a, const std::string& what) {
   EXPECT_GE(a.instance, 0.99) << what;
   EXPECT_GE(a.psnr, 30.0) << what;
   EXPECT_GE(a.moving, 0.98) << what;
-  std::printf("%s: depth %.4f, ids %.4f, PSNR %.2f dB, moving %.4f (IoU %.3f of %ld pixels)\n", what.c_str(),
+  std::printf("%s: depth %.5f, ids %.5f, PSNR %.2f dB, moving %.5f (IoU %.4f of %ld pixels)\n", what.c_str(),
               a.depth, a.instance, a.psnr, a.moving, a.moving_iou, a.moving_pixels);
 }
 
@@ -257,8 +258,7 @@ TEST(OsmesaRenderer, AgreesWithEmbreeOnTheOffice) {
 }
 
 TEST(OsmesaRenderer, AgreesWithEmbreeOnAWalkingScene) {
-  SceneDescription scene = ParseSceneFile(std::string(DOE_SOURCE_DIR) + "/scenes/walking_xyz.yaml");
-  scene.camera = scene.camera.Resized(320, 240);
+  const SceneDescription scene = ParseSceneFile(std::string(DOE_SOURCE_DIR) + "/scenes/walking_xyz.yaml");
   std::vector<std::unique_ptr<Actor>> actors;
   const World world = BuildWorld(scene, &actors);
   ASSERT_EQ(actors.size(), 2u);
@@ -274,17 +274,20 @@ TEST(OsmesaRenderer, AgreesWithEmbreeOnAWalkingScene) {
         r->AdvanceFrame();
       }
     }
+    // Full size when walker_1 is close, quarter size otherwise.
+    const PinholeCamera camera = t == 2.0 ? scene.camera : scene.camera.Resized(320, 240);
     RenderedFrame a, b;
-    gl->Render(scene.camera, motion->WorldFromCamera(t), &a);
-    rt->Render(scene.camera, motion->WorldFromCamera(t), &b);
+    gl->Render(camera, motion->WorldFromCamera(t), &a);
+    rt->Render(camera, motion->WorldFromCamera(t), &b);
     const Agreement agreement = Compare(a, b, scene.ground_truth.moving_threshold);
-    ExpectAgreement(agreement, "walking_xyz t=" + std::to_string(t));
+    ExpectAgreement(agreement, "walking_xyz " + std::to_string(camera.width) + "x" + std::to_string(camera.height) +
+                                   " t=" + std::to_string(t));
     moving += agreement.moving_pixels;
     if (t == 2.0) Record(agreement, "walking");
     // Silhouettes (ground-truth full boxes) agree too.
     for (const auto& actor : actors) {
-      const Silhouette sa = gl->ObjectSilhouette(actor->object(), scene.camera, motion->WorldFromCamera(t));
-      const Silhouette sb = rt->ObjectSilhouette(actor->object(), scene.camera, motion->WorldFromCamera(t));
+      const Silhouette sa = gl->ObjectSilhouette(actor->object(), camera, motion->WorldFromCamera(t));
+      const Silhouette sb = rt->ObjectSilhouette(actor->object(), camera, motion->WorldFromCamera(t));
       EXPECT_NEAR(sa.pixels, sb.pixels, 0.02 * sb.pixels + 20) << "t=" << t;
       if (sb.pixels > 0) {
         EXPECT_GE((sa.full_box & sb.full_box).area(), 0.95 * sb.full_box.area()) << "t=" << t;
@@ -308,6 +311,7 @@ TEST(OsmesaRenderer, SupersampledColourAgreesWithEmbree) {
   gl->Render(camera, pose, &a);
   rt->Render(camera, pose, &b);
   EXPECT_GE(cv::PSNR(a.color, b.color), 30.0);
+  std::printf("office 320x240 2x2 supersampled: PSNR %.2f dB\n", cv::PSNR(a.color, b.color));
   // Normals: unit, camera frame, facing the camera; the same as Embree's away from edges.
   const cv::Mat edges = DepthEdges(a.depth, b.depth);
   long total = 0, close = 0;
@@ -318,6 +322,7 @@ TEST(OsmesaRenderer, SupersampledColourAgreesWithEmbree) {
       close += a.normal(y, x).dot(b.normal(y, x)) > 0.999f;
     }
   EXPECT_GE(close, 0.99 * total) << close << " of " << total;
+  std::printf("normals within 2.6 degrees of Embree's: %ld of %ld pixels away from edges\n", close, total);
 }
 
 TEST(OsmesaRenderer, RendersAreByteIdentical) {
