@@ -21,12 +21,18 @@ find_package(assimp REQUIRED)        # target: assimp::assimp (reports 5.2.4 for
 
 # The OSMesa renderer backend (optional): libOSMesa alone, never GLVND's libGL - libOSMesa exports the
 # gl* entry points itself. Without it the backend is left out and `--backend osmesa` says so.
-find_package(PkgConfig)
-if(PkgConfig_FOUND)
-  pkg_check_modules(OSMESA IMPORTED_TARGET osmesa)
+# Headers: <GL/osmesa.h> (libosmesa6-dev), <GL/gl.h> and <GL/glext.h> (libgl-dev).
+option(DOE_WITH_OSMESA "Build the osmesa renderer backend when OSMesa is found" ON)
+if(DOE_WITH_OSMESA)
+  find_package(PkgConfig)
+  if(PkgConfig_FOUND)
+    pkg_check_modules(OSMESA IMPORTED_TARGET osmesa)
+  endif()
 endif()
 if(TARGET PkgConfig::OSMESA)
   message(STATUS "OSMesa ${OSMESA_VERSION} found: the osmesa renderer backend is built")
-else()
+elseif(DOE_WITH_OSMESA)
   message(STATUS "OSMesa not found (Debian: libosmesa6-dev): the osmesa renderer backend is left out")
+else()
+  message(STATUS "DOE_WITH_OSMESA is off: the osmesa renderer backend is left out")
 endif()

@@ -10,7 +10,7 @@ packages=(
   libeigen3-dev libopencv-dev libopencv-contrib-dev nlohmann-json3-dev libcli11-dev libspdlog-dev
   libyaml-cpp-dev libtbb-dev
   # sim
-  libembree-dev libosmesa6-dev libassimp-dev assimp-testmodels
+  libembree-dev libosmesa6-dev libgl-dev libassimp-dev assimp-testmodels
   # slam
   libceres-dev
   # tests and benchmarks

@@ -4,6 +4,7 @@
 // arg. llvmpipe takes its thread count once per process (LP_NUM_THREADS, set by the first OSMesa
 // renderer), so run one OSMesa thread count per process, e.g. --benchmark_filter=Osmesa.*/2$.
 // Run: build/bin/doe_bench_render
+#include <algorithm>
 #include <chrono>
 #include <ctime>
 #include <filesystem>
@@ -30,12 +31,21 @@ double ProcessCpuSeconds() {
   return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
 }
 
+// False (and the benchmark marked skipped) when this build lacks the backend.
+bool HaveBackend(benchmark::State& state, const std::string& backend) {
+  const std::vector<std::string> available = AvailableRendererBackends();
+  if (std::find(available.begin(), available.end(), backend) != available.end()) return true;
+  state.SkipWithError(("backend " + backend + " is not available in this build").c_str());
+  return false;
+}
+
 const SceneDescription& Office() {
   static const SceneDescription scene = ParseSceneText("name: bench\nmotion: {type: xyz}\n", "bench.yaml", ".");
   return scene;
 }
 
 void RenderOnly(benchmark::State& state, RenderOptions options, const std::string& backend = "embree") {
+  if (!HaveBackend(state, backend)) return;
   tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<size_t>(state.range(0)));
   const World world = BuildWorld(Office());
   const auto renderer = MakeRenderer(backend, world, options);
@@ -77,6 +87,7 @@ BENCHMARK(BM_RenderOfficeSupersample2)->Arg(2)->Unit(benchmark::kMillisecond)->U
 // alone. The people's unoccluded silhouettes (for ground-truth boxes, once per person and frame in
 // `doe render`) are timed outside the frame loop: "silhouette_ms_per_person".
 void Walking(benchmark::State& state, const std::string& backend) {
+  if (!HaveBackend(state, backend)) return;
   tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<size_t>(state.range(0)));
   static const SceneDescription scene = ParseSceneFile(std::string(DOE_SOURCE_DIR) + "/scenes/walking_xyz.yaml");
   std::vector<std::unique_ptr<Actor>> actors;
@@ -116,6 +127,7 @@ BENCHMARK(BM_RenderWalkingOsmesa)->Arg(2)->Unit(benchmark::kMillisecond)->UseRea
 
 // 60 frames written as a dataset (rgb, depth, mask PNGs and all metadata), per iteration.
 void Dataset60(benchmark::State& state, const std::string& backend) {
+  if (!HaveBackend(state, backend)) return;
   tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<size_t>(state.range(0)));
   SceneDescription scene = Office();
   scene.render.backend = backend;

@@ -23,6 +23,8 @@ using testing::RunDoe;
 
 const std::string kScenes = std::string(DOE_SOURCE_DIR) + "/scenes/";
 
+#ifdef DOE_HAVE_OSMESA
+
 std::string Slurp(const std::filesystem::path& p) {
   std::ifstream in(p, std::ios::binary);
   std::stringstream ss;
@@ -36,8 +38,6 @@ std::set<std::string> Files(const std::filesystem::path& root) {
     if (e.is_regular_file()) files.insert(std::filesystem::relative(e.path(), root).string());
   return files;
 }
-
-#ifdef DOE_HAVE_OSMESA
 
 TEST(RenderOsmesaCli, WritesTheSameDatasetLayoutAsEmbreeWithAgreeingGroundTruth) {
   testing::TempDir dir;
