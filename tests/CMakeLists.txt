@@ -78,7 +78,8 @@ doe_add_gtest(filter_test
   LABELS unit)
 
 doe_add_gtest(cli_test
-  SOURCES tools/eval_cli_test.cc tools/render_cli_test.cc tools/render_osmesa_cli_test.cc tools/filter_cli_test.cc tools/cli_runner.cc
+  SOURCES tools/eval_cli_test.cc tools/render_cli_test.cc tools/render_osmesa_cli_test.cc tools/filter_cli_test.cc
+          tools/cli_runner.cc
   DEPS doe::core opencv_imgproc
   LABELS cli)
 add_dependencies(cli_test doe)

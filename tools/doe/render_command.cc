@@ -84,7 +84,7 @@ Command AddRenderCommand(CLI::App& root) {
   app->add_option("--size", flags->size, "image size WIDTHxHEIGHT; intrinsics are scaled (e.g. 320x240)");
   app->add_option("--seed", flags->seed, "seed (overrides the scene's)");
   app->add_option("--threads", flags->threads, "worker threads (default: all cores)")->check(CLI::Range(1, 256));
-  app->add_option("--backend", flags->backend, "renderer backend: embree (default) or osmesa (Mesa llvmpipe, if built)")
+  app->add_option("--backend", flags->backend, "renderer backend: embree (default), osmesa (Mesa llvmpipe, if built)")
       ->check(CLI::IsMember({"embree", "osmesa"}));
   app->add_flag("--force", flags->force, "replace the output folder if it exists");
   app->add_flag("-q,--quiet", flags->quiet, "no progress or summary on stderr");
