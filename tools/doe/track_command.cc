@@ -79,7 +79,7 @@ int RunTrack(const TrackFlags& flags) {
     std::printf("  RPE per 1 s RMSE %.4f m, %.3f deg (%zu pairs)\n", r.rpe->translation.rmse, r.rpe->rotation_deg.rmse,
                 r.rpe->translation.count);
   if (!r.evaluation_note.empty() && !flags.quiet) {
-    std::fprintf(stderr, "doe: note: no trajectory error: %s\n", r.evaluation_note.c_str());
+    std::fprintf(stderr, "doe: note: %s%s\n", r.ate ? "" : "no trajectory error: ", r.evaluation_note.c_str());
   }
   if (r.has_ground_truth_masks && options.kind == slam::TrackerKind::kDoe) {
     const filter::Confusion& c = r.filter_total.moving;
