@@ -16,6 +16,7 @@ doe_add_library(sim
     procedural_textures.cc
     render_dataset.cc
     scene_parser.cc
+    sensor.cc
     skinned_loader.cc
     skinning.cc
     texture.cc

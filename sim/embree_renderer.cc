@@ -197,12 +197,31 @@ class EmbreeRenderer final : public Renderer {
     out->instance.create(camera.height, camera.width);
     out->displacement.create(camera.height, camera.width);
     if (options_.normals) out->normal.create(camera.height, camera.width);
-    const int tiles_x = (camera.width + kTile - 1) / kTile, tiles_y = (camera.height + kTile - 1) / kTile;
+    RenderRange(camera, world_from_camera, 0, camera.height, out);
+  }
+
+  void RenderRows(const PinholeCamera& camera, const Pose& world_from_camera, int row_begin, int row_end,
+                  RenderedFrame* out) override {
+    camera.Check();
+    DOE_CHECK(0 <= row_begin && row_begin <= row_end && row_end <= camera.height, "RenderRows: bad row range");
+    DOE_CHECK(out->color.rows == camera.height && out->color.cols == camera.width &&
+                  out->depth.size() == out->color.size() && out->instance.size() == out->color.size() &&
+                  out->displacement.size() == out->color.size() &&
+                  (!options_.normals || out->normal.size() == out->color.size()),
+              "RenderRows: the frame's buffers must have the camera's size");
+    PrepareRays(camera);
+    RenderRange(camera, world_from_camera, row_begin, row_end, out);
+  }
+
+  // Tiles of kTile columns by up to kTile rows covering rows [row_begin, row_end), in parallel.
+  void RenderRange(const PinholeCamera& camera, const Pose& world_from_camera, int row_begin, int row_end,
+                   RenderedFrame* out) {
+    const int tiles_x = (camera.width + kTile - 1) / kTile, tiles_y = (row_end - row_begin + kTile - 1) / kTile;
     tbb::parallel_for(tbb::blocked_range<int>(0, tiles_x * tiles_y), [&](const tbb::blocked_range<int>& range) {
       for (int tile = range.begin(); tile != range.end(); ++tile) {
-        const int x0 = (tile % tiles_x) * kTile, y0 = (tile / tiles_x) * kTile;
+        const int x0 = (tile % tiles_x) * kTile, y0 = row_begin + (tile / tiles_x) * kTile;
         RenderTile(camera, world_from_camera, x0, y0, std::min(x0 + kTile, camera.width),
-                   std::min(y0 + kTile, camera.height), out);
+                   std::min(y0 + kTile, row_end), out);
       }
     });
   }

@@ -3,7 +3,9 @@
 #include <tbb/task_group.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
+#include <optional>
 #include <system_error>
 
 #include <nlohmann/json.hpp>
@@ -19,6 +21,7 @@
 #include "sim/actors.h"
 #include "sim/detector.h"
 #include "sim/embree_renderer.h"
+#include "sim/sensor.h"
 #include "sim/world_builder.h"
 
 namespace doe::sim {
@@ -35,6 +38,30 @@ std::string InstancesJson(const World& world) {
     list.push_back({{"id", o.instance_id}, {"name", o.name}, {"class", o.class_name}, {"dynamic", o.dynamic}});
   }
   return nlohmann::json{{"background_id", 0}, {"instances", list}}.dump(2) + "\n";
+}
+
+// The sensor settings as manifest.json records them.
+nlohmann::json SensorJson(const SensorDesc& s) {
+  nlohmann::json j = {{"profile", s.profile}, {"seed", s.seed}, {"clean", s.IsClean()}};
+  j["depth"] = {{"model", s.depth_model}, {"lateral_jitter_px", s.lateral_jitter_px},
+                {"disparity_sigma", s.disparity_sigma}};
+  j["dropouts"] = nlohmann::json(nullptr);
+  if (s.dropouts)
+    j["dropouts"] = {{"range", {s.min_range, s.max_range}}, {"grazing_start_deg", s.grazing_start_deg},
+                     {"grazing_deg", s.grazing_deg}, {"dark", s.dark_threshold}, {"edge_jump", s.edge_jump},
+                     {"edge_radius", s.edge_radius}};
+  j["color"] = {{"noise", s.color_noise},
+                {"sigma_signal", {s.sigma_signal.x(), s.sigma_signal.y(), s.sigma_signal.z()}},
+                {"sigma_constant", {s.sigma_constant.x(), s.sigma_constant.y(), s.sigma_constant.z()}},
+                {"gain_drift", s.gain_drift}};
+  j["motion_blur"] = {{"samples", s.blur_samples}, {"exposure", s.exposure}};
+  j["rolling_shutter"] = {{"readout", s.readout}, {"band_rows", s.band_rows}};
+  j["distortion"] = nlohmann::json(nullptr);
+  if (s.distortion) {
+    const Distortion& d = s.coefficients;
+    j["distortion"] = {d.k1, d.k2, d.p1, d.p2, d.k3};
+  }
+  return j;
 }
 
 std::string ManifestJson(const SceneDescription& scene, const RenderDatasetOptions& options, const World& world) {
@@ -58,6 +85,7 @@ std::string ManifestJson(const SceneDescription& scene, const RenderDatasetOptio
       {"objects", world.objects.size()},
       {"triangles", world.triangle_count()},
       {"depth_scale", kTumDepthScale},
+      {"sensor", SensorJson(scene.sensor)},
   };
   return manifest.dump(2) + "\n";
 }
@@ -137,24 +165,36 @@ RenderDatasetReport RenderDataset(const SceneDescription& scene, const RenderDat
   std::vector<std::unique_ptr<Actor>> actors;
   const World world = BuildWorld(scene, &actors);
   const std::unique_ptr<CameraMotion> motion = BuildCameraMotion(scene);
+  SensorCapture capture(scene.sensor, scene.camera, scene.fps);  // the output camera: capture.camera()
   RenderOptions render_options;
   render_options.supersample = scene.render.supersample;
   render_options.shadows = scene.render.shadows;
+  render_options.normals = capture.NeedsNormals();  // the incidence angle of the depth models
   const std::unique_ptr<Renderer> renderer = MakeEmbreeRenderer(world, render_options);
 
   const double setup_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   TumDatasetWriter writer(partial);
   folder.Subfolder("mask");
+  folder.Subfolder("depth_gt");
+  std::vector<TumListEntry> depth_gt_list;
 
   const std::vector<int> png_params = {cv::IMWRITE_PNG_COMPRESSION, scene.output.png_compression};
   folder.Subfolder("moving");
   // Everything that moves is staged for a time, then made current; frame 0's "previous" state is the
-  // state one frame period earlier, so its moving mask is as meaningful as every other frame's.
-  auto stage = [&](double t) {
+  // state one frame period earlier, so its moving mask is as meaningful as every other frame's. The
+  // sensor asks for (previous, current) pairs: a previous state already current is not staged again.
+  auto stage_one = [&](double t) {
     for (const auto& actor : actors) actor->Stage(t, renderer.get());
     renderer->AdvanceFrame();
   };
-  if (!actors.empty()) stage(-1.0 / scene.fps);
+  std::optional<double> state_time;
+  const SensorCapture::StageFn stage = [&](double previous, double current) {
+    if (actors.empty()) return;
+    if (!std::isnan(previous) && !(state_time && *state_time == previous)) stage_one(previous);
+    stage_one(current);
+    state_time = current;
+  };
+  const SensorCapture::PoseFn pose_at = [&](double t) { return motion->WorldFromCamera(t); };
   DetectorProfile profile = DetectorProfile::FromName(scene.detector.profile);
   profile.one_frame_latency = scene.detector.latency;
   SimulatedDetector detector(profile, scene.detector.seed, cv::Size(scene.camera.width, scene.camera.height));
@@ -164,7 +204,7 @@ RenderDatasetReport RenderDataset(const SceneDescription& scene, const RenderDat
   // A ring of frames in flight: frame k is rendered into slot k % kSlots while the PNGs of the
   // previous frames are encoded as separate tasks on the same TBB pool.
   constexpr int kSlots = 3;
-  RenderedFrame frames[kSlots];
+  SensorFrame frames[kSlots];
   tbb::task_group encoders[kSlots];
   auto wait_all = [&] {
     for (auto& e : encoders) e.wait();
@@ -175,29 +215,33 @@ RenderDatasetReport RenderDataset(const SceneDescription& scene, const RenderDat
       if (cancel && cancel->load()) throw InputError("interrupted: " + output.string() + " was not written");
       const int slot = k % kSlots;
       encoders[slot].wait();  // the slot's previous frame is on disk; its buffers may be reused
-      const double t = k / scene.fps;
+      const double t = k / scene.fps, t_previous = (k - 1) / scene.fps;
       const double stamp = scene.output.start_time + t;
-      const Pose world_from_camera = motion->WorldFromCamera(t);
-      RenderedFrame& frame = frames[slot];
+      const Pose world_from_camera = motion->WorldFromCamera(t);  // mid-exposure pose: the ground truth
+      SensorFrame& frame = frames[slot];
       const auto render_start = std::chrono::steady_clock::now();
-      if (!actors.empty()) stage(t);
-      renderer->Render(scene.camera, world_from_camera, &frame);
+      capture.Capture(*renderer, static_cast<uint64_t>(k), t, t_previous, pose_at, stage, &frame);
       render_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - render_start).count();
       groundtruth.Add(stamp, world_from_camera);
       writer.ListFrame(stamp);
       const std::string name = TumDatasetWriter::FileName(stamp);
-      const std::vector<GroundTruthBox> truth = DynamicBoxes(world, actors, *renderer, scene.camera,
-                                                             world_from_camera, frame.instance);
+      depth_gt_list.push_back({stamp, "depth_gt/" + name});
+      const std::vector<GroundTruthBox> truth = DynamicBoxes(world, actors, *renderer, capture.camera(),
+                                                             world_from_camera, frame.truth.instance);
       boxes_frames.push_back(BoxesToJson(FormatStamp(stamp), truth));
       detection_frames.push_back(DetectionsToJson(FormatStamp(stamp), detector.Detect(k, truth)));
       encoders[slot].run([&, name, slot] {
-        WriteImage(partial / "moving" / name, MovingMask(frames[slot].displacement, threshold), png_params);
+        WriteImage(partial / "moving" / name, MovingMask(frames[slot].truth.displacement, threshold), png_params);
       });
       encoders[slot].run([&, name, slot] { WriteImage(partial / "rgb" / name, frames[slot].color, png_params); });
       encoders[slot].run([&, name, slot] {
         WriteDepthImage(partial / "depth" / name, frames[slot].depth, kTumDepthScale, png_params);
       });
-      encoders[slot].run([&, name, slot] { WriteImage(partial / "mask" / name, frames[slot].instance, png_params); });
+      encoders[slot].run([&, name, slot] {
+        WriteDepthImage(partial / "depth_gt" / name, frames[slot].truth.depth, kTumDepthScale, png_params);
+      });
+      encoders[slot].run(
+          [&, name, slot] { WriteImage(partial / "mask" / name, frames[slot].truth.instance, png_params); });
       if (progress) progress(k + 1);
     }
     wait_all();
@@ -214,10 +258,12 @@ RenderDatasetReport RenderDataset(const SceneDescription& scene, const RenderDat
                               .dump(1) +
                           "\n");
   CameraSettings settings;
-  settings.camera = scene.camera;
+  settings.camera = capture.camera();  // with the sensor's lens distortion, if any
   settings.fps = scene.fps;
   WriteCameraYaml(partial / "camera.yaml", settings);
   WriteTextFileAtomic(partial / "scene.yaml", scene.text);
+  WriteTextFileAtomic(partial / "depth_gt.txt",
+                      FormatTumList(depth_gt_list, "doe render " + scene.name + ": clean depth (ground truth)"));
   writer.Finish(groundtruth, "doe render " + scene.name);
   WriteTextFileAtomic(partial / "manifest.json", ManifestJson(scene, options, world));
 

@@ -59,6 +59,23 @@ class Renderer {
   // Renders the world as seen by `camera` at world_from_camera. Buffers are (re)allocated to the
   // camera's size. Pixel centres are at integer coordinates (see core/camera.h).
   virtual void Render(const PinholeCamera& camera, const Pose& world_from_camera, RenderedFrame* out) = 0;
+  // Renders only rows [row_begin, row_end) of that image into `out`, whose buffers must already have
+  // the camera's size (the other rows are left as they are); each rendered pixel equals Render's.
+  // Used for rolling shutter (sim/sensor.h). The default renders the whole image and copies the rows.
+  virtual void RenderRows(const PinholeCamera& camera, const Pose& world_from_camera, int row_begin, int row_end,
+                          RenderedFrame* out);
 };
+
+inline void Renderer::RenderRows(const PinholeCamera& camera, const Pose& world_from_camera, int row_begin,
+                                 int row_end, RenderedFrame* out) {
+  RenderedFrame full;
+  Render(camera, world_from_camera, &full);
+  const cv::Range rows(row_begin, row_end);
+  full.color.rowRange(rows).copyTo(out->color.rowRange(rows));
+  full.depth.rowRange(rows).copyTo(out->depth.rowRange(rows));
+  full.instance.rowRange(rows).copyTo(out->instance.rowRange(rows));
+  full.displacement.rowRange(rows).copyTo(out->displacement.rowRange(rows));
+  if (!full.normal.empty()) full.normal.rowRange(rows).copyTo(out->normal.rowRange(rows));
+}
 
 }  // namespace doe::sim

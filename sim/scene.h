@@ -140,6 +140,51 @@ struct RenderDesc {
   bool shadows = false;     // hard shadows for lights that cast them
 };
 
+// Sensor realism (sim/sensor.h; REFERENCE.md section 5): noise, dropouts, motion blur, rolling
+// shutter and lens distortion on top of the clean render. A named profile sets every field; the
+// scene's `sensor:` keys then override single fields. The clean images stay beside the sensor ones.
+struct SensorDesc {
+  std::string profile = "clean";        // see kSensorProfiles
+  uint64_t seed = 1;                    // defaults to the scene seed
+  // Depth noise: none, kinect_v1 (ICL-NUIM / Handa et al. 2014), nguyen (Nguyen et al. 2012).
+  std::string depth_model = "none";
+  double lateral_jitter_px = 0.5;       // kinect_v1: sigma of the lateral jitter (pixels)
+  double disparity_sigma = 1.0 / 6.0;   // kinect_v1: sigma of the disparity noise (1/8-pixel units)
+  // Dropouts (depth 0): outside the working range, at grazing incidence, on very dark surfaces, and
+  // around depth discontinuities.
+  bool dropouts = false;
+  double min_range = 0.5, max_range = 4.5;              // metres of z-depth
+  double grazing_start_deg = 60.0, grazing_deg = 82.0;  // drop probability 0 at start, rising to 1 at grazing
+  double dark_threshold = 0.02;         // clean luminance in [0, 1] below which nothing is measured
+  double edge_jump = 0.1;               // metres of depth jump to a 4-neighbour that makes a hole; 0 = off
+  int edge_radius = 1;                  // pixels dropped on both sides of such a jump
+  // Colour: ICL-NUIM CCD noise, variance sigma_signal^2 * I + sigma_constant^2 per channel (r, g, b,
+  // values in [0, 1]); exposure / gain drift as a random walk of log(gain).
+  bool color_noise = false;
+  Eigen::Vector3d sigma_signal{0.0104, 0.0066, 0.0106};
+  Eigen::Vector3d sigma_constant{0.0045, 0.0038, 0.005};
+  double gain_drift = 0.0;              // sigma of log(gain) per sqrt(second); 0 = off
+  // Motion blur: `blur_samples` renders spread evenly over `exposure` seconds, colours averaged.
+  int blur_samples = 1;
+  double exposure = 0.0;
+  // Rolling shutter: row y is captured `readout` * ((y + 0.5) / height - 0.5) seconds after the frame
+  // time, in bands of `band_rows` rows rendered at the band centre's time.
+  double readout = 0.0;
+  int band_rows = 16;
+  // Lens distortion applied to the ideal render by an image remap; camera.yaml states it.
+  bool distortion = false;
+  Distortion coefficients;
+
+  bool IsClean() const;  // nothing to do: the images are the renderer's
+};
+
+// The profile names a scene's `sensor.profile` or `doe render --sensor` accepts.
+inline const std::vector<std::string> kSensorProfiles = {
+    "clean",       "kinect_v1",    "nguyen",          "depth_noise", "dropouts",
+    "color_noise", "motion_blur", "rolling_shutter", "distortion",  "full"};
+// The settings of a profile (InputError naming the known ones for any other name); `seed` is kept.
+SensorDesc SensorProfile(const std::string& name, uint64_t seed = 1);
+
 struct OutputDesc {
   double start_time = 0.0;  // seconds: the first frame's timestamp
   int png_compression = 1;  // zlib level 0-9 for the PNGs
@@ -163,6 +208,7 @@ struct SceneDescription {
   std::vector<LightDesc> lights;
   MotionDesc motion;
   RenderDesc render;
+  SensorDesc sensor;
   OutputDesc output;
 };
 

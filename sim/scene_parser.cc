@@ -1,6 +1,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <optional>
 
 #include "core/error.h"
 #include "core/text.h"
@@ -292,6 +293,121 @@ void ParseMotion(YamlMap m, const std::filesystem::path& base, SceneDescription*
   m.Finish();
 }
 
+// A sub-section written as true / false, or as a mapping of options (which turns it on).
+std::optional<YamlMap> Toggle(YamlMap& m, const std::string& key, bool* enabled) {
+  YAML::Node n = m.Node(key);
+  if (!n) return std::nullopt;
+  if (n.IsMap()) {
+    *enabled = true;
+    return YamlMap(n, m.file(), "sensor." + key);
+  }
+  const std::string v = n.IsScalar() ? n.Scalar() : "";
+  if (v == "true" || v == "yes") *enabled = true;
+  else if (v == "false" || v == "no") *enabled = false;
+  else throw InputError(WhereIs(m.file(), n) + ": sensor." + key + ": expected true, false or a mapping of options");
+  return std::nullopt;
+}
+
+void ParseSensor(const YAML::Node& node, const std::string& file, SensorDesc* sensor) {
+  const uint64_t scene_seed = sensor->seed;
+  auto profile = [&](const std::string& name, const YAML::Node& at) {
+    try {
+      *sensor = SensorProfile(name, scene_seed);
+    } catch (const InputError& e) {
+      throw InputError(WhereIs(file, at) + ": sensor.profile: " + e.what());
+    }
+  };
+  if (node.IsScalar()) {  // shorthand: `sensor: kinect_v1`
+    profile(node.Scalar(), node);
+    return;
+  }
+  YamlMap m(node, file, "sensor");
+  if (YAML::Node p = m.Node("profile")) profile(p.IsScalar() ? p.Scalar() : "", p);
+  SensorDesc& s = *sensor;
+  s.seed = static_cast<uint64_t>(m.Int("seed", static_cast<int64_t>(scene_seed), 0, INT64_MAX));
+  if (m.Has("depth")) {
+    YamlMap d = m.Map("depth");
+    s.depth_model = d.Choice("model", s.depth_model, {"none", "kinect_v1", "nguyen"});
+    s.lateral_jitter_px = d.Double("lateral_jitter", s.lateral_jitter_px, 0.0, 10.0);
+    s.disparity_sigma = d.Double("disparity_sigma", s.disparity_sigma, 0.0, 10.0);
+    d.Finish();
+  } else {
+    m.Node("depth");
+  }
+  if (std::optional<YamlMap> d = Toggle(m, "dropouts", &s.dropouts)) {
+    if (YAML::Node r = d->Node("range")) {
+      if (!r.IsSequence() || r.size() != 2)
+        throw InputError(WhereIs(file, r) + ": sensor.dropouts.range: expected [min, max] in metres");
+      s.min_range = NodeDouble(r[0], file, "sensor.dropouts.range", 0.0, 100.0);
+      s.max_range = NodeDouble(r[1], file, "sensor.dropouts.range", 0.0, 100.0);
+      if (s.min_range >= s.max_range)
+        throw InputError(WhereIs(file, r) + ": sensor.dropouts.range: min must be below max");
+    }
+    s.grazing_start_deg = d->Double("grazing_start_deg", s.grazing_start_deg, 0.0, 90.0);
+    s.grazing_deg = d->Double("grazing_deg", s.grazing_deg, 0.0, 90.0);
+    if (s.grazing_start_deg > s.grazing_deg)
+      throw InputError(d->Where() + ": sensor.dropouts: grazing_start_deg must not exceed grazing_deg");
+    s.dark_threshold = d->Double("dark", s.dark_threshold, 0.0, 1.0);
+    s.edge_jump = d->Double("edge_jump", s.edge_jump, 0.0, 100.0);
+    s.edge_radius = static_cast<int>(d->Int("edge_radius", s.edge_radius, 1, 16));
+    d->Finish();
+  }
+  if (m.Has("color")) {
+    YamlMap c = m.Map("color");
+    s.color_noise = c.Bool("noise", s.color_noise);
+    s.sigma_signal = c.Vector3("sigma_signal", s.sigma_signal);
+    s.sigma_constant = c.Vector3("sigma_constant", s.sigma_constant);
+    if ((s.sigma_signal.array() < 0).any() || (s.sigma_constant.array() < 0).any() ||
+        (s.sigma_signal.array() > 1).any() || (s.sigma_constant.array() > 1).any())
+      throw InputError(c.Where() + ": sensor.color: sigmas must be in [0, 1]");
+    s.gain_drift = c.Double("gain_drift", s.gain_drift, 0.0, 10.0);
+    c.Finish();
+  } else {
+    m.Node("color");
+  }
+  bool blur = s.blur_samples > 1;
+  if (std::optional<YamlMap> b = Toggle(m, "motion_blur", &blur)) {
+    s.blur_samples = static_cast<int>(b->Int("samples", std::max(s.blur_samples, 5), 1, 64));
+    s.exposure = b->Double("exposure", s.exposure > 0 ? s.exposure : 0.02, 0.0, 10.0);
+    b->Finish();
+  } else if (blur && s.blur_samples <= 1) {  // `motion_blur: true` on a profile without it
+    s.blur_samples = 5, s.exposure = 0.02;
+  } else if (!blur) {
+    s.blur_samples = 1, s.exposure = 0;
+  }
+  bool rolling = s.readout > 0;
+  if (std::optional<YamlMap> r = Toggle(m, "rolling_shutter", &rolling)) {
+    s.readout = r->Double("readout", s.readout > 0 ? s.readout : 0.03, 0.0, 10.0);
+    s.band_rows = static_cast<int>(r->Int("band_rows", s.band_rows, 1, 16384));
+    r->Finish();
+  } else if (rolling && s.readout <= 0) {
+    s.readout = 0.03;
+  } else if (!rolling) {
+    s.readout = 0;
+  }
+  if (YAML::Node d = m.Node("distortion")) {
+    if (d.IsSequence()) {
+      if (d.size() != 4 && d.size() != 5)
+        throw InputError(WhereIs(file, d) + ": sensor.distortion: expected a list [k1, k2, p1, p2, k3]");
+      double k[5] = {0, 0, 0, 0, 0};
+      for (size_t i = 0; i < d.size(); ++i) k[i] = NodeDouble(d[i], file, "sensor.distortion", -100, 100);
+      s.distortion = true;
+      s.coefficients = {k[0], k[1], k[2], k[3], k[4]};
+    } else {
+      const std::string v = d.IsScalar() ? d.Scalar() : "";
+      if (v == "false" || v == "no" || v == "none") {
+        s.distortion = false;
+      } else if (v == "true" || v == "yes" || v == "fr1" || v == "fr2") {
+        s.distortion = true;
+        s.coefficients = PinholeCamera::Preset(v == "fr2" ? "fr2" : "fr1")->distortion;
+      } else {
+        throw InputError(WhereIs(file, d) + ": sensor.distortion: expected false, true, fr1, fr2 or a list [k1, k2, p1, p2, k3]");
+      }
+    }
+  }
+  m.Finish();
+}
+
 }  // namespace
 
 SceneDescription ParseSceneText(const std::string& text, const std::string& file,
@@ -361,6 +477,8 @@ SceneDescription ParseSceneText(const std::string& text, const std::string& file
   } else {
     m.Node("render");
   }
+  scene.sensor.seed = scene.seed;
+  if (YAML::Node n = m.Node("sensor")) ParseSensor(n, file, &scene.sensor);
   if (m.Has("output")) {
     YamlMap o = m.Map("output");
     scene.output.start_time = o.Double("start_time", 0.0, 0.0, 1e10);

@@ -56,6 +56,10 @@ doe_add_gtest(sim_humanoid_test
   SOURCES sim/humanoid_test.cc
   DEPS doe::sim opencv_features2d
   LABELS unit)
+doe_add_gtest(sim_sensor_test
+  SOURCES sim/sensor_test.cc
+  DEPS doe::sim opencv_calib3d
+  LABELS unit)
 doe_add_gtest(sim_detector_test
   SOURCES sim/detector_test.cc
   DEPS doe::sim

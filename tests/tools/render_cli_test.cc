@@ -141,7 +141,35 @@ TEST(RenderCli, OneAndTwoThreadsGiveByteIdenticalDatasets) {
     ASSERT_EQ(Slurp(e.path()), Slurp(dir.path() / "two" / relative)) << relative;
     ++compared;
   }
-  EXPECT_EQ(compared, 10u + 4u * 4u);  // metadata files, and rgb, depth, mask and moving per frame
+  EXPECT_EQ(compared, 11u + 4u * 5u);  // metadata files, and rgb, depth, depth_gt, mask and moving per frame
+}
+
+TEST(RenderCli, SensorProfileIsDeterministicAndOverridesTheScene) {
+  testing::TempDir dir;
+  auto run = [&](const std::string& name, const std::string& threads, const std::string& sensor) {
+    return RunDoe({"render", kScenes + "walking_xyz_kinect.yaml", "--frames", "2", "--size", "160x120", "-q", "-o",
+                   (dir.path() / name).string(), "--threads", threads, "--sensor", sensor});
+  };
+  ASSERT_EQ(run("one", "1", "full").exit_code, 0);
+  ASSERT_EQ(run("two", "2", "full").exit_code, 0);
+  size_t compared = 0;
+  for (const auto& e : std::filesystem::recursive_directory_iterator(dir.path() / "one")) {
+    if (!e.is_regular_file()) continue;
+    const auto relative = std::filesystem::relative(e.path(), dir.path() / "one");
+    ASSERT_EQ(Slurp(e.path()), Slurp(dir.path() / "two" / relative)) << relative;
+    ++compared;
+  }
+  EXPECT_EQ(compared, 11u + 2u * 5u);
+  EXPECT_THAT(Slurp(dir.path() / "one" / "manifest.json"), HasSubstr("\"profile\": \"full\""));
+  EXPECT_THAT(Slurp(dir.path() / "one" / "camera.yaml"), HasSubstr("Camera1.k1: 0.2624"));
+  // The sensor's depth differs from the clean depth beside it; with --sensor clean they are equal.
+  EXPECT_NE(Slurp(dir.path() / "one" / "depth" / "0.000000.png"), Slurp(dir.path() / "one" / "depth_gt" / "0.000000.png"));
+  ASSERT_EQ(run("clean", "2", "clean").exit_code, 0);
+  EXPECT_EQ(Slurp(dir.path() / "clean" / "depth" / "0.000000.png"),
+            Slurp(dir.path() / "clean" / "depth_gt" / "0.000000.png"));
+  const auto bad = run("bad", "2", "kinect_v2");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_THAT(bad.err, HasSubstr("unknown sensor profile 'kinect_v2' (known: clean, kinect_v1"));
 }
 
 TEST(RenderCli, SeedChangesTheOutputAndOverridesTheScene) {

@@ -24,6 +24,7 @@ extern "C" void OnInterrupt(int) { g_interrupted.store(true); }
 
 struct RenderFlags {
   std::string scene, output, size, backend;
+  std::string sensor;  // a sensor profile replacing the scene's sensor section
   std::optional<int> frames;
   std::optional<uint64_t> seed;
   int threads = 0;
@@ -42,6 +43,7 @@ int RunRender(const RenderFlags& flags) {
     scene.camera = scene.camera.Resized(w, h);
   }
   if (!flags.backend.empty()) scene.render.backend = flags.backend;
+  if (!flags.sensor.empty()) scene.sensor = sim::SensorProfile(flags.sensor, scene.sensor.seed);
 
   const int threads = flags.threads > 0 ? flags.threads : static_cast<int>(tbb::info::default_concurrency());
   tbb::global_control parallelism(tbb::global_control::max_allowed_parallelism, static_cast<size_t>(threads));
@@ -76,7 +78,8 @@ Command AddRenderCommand(CLI::App& root) {
       "render",
       "Render SCENE (a YAML scene file, see scenes/README.md) into a TUM RGB-D dataset folder: rgb/, depth/,\n"
       "mask/ (instance ids), rgb.txt, depth.txt, associations.txt, groundtruth.txt, instances.json,\n"
-      "camera.yaml (ORB-SLAM3 settings), scene.yaml and manifest.json. The folder appears only when complete.");
+      "camera.yaml (ORB-SLAM3 settings), scene.yaml and manifest.json. The folder appears only when complete.\n"
+      "With a sensor profile, rgb/ and depth/ are the sensor's images; depth_gt/ always holds the clean depth.");
   app->add_option("SCENE", flags->scene, "scene file")->required();
   app->add_option("-o,--output", flags->output, "dataset folder to create")->required();
   app->add_option("--frames", flags->frames, "number of frames (overrides the scene's frames/duration)")
@@ -86,6 +89,9 @@ Command AddRenderCommand(CLI::App& root) {
   app->add_option("--threads", flags->threads, "worker threads (default: all cores)")->check(CLI::Range(1, 256));
   app->add_option("--backend", flags->backend, "renderer backend (embree)")
       ->check(CLI::IsMember({"embree", "osmesa"}));
+  app->add_option("--sensor", flags->sensor,
+                  "sensor profile, replacing the scene's sensor section: clean, kinect_v1, nguyen, depth_noise,\n"
+                  "dropouts, color_noise, motion_blur, rolling_shutter, distortion, full (see scenes/README.md)");
   app->add_flag("--force", flags->force, "replace the output folder if it exists");
   app->add_flag("-q,--quiet", flags->quiet, "no progress or summary on stderr");
   return {app, [flags] { return RunRender(*flags); }};
