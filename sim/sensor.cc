@@ -88,15 +88,17 @@ uint64_t Mix(uint64_t z) {  // the SplitMix64 finaliser
 
 enum Stream : uint64_t { kDepthStream = 1, kColorStream = 2, kGainStream = 3 };
 
-// N(0, 1) by table: 2^16 quantiles at (i + 0.5) / 2^16, rescaled to unit variance (the tails beyond
-// 4.3 sigma are cut). Four samples per 64-bit draw.
-const std::array<float, 65536>& GaussianTable() {
-  static const std::array<float, 65536> table = [] {
-    std::array<float, 65536> t{};
-    std::array<double, 65536> x{};
+// N(0, 1) by table: 2^12 quantiles at (i + 0.5) / 2^12, rescaled to unit variance (the tails beyond
+// 3.5 sigma are cut). 16 kB: it stays in the L1 cache. Four samples per 64-bit draw.
+constexpr int kGaussianBits = 12;
+constexpr int kGaussianSize = 1 << kGaussianBits;
+const std::array<float, kGaussianSize>& GaussianTable() {
+  static const std::array<float, kGaussianSize> table = [] {
+    std::array<float, kGaussianSize> t{};
+    std::array<double, kGaussianSize> x{};
     double sum_sq = 0;
-    for (int i = 0; i < 32768; ++i) {
-      const double q = (i + 0.5) / 65536.0;  // lower tail
+    for (int i = 0; i < kGaussianSize / 2; ++i) {
+      const double q = (i + 0.5) / kGaussianSize;  // lower tail
       // Abramowitz and Stegun 26.2.23, then Newton steps on Phi(x) = q.
       const double s = std::sqrt(-2.0 * std::log(q));
       double v = -(s - (2.515517 + 0.802853 * s + 0.010328 * s * s) /
@@ -107,10 +109,10 @@ const std::array<float, 65536>& GaussianTable() {
         v -= (cdf - q) / pdf;
       }
       x[static_cast<size_t>(i)] = v;
-      x[static_cast<size_t>(65535 - i)] = -v;
+      x[static_cast<size_t>(kGaussianSize - 1 - i)] = -v;
       sum_sq += 2 * v * v;
     }
-    const double scale = 1.0 / std::sqrt(sum_sq / 65536.0);
+    const double scale = 1.0 / std::sqrt(sum_sq / kGaussianSize);
     for (size_t i = 0; i < t.size(); ++i) t[i] = static_cast<float>(x[i] * scale);
     return t;
   }();
@@ -127,7 +129,7 @@ class Rng {
     state_ += 0x9e3779b97f4a7c15ULL;
     return Mix(state_);
   }
-  float Gaussian() { return table_[Chunk()]; }
+  float Gaussian() { return table_[Chunk() >> (16 - kGaussianBits)]; }
   float Uniform() { return (static_cast<float>(Chunk()) + 0.5f) / 65536.0f; }
 
  private:
@@ -165,17 +167,44 @@ float SampleDepthBilinear(const cv::Mat1f& depth, float x, float y) {
   return (a * (1 - fx) + b * fx) * (1 - fy) + (c * (1 - fx) + d * fx) * fy;
 }
 
+// acos on [0, 1] to within 7e-5 rad (Abramowitz and Stegun 4.4.45), several times faster than libm's.
+inline float FastAcos(float x) {
+  return std::sqrt(1.0f - x) * (1.5707288f + x * (-0.2121144f + x * (0.0742610f - 0.0187293f * x)));
+}
+
+// Nearest pixel index of a coordinate, clamped into [0, size).
+inline int NearestIndex(float v, int size) {
+  return static_cast<int>(std::clamp(v, 0.0f, static_cast<float>(size - 1)) + 0.5f);
+}
+
 }  // namespace
 
 // ---- Per-pixel models ----
 
-double KinectV1Depth(double z, double gaussian, double disparity_sigma) {
-  if (z <= 0) return 0;
-  const double z_cm = std::round(z * 100.0);
+namespace {
+
+// 35130 / z_cm for whole centimetres up to 40.96 m.
+const std::array<float, 4096>& KinectDisparityTable() {
+  static const std::array<float, 4096> table = [] {
+    std::array<float, 4096> t{};
+    for (size_t cm = 1; cm < t.size(); ++cm) t[cm] = static_cast<float>(kKinectDisparityConstant / static_cast<double>(cm));
+    return t;
+  }();
+  return table;
+}
+
+}  // namespace
+
+float KinectV1Depth(float z, float gaussian, float disparity_sigma) {
+  if (!(z > 0)) return 0;
+  // Truncation is floor for the positive values that matter (a level below 1 means no measurement).
+  const int z_cm = static_cast<int>(z * 100.0f + 0.5f);
   if (z_cm < 1) return 0;
-  const double level = std::round(kKinectDisparityConstant / z_cm + disparity_sigma * gaussian + 0.5);
-  if (level < 1) return 0;  // beyond the last disparity level: no measurement
-  return kKinectDisparityConstant / level / 100.0;
+  const float disparity = z_cm < 4096 ? KinectDisparityTable()[static_cast<size_t>(z_cm)]
+                                      : static_cast<float>(kKinectDisparityConstant) / static_cast<float>(z_cm);
+  const float shifted = disparity + disparity_sigma * gaussian + 1.0f;  // round(d + n + 0.5) = floor(d + n + 1)
+  if (shifted < 1.0f) return 0;  // beyond the last disparity level: no measurement
+  return static_cast<float>(kKinectDisparityConstant / 100.0) / static_cast<float>(static_cast<int>(shifted));
 }
 
 double NguyenAxialSigma(double z, double theta) {
@@ -231,25 +260,30 @@ void DepthNoise::Apply(uint64_t frame, const cv::Mat1f& depth, const cv::Mat3f& 
             "DepthNoise: the clean colour is needed for dark-surface dropouts");
   if (out->data == depth.data) out->release();
   out->create(rows, cols);
-  // Holes at depth discontinuities: both pixels of a jump, grown to edge_radius.
+  // Holes at depth discontinuities: both pixels of a jump to a 4-neighbour (both with depth), grown to
+  // edge_radius (for radius 1, tested inline below).
+  const bool edges = desc_.dropouts && desc_.edge_jump > 0;
+  const float jump = static_cast<float>(desc_.edge_jump);
+  auto at_jump = [&](int y, int x) {
+    const float z = depth(y, x);
+    if (z <= 0) return false;
+    auto differs = [&](float n) { return n > 0 && std::abs(n - z) > jump; };
+    return (x > 0 && differs(depth(y, x - 1))) || (x + 1 < cols && differs(depth(y, x + 1))) ||
+           (y > 0 && differs(depth(y - 1, x))) || (y + 1 < rows && differs(depth(y + 1, x)));
+  };
   cv::Mat1b holes;
-  if (desc_.dropouts && desc_.edge_jump > 0) {
-    holes = cv::Mat1b::zeros(rows, cols);
-    const float jump = static_cast<float>(desc_.edge_jump);
-    for (int y = 0; y < rows; ++y)
-      for (int x = 0; x < cols; ++x) {
-        const float z = depth(y, x);
-        if (z <= 0) continue;
-        if (x + 1 < cols && depth(y, x + 1) > 0 && std::abs(depth(y, x + 1) - z) > jump) holes(y, x) = holes(y, x + 1) = 1;
-        if (y + 1 < rows && depth(y + 1, x) > 0 && std::abs(depth(y + 1, x) - z) > jump) holes(y, x) = holes(y + 1, x) = 1;
-      }
-    if (desc_.edge_radius > 1) {
-      const int k = 2 * (desc_.edge_radius - 1) + 1;
-      cv::dilate(holes, holes, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(k, k)));
-    }
+  if (edges && desc_.edge_radius > 1) {
+    holes.create(rows, cols);
+    ParallelRows(rows, [&](int y) {
+      for (int x = 0; x < cols; ++x) holes(y, x) = at_jump(y, x) ? 1 : 0;
+    });
+    const int k = 2 * (desc_.edge_radius - 1) + 1;
+    cv::dilate(holes, holes, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(k, k)));
   }
   const bool kinect = desc_.depth_model == "kinect_v1", nguyen = desc_.depth_model == "nguyen";
   const float jitter = static_cast<float>(desc_.lateral_jitter_px);
+  const float disparity_sigma = static_cast<float>(desc_.disparity_sigma);
+  KinectDisparityTable();  // built before the threads start
   const float min_range = static_cast<float>(desc_.min_range), max_range = static_cast<float>(desc_.max_range);
   const double cos_start = std::cos(desc_.grazing_start_deg * M_PI / 180.0);
   const float dark = static_cast<float>(desc_.dark_threshold * 255.0);
@@ -267,18 +301,18 @@ void DepthNoise::Apply(uint64_t frame, const cv::Mat1f& depth, const cv::Mat3f& 
       if (normals) {
         const cv::Vec3f n = normal(y, x);
         cos_theta = std::min(1.0, static_cast<double>(std::abs(n.dot(rays_(y, x)))));
-        if (nguyen || cos_theta < cos_start) theta = std::acos(cos_theta);
+        if (nguyen || cos_theta < cos_start) theta = FastAcos(static_cast<float>(cos_theta));
       }
       float z = z0;
       if (kinect) {
         const float sx = static_cast<float>(x) + jitter * rng.Gaussian();
         const float sy = static_cast<float>(y) + jitter * rng.Gaussian();
         z = SampleDepthBilinear(depth, sx, sy);
-        if (z > 0) z = static_cast<float>(KinectV1Depth(z, rng.Gaussian(), desc_.disparity_sigma));
+        if (z > 0) z = KinectV1Depth(z, rng.Gaussian(), disparity_sigma);
       } else if (nguyen) {
         const float lateral = static_cast<float>(NguyenLateralSigma(theta));
-        const int sx = std::clamp(static_cast<int>(std::lround(x + lateral * rng.Gaussian())), 0, cols - 1);
-        const int sy = std::clamp(static_cast<int>(std::lround(y + lateral * rng.Gaussian())), 0, rows - 1);
+        const int sx = NearestIndex(static_cast<float>(x) + lateral * rng.Gaussian(), cols);
+        const int sy = NearestIndex(static_cast<float>(y) + lateral * rng.Gaussian(), rows);
         z = depth(sy, sx);
         if (z > 0) z += static_cast<float>(NguyenAxialSigma(z, theta)) * rng.Gaussian();
       }
@@ -292,7 +326,7 @@ void DepthNoise::Apply(uint64_t frame, const cv::Mat1f& depth, const cv::Mat3f& 
           const uint8_t* c = color.ptr<uint8_t>(y) + 3 * x;
           if (0.114f * c[0] + 0.587f * c[1] + 0.299f * c[2] < dark) z = 0;
         }
-        if (!holes.empty() && holes(y, x)) z = 0;
+        if (edges && z > 0 && (holes.empty() ? at_jump(y, x) : holes(y, x) != 0)) z = 0;
       }
       o[x] = std::max(z, 0.0f);
     }
@@ -365,26 +399,26 @@ LensDistortion::LensDistortion(const PinholeCamera& camera) : camera_(camera) {
   ideal_.height = y1 - y0 + 1;
   ideal_.cx = camera.cx - x0;
   ideal_.cy = camera.cy - y0;
-  map_x_.create(h, w, CV_32FC1);
-  map_y_.create(h, w, CV_32FC1);
   for (int v = 0; v < h; ++v)
-    for (int u = 0; u < w; ++u) {
-      map_(v, u) -= cv::Vec2f(static_cast<float>(x0), static_cast<float>(y0));
-      map_x_.at<float>(v, u) = map_(v, u)[0];
-      map_y_.at<float>(v, u) = map_(v, u)[1];
-    }
+    for (int u = 0; u < w; ++u) map_(v, u) -= cv::Vec2f(static_cast<float>(x0), static_cast<float>(y0));
+  // Fixed point once (cv::remap would convert float maps on every call): rounded for nearest, 1/32 px
+  // for bilinear.
+  cv::Mat unused;
+  cv::convertMaps(map_, cv::noArray(), nearest_map_, unused, CV_16SC2, true);
+  cv::convertMaps(map_, cv::noArray(), linear_map_, linear_fraction_, CV_16SC2, false);
 }
 
 void LensDistortion::Apply(const RenderedFrame& ideal, RenderedFrame* out) const {
   auto nearest = [&](const cv::Mat& src, cv::Mat& dst) {
-    cv::remap(src, dst, map_x_, map_y_, cv::INTER_NEAREST, cv::BORDER_CONSTANT, cv::Scalar::all(0));
+    cv::remap(src, dst, nearest_map_, cv::noArray(), cv::INTER_NEAREST, cv::BORDER_CONSTANT, cv::Scalar::all(0));
   };
   cv::Mat depth, instance, displacement, normal, color;
   nearest(ideal.depth, depth);
   nearest(ideal.instance, instance);
   nearest(ideal.displacement, displacement);
   if (!ideal.normal.empty()) nearest(ideal.normal, normal);
-  cv::remap(ideal.color, color, map_x_, map_y_, cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar::all(0));
+  cv::remap(ideal.color, color, linear_map_, linear_fraction_, cv::INTER_LINEAR, cv::BORDER_CONSTANT,
+            cv::Scalar::all(0));
   out->depth = depth;
   out->instance = instance;
   out->displacement = displacement;
@@ -394,7 +428,7 @@ void LensDistortion::Apply(const RenderedFrame& ideal, RenderedFrame* out) const
 
 void LensDistortion::ApplyColor(const cv::Mat3f& ideal, cv::Mat3f* out) const {
   cv::Mat result;
-  cv::remap(ideal, result, map_x_, map_y_, cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar::all(0));
+  cv::remap(ideal, result, linear_map_, linear_fraction_, cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar::all(0));
   *out = result;
 }
 

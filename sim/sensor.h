@@ -34,7 +34,8 @@ namespace doe::sim {
 //   z' = 35130 / round(35130 / round(100 z) + sigma * gaussian + 0.5) / 100.
 // 35130 = 8 f b in 1/8-pixel disparity units and centimetres (f about 585 px, b = 7.5 cm): the output
 // lies on the levels 351.3 / k metres for whole k.
-double KinectV1Depth(double z, double gaussian, double disparity_sigma = 1.0 / 6.0);
+// Computed in float (round(x) as floor(x + 0.5), no ties in practice) with a table of 35130 / z_cm.
+float KinectV1Depth(float z, float gaussian, float disparity_sigma = 1.0f / 6.0f);
 inline constexpr double kKinectDisparityConstant = 35130.0;
 // Nguyen et al. 2012: axial sigma (metres) at z metres and incidence theta (radians from the
 // surface normal); the angle term only beyond 60 degrees.
@@ -97,7 +98,7 @@ class LensDistortion {
  private:
   PinholeCamera camera_, ideal_;
   cv::Mat2f map_;
-  cv::Mat map_x_, map_y_;
+  cv::Mat nearest_map_, linear_map_, linear_fraction_;  // fixed-point maps (cv::convertMaps)
   cv::Point2i offset_;
 };
 

@@ -15,3 +15,8 @@ doe_set_warnings(doe_bench_orb)
 add_executable(doe_bench_filter filter_benchmark.cc)
 target_link_libraries(doe_bench_filter PRIVATE doe::filter benchmark::benchmark)
 doe_set_warnings(doe_bench_filter)
+
+add_executable(doe_bench_sensor sensor_benchmark.cc)
+target_link_libraries(doe_bench_sensor PRIVATE doe::sim benchmark::benchmark)
+target_compile_definitions(doe_bench_sensor PRIVATE DOE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+doe_set_warnings(doe_bench_sensor)

@@ -207,8 +207,9 @@ TEST(SensorDepth, KinectV1LevelsAreTheDisparityQuantisationSteps) {
     EXPECT_LT(near[i] - near[i - 1], 0.015);
   }
   // Without noise the quantiser is a step function of z.
-  EXPECT_DOUBLE_EQ(KinectV1Depth(1.0, 0.0), kKinectDisparityConstant / 352 / 100);
-  EXPECT_DOUBLE_EQ(KinectV1Depth(0.0, 0.0), 0.0);
+  EXPECT_FLOAT_EQ(KinectV1Depth(1.0f, 0.0f), static_cast<float>(kKinectDisparityConstant / 352 / 100));
+  EXPECT_FLOAT_EQ(KinectV1Depth(2.0f, 0.0f), static_cast<float>(kKinectDisparityConstant / 176 / 100));
+  EXPECT_EQ(KinectV1Depth(0.0f, 0.0f), 0.0f);
 }
 
 TEST(SensorDepth, DropoutRateGrowsWithIncidenceAngle) {
