@@ -14,7 +14,9 @@ motion: {type: xyz, eye: [0.0, -2.3, 1.3], look_at: [0.0, 1.0, 0.9], amplitude: 
 sensor:
   profile: kinect_v1          # depth kinect_v1, dropouts, colour noise
   seed: 1
-  dropouts: {range: [0.5, 4.5], grazing_start_deg: 60, grazing_deg: 82, dark: 0.02, edge_jump: 0.1, edge_radius: 1}
+  # The back wall is about 4.8 m away, beyond the default 4.5 m working range: the range is widened to
+  # 6 m here so that the wall keeps (noisy) depth, as a real Kinect v1 still gives it.
+  dropouts: {range: [0.5, 6.0], grazing_start_deg: 60, grazing_deg: 82, dark: 0.02, edge_jump: 0.1, edge_radius: 1}
   color: {noise: true, gain_drift: 0.05}
   motion_blur: {samples: 5, exposure: 0.02}
   rolling_shutter: {readout: 0.03, band_rows: 16}
