@@ -291,17 +291,24 @@ class EmbreeRenderer final : public Renderer {
     for (size_t v = 0; v < normals.size(); ++v) g->world_normals[v] = r * normals[v];
   }
 
-  // Camera-frame ray directions (x, y, 1) through each pixel centre, cached per camera.
+  static bool SameCamera(const PinholeCamera& a, const PinholeCamera& b) {
+    return a.width == b.width && a.height == b.height && a.fx == b.fx && a.fy == b.fy && a.cx == b.cx &&
+           a.cy == b.cy && a.distortion.k1 == b.distortion.k1 && a.distortion.k2 == b.distortion.k2 &&
+           a.distortion.p1 == b.distortion.p1 && a.distortion.p2 == b.distortion.p2 &&
+           a.distortion.k3 == b.distortion.k3;
+  }
+
+  // Camera-frame ray directions (x, y, 1) through each pixel centre, cached for the last two cameras
+  // (a sensor with a lens renders through a pinhole and takes silhouettes through the lens).
   void PrepareRays(const PinholeCamera& camera) {
-    const bool same = !centre_rays_.empty() && camera.width == ray_camera_.width &&
-                      camera.height == ray_camera_.height && camera.fx == ray_camera_.fx &&
-                      camera.fy == ray_camera_.fy && camera.cx == ray_camera_.cx && camera.cy == ray_camera_.cy &&
-                      camera.distortion.k1 == ray_camera_.distortion.k1 &&
-                      camera.distortion.k2 == ray_camera_.distortion.k2 &&
-                      camera.distortion.p1 == ray_camera_.distortion.p1 &&
-                      camera.distortion.p2 == ray_camera_.distortion.p2 &&
-                      camera.distortion.k3 == ray_camera_.distortion.k3;
-    if (same) return;
+    if (!centre_rays_.empty() && SameCamera(camera, ray_camera_)) return;
+    if (!spare_rays_.empty() && SameCamera(camera, spare_camera_)) {
+      std::swap(ray_camera_, spare_camera_);
+      centre_rays_.swap(spare_rays_);
+      return;
+    }
+    spare_camera_ = ray_camera_;
+    spare_rays_.swap(centre_rays_);
     ray_camera_ = camera;
     centre_rays_.resize(static_cast<size_t>(camera.width) * camera.height);
     for (int y = 0; y < camera.height; ++y)
@@ -518,8 +525,8 @@ class EmbreeRenderer final : public Renderer {
   RTCScene scene_ = nullptr;
   std::vector<Geometry> geometries_;
   std::vector<RTCScene> object_scenes_;  // per object: its geometry alone (dynamic objects only)
-  PinholeCamera ray_camera_;
-  std::vector<Eigen::Vector2f> centre_rays_;
+  PinholeCamera ray_camera_, spare_camera_;
+  std::vector<Eigen::Vector2f> centre_rays_, spare_rays_;
 };
 
 }  // namespace
