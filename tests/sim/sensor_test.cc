@@ -168,6 +168,36 @@ World SlantedPlane(double angle_deg, double y) {
   return world;
 }
 
+TEST(SensorDepth, NguyenLateralSpreadAtAStepEdgeMatchesTheModel) {
+  // A vertical step (1 m left of column 320, 2 m from it on): a pixel takes the depth of the pixel
+  // nearest to its position jittered by N(0, sigma_L^2), so near the edge some pixels show the other
+  // side. Their count, summed over each row, against the model's sigma_L(theta) per pixel.
+  SensorDesc desc = SensorProfile("nguyen", 2);
+  desc.dropouts = false;
+  const PinholeCamera camera;
+  const DepthNoise noise(desc, camera);
+  cv::Mat1f depth(480, 640, 1.0f);
+  depth.colRange(320, 640).setTo(2.0f);
+  const cv::Mat3f normal(480, 640, cv::Vec3f(0, 0, -1));
+  double crossed = 0, expected = 0;
+  cv::Mat1f sensor;
+  for (uint64_t frame = 0; frame < 10; ++frame) {  // ten frames: about 3000 pixels across
+    noise.Apply(frame, depth, normal, cv::Mat(), &sensor);
+    for (int y = 0; y < 480; ++y)
+      for (int x = 300; x < 340; ++x) {
+        const bool left = x < 320;
+        const double z = sensor(y, x);
+        crossed += left ? z > 1.5 : z < 1.5;
+        const Eigen::Vector3d ray = camera.BackProject(Eigen::Vector2d(x, y), 1.0).normalized();
+        const double sigma = NguyenLateralSigma(std::acos(ray.z()));
+        // Nearest of x + sigma n lies across the edge at 319.5.
+        expected += left ? 1.0 - Phi((319.5 - x) / sigma) : Phi((319.5 - x) / sigma);
+      }
+  }
+  EXPECT_NEAR(crossed, expected, 0.1 * expected);
+  std::printf("nguyen lateral: %.0f pixels across the edge, model %.0f\n", crossed, expected);
+}
+
 TEST(SensorDepth, KinectV1LevelsAreTheDisparityQuantisationSteps) {
   // Without the random parts every output lies on a level 351.3 / k m. Where one disparity level is
   // wider than the formula's 1 cm rounding of z (beyond about 1.9 m) every level appears and adjacent
