@@ -131,6 +131,7 @@ class Rng {
   }
   float Gaussian() { return table_[Chunk() >> (16 - kGaussianBits)]; }
   float Uniform() { return (static_cast<float>(Chunk()) + 0.5f) / 65536.0f; }
+  uint32_t Uniform16() { return Chunk(); }  // uniform in [0, 65536)
 
  private:
   uint32_t Chunk() {
@@ -167,11 +168,6 @@ float SampleDepthBilinear(const cv::Mat1f& depth, float x, float y) {
   return (a * (1 - fx) + b * fx) * (1 - fy) + (c * (1 - fx) + d * fx) * fy;
 }
 
-// acos on [0, 1] to within 7e-5 rad (Abramowitz and Stegun 4.4.45), several times faster than libm's.
-inline float FastAcos(float x) {
-  return std::sqrt(1.0f - x) * (1.5707288f + x * (-0.2121144f + x * (0.0742610f - 0.0187293f * x)));
-}
-
 // Nearest pixel index of a coordinate, clamped into [0, size).
 inline int NearestIndex(float v, int size) {
   return static_cast<int>(std::clamp(v, 0.0f, static_cast<float>(size - 1)) + 0.5f);
@@ -193,18 +189,40 @@ const std::array<float, 4096>& KinectDisparityTable() {
   return table;
 }
 
+// 351.3 / k metres for the disparity levels k of depths down to 1 cm.
+constexpr size_t kKinectLevels = 35200;
+const std::array<float, kKinectLevels>& KinectLevelTable() {
+  static const std::array<float, kKinectLevels> table = [] {
+    std::array<float, kKinectLevels> t{};
+    for (size_t k = 1; k < t.size(); ++k) t[k] = static_cast<float>(kKinectDisparityConstant / 100.0 / static_cast<double>(k));
+    return t;
+  }();
+  return table;
+}
+
 }  // namespace
 
-float KinectV1Depth(float z, float gaussian, float disparity_sigma) {
+namespace {
+
+// KinectV1Depth with the tables passed in (no static-initialisation guard per pixel).
+inline float KinectV1DepthWith(const float* disparities, const float* levels, float z, float gaussian,
+                               float disparity_sigma) {
   if (!(z > 0)) return 0;
-  // Truncation is floor for the positive values that matter (a level below 1 means no measurement).
-  const int z_cm = static_cast<int>(z * 100.0f + 0.5f);
+  const int z_cm = static_cast<int>(std::min(z, 1e4f) * 100.0f + 0.5f);
   if (z_cm < 1) return 0;
-  const float disparity = z_cm < 4096 ? KinectDisparityTable()[static_cast<size_t>(z_cm)]
+  const float disparity = z_cm < 4096 ? disparities[z_cm]
                                       : static_cast<float>(kKinectDisparityConstant) / static_cast<float>(z_cm);
   const float shifted = disparity + disparity_sigma * gaussian + 1.0f;  // round(d + n + 0.5) = floor(d + n + 1)
   if (shifted < 1.0f) return 0;  // beyond the last disparity level: no measurement
-  return static_cast<float>(kKinectDisparityConstant / 100.0) / static_cast<float>(static_cast<int>(shifted));
+  const size_t level = static_cast<size_t>(shifted);
+  return level < kKinectLevels ? levels[level]
+                               : static_cast<float>(kKinectDisparityConstant / 100.0 / static_cast<double>(level));
+}
+
+}  // namespace
+
+float KinectV1Depth(float z, float gaussian, float disparity_sigma) {
+  return KinectV1DepthWith(KinectDisparityTable().data(), KinectLevelTable().data(), z, gaussian, disparity_sigma);
 }
 
 double NguyenAxialSigma(double z, double theta) {
@@ -237,6 +255,16 @@ DepthNoise::DepthNoise(const SensorDesc& desc, const PinholeCamera& camera) : de
   if (desc.depth_model != "none" && desc.depth_model != "kinect_v1" && desc.depth_model != "nguyen")
     throw InputError("sensor: unknown depth model '" + desc.depth_model + "' (known: none, kinect_v1, nguyen)");
   if (NeedsNormals()) {
+    drop_.resize(kAngleSteps);
+    lateral_.resize(kAngleSteps);
+    axial_angle_.resize(kAngleSteps);
+    for (int i = 0; i < kAngleSteps; ++i) {
+      const double theta = std::acos(static_cast<double>(i) / (kAngleSteps - 1));
+      drop_[static_cast<size_t>(i)] = static_cast<uint32_t>(std::lround(65536.0 * GrazingDropProbability(desc, theta)));
+      lateral_[static_cast<size_t>(i)] = static_cast<float>(NguyenLateralSigma(theta));
+      // NguyenAxialSigma's angle term at z = 1 (it scales with 1 / sqrt(z)).
+      axial_angle_[static_cast<size_t>(i)] = static_cast<float>(NguyenAxialSigma(1.0, theta) - NguyenAxialSigma(1.0, 0.0));
+    }
     rays_.create(camera.height, camera.width);
     for (int y = 0; y < camera.height; ++y)
       for (int x = 0; x < camera.width; ++x) {
@@ -283,9 +311,9 @@ void DepthNoise::Apply(uint64_t frame, const cv::Mat1f& depth, const cv::Mat3f& 
   const bool kinect = desc_.depth_model == "kinect_v1", nguyen = desc_.depth_model == "nguyen";
   const float jitter = static_cast<float>(desc_.lateral_jitter_px);
   const float disparity_sigma = static_cast<float>(desc_.disparity_sigma);
-  KinectDisparityTable();  // built before the threads start
+  const float* disparities = KinectDisparityTable().data();  // built before the threads start
+  const float* levels = KinectLevelTable().data();
   const float min_range = static_cast<float>(desc_.min_range), max_range = static_cast<float>(desc_.max_range);
-  const double cos_start = std::cos(desc_.grazing_start_deg * M_PI / 180.0);
   const float dark = static_cast<float>(desc_.dark_threshold * 255.0);
   ParallelRows(rows, [&](int y) {
     Rng rng(desc_.seed, frame, kDepthStream, static_cast<uint64_t>(y));
@@ -297,30 +325,34 @@ void DepthNoise::Apply(uint64_t frame, const cv::Mat1f& depth, const cv::Mat3f& 
         o[x] = 0;
         continue;
       }
-      double theta = 0, cos_theta = 1;
+      size_t angle = kAngleSteps - 1;  // index of cos(theta) into the angle tables
       if (normals) {
-        const cv::Vec3f n = normal(y, x);
-        cos_theta = std::min(1.0, static_cast<double>(std::abs(n.dot(rays_(y, x)))));
-        if (nguyen || cos_theta < cos_start) theta = FastAcos(static_cast<float>(cos_theta));
+        const cv::Vec3f n = normal(y, x), r = rays_(y, x);
+        const float c = std::min(1.0f, std::abs(n[0] * r[0] + n[1] * r[1] + n[2] * r[2]));
+        angle = static_cast<size_t>(c * (kAngleSteps - 1) + 0.5f);
       }
       float z = z0;
       if (kinect) {
         const float sx = static_cast<float>(x) + jitter * rng.Gaussian();
         const float sy = static_cast<float>(y) + jitter * rng.Gaussian();
         z = SampleDepthBilinear(depth, sx, sy);
-        if (z > 0) z = KinectV1Depth(z, rng.Gaussian(), disparity_sigma);
+        if (z > 0) z = KinectV1DepthWith(disparities, levels, z, rng.Gaussian(), disparity_sigma);
       } else if (nguyen) {
-        const float lateral = static_cast<float>(NguyenLateralSigma(theta));
+        const float lateral = lateral_[angle];
         const int sx = NearestIndex(static_cast<float>(x) + lateral * rng.Gaussian(), cols);
         const int sy = NearestIndex(static_cast<float>(y) + lateral * rng.Gaussian(), rows);
         z = depth(sy, sx);
-        if (z > 0) z += static_cast<float>(NguyenAxialSigma(z, theta)) * rng.Gaussian();
+        if (z > 0) {
+          const float d = z - 0.4f, extra = axial_angle_[angle];
+          const float sigma = 0.0012f + 0.0019f * d * d + (extra > 0 ? extra / std::sqrt(z) : 0.0f);
+          z += sigma * rng.Gaussian();
+        }
       }
       if (desc_.dropouts && z > 0) {
         if (z < min_range || z > max_range) z = 0;
-        if (z > 0 && normals && cos_theta < cos_start) {
-          const double p = GrazingDropProbability(desc_, theta);
-          if (p >= 1.0 || rng.Uniform() < p) z = 0;
+        if (z > 0 && normals) {
+          const uint32_t p = drop_[angle];
+          if (p >= 65536u || (p > 0 && rng.Uniform16() < p)) z = 0;
         }
         if (z > 0 && dark > 0) {
           const uint8_t* c = color.ptr<uint8_t>(y) + 3 * x;
@@ -335,7 +367,18 @@ void DepthNoise::Apply(uint64_t frame, const cv::Mat1f& depth, const cv::Mat3f& 
 
 // ---- Colour ----
 
-ColorNoise::ColorNoise(const SensorDesc& desc, double fps) : desc_(desc), fps_(fps) {}
+ColorNoise::ColorNoise(const SensorDesc& desc, double fps) : desc_(desc), fps_(fps) {
+  // Variance in 8-bit units: (sigma_s^2 I + sigma_c^2) * 255^2 with I = v / 255.
+  for (int c = 0; c < 3; ++c) {  // BGR order in the image, r g b in the settings
+    const int rgb = 2 - c;
+    const double s = desc.sigma_signal[rgb], k = desc.sigma_constant[rgb];
+    sigma_[c].resize(kSigmaSteps);
+    for (int i = 0; i < kSigmaSteps; ++i) {
+      const double v = (i + 0.5) * 256.0 / kSigmaSteps;
+      sigma_[c][static_cast<size_t>(i)] = static_cast<float>(std::sqrt(s * s * 255.0 * v + k * k * 255.0 * 255.0));
+    }
+  }
+}
 
 double ColorNoise::Gain(uint64_t frame) const {
   if (desc_.gain_drift <= 0) return 1.0;
@@ -351,24 +394,21 @@ double ColorNoise::Gain(uint64_t frame) const {
 void ColorNoise::Apply(uint64_t frame, const cv::Mat3f& color, cv::Mat* out) const {
   const float gain = static_cast<float>(Gain(frame));
   out->create(color.rows, color.cols, CV_8UC3);
-  // Variances in 8-bit units: (sigma_s^2 I + sigma_c^2) * 255^2 with I = v / 255.
-  float var_signal[3], var_constant[3];
-  for (int c = 0; c < 3; ++c) {  // BGR order in the image, r g b in the settings
-    const int rgb = 2 - c;
-    var_signal[c] = static_cast<float>(desc_.sigma_signal[rgb] * desc_.sigma_signal[rgb] * 255.0);
-    var_constant[c] = static_cast<float>(desc_.sigma_constant[rgb] * desc_.sigma_constant[rgb] * 255.0 * 255.0);
-  }
   const bool noise = desc_.color_noise;
+  constexpr float kStepsPerLevel = kSigmaSteps / 256.0f;
   ParallelRows(color.rows, [&](int y) {
     Rng rng(desc_.seed, frame, kColorStream, static_cast<uint64_t>(y));
     const float* in = color.ptr<float>(y);
     uint8_t* o = out->ptr<uint8_t>(y);
-    for (int i = 0; i < 3 * color.cols; ++i) {
-      const int c = i % 3;
-      float v = in[i] * gain;
-      if (noise) v += std::sqrt(var_signal[c] * std::max(v, 0.0f) + var_constant[c]) * rng.Gaussian();
-      o[i] = cv::saturate_cast<uint8_t>(v);
-    }
+    for (int x = 0; x < color.cols; ++x)
+      for (int c = 0; c < 3; ++c) {
+        float v = in[3 * x + c] * gain;
+        if (noise) {
+          const int step = static_cast<int>(std::clamp(v * kStepsPerLevel, 0.0f, kSigmaSteps - 1.0f));
+          v += sigma_[c][static_cast<size_t>(step)] * rng.Gaussian();
+        }
+        o[3 * x + c] = cv::saturate_cast<uint8_t>(v);
+      }
   });
 }
 

@@ -65,6 +65,11 @@ class DepthNoise {
   PinholeCamera camera_;
   bool active_ = false;
   cv::Mat3f rays_;  // unit viewing direction per pixel (camera frame)
+  // The angle-dependent terms tabulated over cos(theta) in [0, 1] (kAngleSteps entries): the drop
+  // probability (x 65536), sigma_L, and Nguyen's axial angle term before its 1 / sqrt(z).
+  static constexpr int kAngleSteps = 4096;
+  std::vector<uint32_t> drop_;
+  std::vector<float> lateral_, axial_angle_;
 };
 
 // Colour noise and gain for one sequence: `color` CV_32FC3 BGR in [0, 255] (e.g. a motion-blur
@@ -80,6 +85,9 @@ class ColorNoise {
   SensorDesc desc_;
   double fps_;
   mutable std::vector<double> log_gain_;  // prefix sums of the random walk, grown on demand
+  // Per channel (BGR), sigma in 8-bit units at intensity v (0-255), tabulated in 1/8 steps.
+  static constexpr int kSigmaSteps = 2048;
+  std::vector<float> sigma_[3];
 };
 
 // Brown-Conrady distortion of ideal (pinhole) renders into the image of `camera` (with its

@@ -35,10 +35,10 @@ const RenderedFrame& OfficeFrame() {
   return frame;
 }
 
-void DepthModel(benchmark::State& state, const std::string& profile) {
+void DepthModel(benchmark::State& state, const SensorDesc& desc) {
   tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<size_t>(state.range(0)));
   const RenderedFrame& f = OfficeFrame();
-  const DepthNoise noise(SensorProfile(profile), PinholeCamera());
+  const DepthNoise noise(desc, PinholeCamera());
   cv::Mat1f out;
   uint64_t k = 0;
   for (auto _ : state) {
@@ -46,11 +46,18 @@ void DepthModel(benchmark::State& state, const std::string& profile) {
     benchmark::DoNotOptimize(out.data);
   }
 }
-void BM_DepthKinectV1(benchmark::State& state) { DepthModel(state, "depth_noise"); }
+void BM_DepthKinectV1(benchmark::State& state) { DepthModel(state, SensorProfile("depth_noise")); }
 BENCHMARK(BM_DepthKinectV1)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
-void BM_DepthKinectV1WithDropouts(benchmark::State& state) { DepthModel(state, "kinect_v1"); }
+void BM_DepthKinectV1WithDropouts(benchmark::State& state) { DepthModel(state, SensorProfile("kinect_v1")); }
+// The dropouts without the grazing test, which alone needs the normals.
+void BM_DepthKinectV1WithDropoutsNoGrazing(benchmark::State& state) {
+  SensorDesc d = SensorProfile("kinect_v1");
+  d.grazing_start_deg = d.grazing_deg = 90;
+  DepthModel(state, d);
+}
+BENCHMARK(BM_DepthKinectV1WithDropoutsNoGrazing)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_DepthKinectV1WithDropouts)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
-void BM_DepthNguyenWithDropouts(benchmark::State& state) { DepthModel(state, "nguyen"); }
+void BM_DepthNguyenWithDropouts(benchmark::State& state) { DepthModel(state, SensorProfile("nguyen")); }
 BENCHMARK(BM_DepthNguyenWithDropouts)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_ColorNoise(benchmark::State& state) {
