@@ -289,24 +289,28 @@ void DepthNoise::Apply(uint64_t frame, const cv::Mat1f& depth, const cv::Mat3f& 
   if (out->data == depth.data) out->release();
   out->create(rows, cols);
   // Holes at depth discontinuities: both pixels of a jump to a 4-neighbour (both with depth), grown to
-  // edge_radius (for radius 1, tested inline below).
+  // edge_radius.
   const bool edges = desc_.dropouts && desc_.edge_jump > 0;
   const float jump = static_cast<float>(desc_.edge_jump);
-  auto at_jump = [&](int y, int x) {
-    const float z = depth(y, x);
-    if (z <= 0) return false;
-    auto differs = [&](float n) { return n > 0 && std::abs(n - z) > jump; };
-    return (x > 0 && differs(depth(y, x - 1))) || (x + 1 < cols && differs(depth(y, x + 1))) ||
-           (y > 0 && differs(depth(y - 1, x))) || (y + 1 < rows && differs(depth(y + 1, x)));
-  };
   cv::Mat1b holes;
-  if (edges && desc_.edge_radius > 1) {
+  if (edges) {
+    // Each pixel from its own 4 neighbours (a border pixel compares with itself: no jump), branch-free.
     holes.create(rows, cols);
     ParallelRows(rows, [&](int y) {
-      for (int x = 0; x < cols; ++x) holes(y, x) = at_jump(y, x) ? 1 : 0;
+      const float* c = depth[y];
+      const float* up = y > 0 ? depth[y - 1] : c;
+      const float* down = y + 1 < rows ? depth[y + 1] : c;
+      uint8_t* h = holes[y];
+      for (int x = 0; x < cols; ++x) {
+        const float z = c[x], left = c[x > 0 ? x - 1 : x], right = c[x + 1 < cols ? x + 1 : x];
+        auto differs = [&](float n) { return (n > 0) & (std::abs(n - z) > jump); };
+        h[x] = static_cast<uint8_t>((z > 0) & (differs(left) | differs(right) | differs(up[x]) | differs(down[x])));
+      }
     });
-    const int k = 2 * (desc_.edge_radius - 1) + 1;
-    cv::dilate(holes, holes, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(k, k)));
+    if (desc_.edge_radius > 1) {
+      const int k = 2 * (desc_.edge_radius - 1) + 1;
+      cv::dilate(holes, holes, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(k, k)));
+    }
   }
   const bool kinect = desc_.depth_model == "kinect_v1", nguyen = desc_.depth_model == "nguyen";
   const float jitter = static_cast<float>(desc_.lateral_jitter_px);
@@ -315,10 +319,13 @@ void DepthNoise::Apply(uint64_t frame, const cv::Mat1f& depth, const cv::Mat3f& 
   const float* levels = KinectLevelTable().data();
   const float min_range = static_cast<float>(desc_.min_range), max_range = static_cast<float>(desc_.max_range);
   const float dark = static_cast<float>(desc_.dark_threshold * 255.0);
+  const bool dropouts = desc_.dropouts;
   ParallelRows(rows, [&](int y) {
     Rng rng(desc_.seed, frame, kDepthStream, static_cast<uint64_t>(y));
     const float* in = depth[y];
     float* o = (*out)[y];
+    const uint8_t* bgr = dropouts && dark > 0 ? color.ptr<uint8_t>(y) : nullptr;
+    const uint8_t* hole_row = edges ? holes[y] : nullptr;
     for (int x = 0; x < cols; ++x) {
       const float z0 = in[x];
       if (z0 <= 0) {
@@ -348,17 +355,12 @@ void DepthNoise::Apply(uint64_t frame, const cv::Mat1f& depth, const cv::Mat3f& 
           z += sigma * rng.Gaussian();
         }
       }
-      if (desc_.dropouts && z > 0) {
-        if (z < min_range || z > max_range) z = 0;
-        if (z > 0 && normals) {
-          const uint32_t p = drop_[angle];
-          if (p >= 65536u || (p > 0 && rng.Uniform16() < p)) z = 0;
-        }
-        if (z > 0 && dark > 0) {
-          const uint8_t* c = color.ptr<uint8_t>(y) + 3 * x;
-          if (0.114f * c[0] + 0.587f * c[1] + 0.299f * c[2] < dark) z = 0;
-        }
-        if (edges && z > 0 && (holes.empty() ? at_jump(y, x) : holes(y, x) != 0)) z = 0;
+      if (dropouts) {  // evaluated without branches on the (unpredictable) outcomes
+        bool keep = (z >= min_range) & (z <= max_range);
+        if (normals) keep &= rng.Uniform16() >= drop_[angle];  // a probability of 65536 always drops
+        if (dark > 0) keep &= 0.114f * bgr[3 * x] + 0.587f * bgr[3 * x + 1] + 0.299f * bgr[3 * x + 2] >= dark;
+        if (edges) keep &= hole_row[x] == 0;
+        z = keep ? z : 0.0f;
       }
       o[x] = std::max(z, 0.0f);
     }
