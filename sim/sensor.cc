@@ -393,18 +393,19 @@ double ColorNoise::Gain(uint64_t frame) const {
   return std::exp(log_gain_[frame]);
 }
 
-void ColorNoise::Apply(uint64_t frame, const cv::Mat3f& color, cv::Mat* out) const {
+template <typename T>
+void ColorNoise::ApplyTo(uint64_t frame, const cv::Mat& color, cv::Mat* out) const {
   const float gain = static_cast<float>(Gain(frame));
   out->create(color.rows, color.cols, CV_8UC3);
   const bool noise = desc_.color_noise;
   constexpr float kStepsPerLevel = kSigmaSteps / 256.0f;
   ParallelRows(color.rows, [&](int y) {
     Rng rng(desc_.seed, frame, kColorStream, static_cast<uint64_t>(y));
-    const float* in = color.ptr<float>(y);
+    const T* in = color.ptr<T>(y);
     uint8_t* o = out->ptr<uint8_t>(y);
     for (int x = 0; x < color.cols; ++x)
       for (int c = 0; c < 3; ++c) {
-        float v = in[3 * x + c] * gain;
+        float v = static_cast<float>(in[3 * x + c]) * gain;
         if (noise) {
           const int step = static_cast<int>(std::clamp(v * kStepsPerLevel, 0.0f, kSigmaSteps - 1.0f));
           v += sigma_[c][static_cast<size_t>(step)] * rng.Gaussian();
@@ -412,6 +413,13 @@ void ColorNoise::Apply(uint64_t frame, const cv::Mat3f& color, cv::Mat* out) con
         o[3 * x + c] = cv::saturate_cast<uint8_t>(v);
       }
   });
+}
+
+void ColorNoise::Apply(uint64_t frame, const cv::Mat& color, cv::Mat* out) const {
+  DOE_CHECK(color.type() == CV_32FC3 || color.type() == CV_8UC3, "ColorNoise: CV_32FC3 or CV_8UC3 expected");
+  DOE_CHECK(out->data != color.data, "ColorNoise: the output must not share the input's memory");
+  if (color.type() == CV_32FC3) ApplyTo<float>(frame, color, out);
+  else ApplyTo<uint8_t>(frame, color, out);
 }
 
 // ---- Lens distortion ----
@@ -568,8 +576,8 @@ void SensorCapture::Capture(Renderer& renderer, uint64_t frame, double t, double
   // Colour: the temporal average (float) or the clean render, with gain and noise.
   if (color_noise_.active()) {
     if (out->color.data == out->truth.color.data) out->color.release();
-    if (!blur) out->truth.color.convertTo(color_, CV_32FC3);
-    color_noise_.Apply(frame, color_, &out->color);
+    if (blur) color_noise_.Apply(frame, color_, &out->color);
+    else color_noise_.Apply(frame, out->truth.color, &out->color);  // straight from 8 bits
   } else if (blur) {
     if (out->color.data == out->truth.color.data) out->color.release();
     color_.convertTo(out->color, CV_8UC3);

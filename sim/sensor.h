@@ -73,15 +73,18 @@ class DepthNoise {
 };
 
 // Colour noise and gain for one sequence: `color` CV_32FC3 BGR in [0, 255] (e.g. a motion-blur
-// average) to CV_8UC3. Gain(frame) is the drifting exposure gain (1 without drift).
+// average) or CV_8UC3 (the same values give the same bytes) to CV_8UC3. Gain(frame) is the drifting
+// exposure gain (1 without drift).
 class ColorNoise {
  public:
   ColorNoise(const SensorDesc& desc, double fps);
   bool active() const { return desc_.color_noise || desc_.gain_drift > 0; }
   double Gain(uint64_t frame) const;
-  void Apply(uint64_t frame, const cv::Mat3f& color, cv::Mat* out) const;
+  void Apply(uint64_t frame, const cv::Mat& color, cv::Mat* out) const;
 
  private:
+  template <typename T>
+  void ApplyTo(uint64_t frame, const cv::Mat& color, cv::Mat* out) const;
   SensorDesc desc_;
   double fps_;
   mutable std::vector<double> log_gain_;  // prefix sums of the random walk, grown on demand

@@ -76,8 +76,8 @@ void BM_ColorNoise(benchmark::State& state) {
 }
 BENCHMARK(BM_ColorNoise)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-// What the kinect_v1 profile adds to a frame after rendering: depth noise with dropouts, the colour
-// conversion and the colour noise.
+// What the kinect_v1 profile adds to a frame after rendering: depth noise with dropouts and the
+// colour noise (from the 8-bit render).
 void BM_KinectV1ProfileNoise(benchmark::State& state) {
   tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<size_t>(state.range(0)));
   const SensorDesc desc = SensorProfile("kinect_v1");
@@ -85,13 +85,11 @@ void BM_KinectV1ProfileNoise(benchmark::State& state) {
   const ColorNoise color(desc, 30.0);
   const RenderedFrame& f = OfficeFrame();
   cv::Mat1f out_depth;
-  cv::Mat3f color_f;
   cv::Mat out_color;
   uint64_t k = 0;
   for (auto _ : state) {
     depth.Apply(k, f.depth, f.normal, f.color, &out_depth);
-    f.color.convertTo(color_f, CV_32FC3);
-    color.Apply(k++, color_f, &out_color);
+    color.Apply(k++, f.color, &out_color);
     benchmark::DoNotOptimize(out_color.data);
   }
 }

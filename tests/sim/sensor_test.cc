@@ -100,6 +100,13 @@ Stats StatsOf(const cv::Mat1f& depth) {
   return s;
 }
 
+bool Same(const cv::Mat& a, const cv::Mat& b) {
+  if (a.size() != b.size() || a.type() != b.type()) return false;
+  cv::Mat diff;
+  cv::absdiff(a.reshape(1), b.reshape(1), diff);
+  return cv::countNonZero(diff) == 0;
+}
+
 double Phi(double x) { return 0.5 * std::erfc(-x / std::sqrt(2.0)); }
 
 // The Kinect v1 model's output distribution at z, analytically: level k = round(35130 / round(100 z)
@@ -329,6 +336,11 @@ TEST(SensorColor, NoiseVarianceMatchesTheCcdModel) {
       EXPECT_NEAR(measured, model, 0.1 * model) << "channel " << c << " at " << level;
       EXPECT_NEAR(mean[c], level, 0.05);
     }
+    // From 8 bits: the same values give the same bytes.
+    cv::Mat clean8, sensor8;
+    clean.convertTo(clean8, CV_8UC3);
+    noise.Apply(0, clean8, &sensor8);
+    EXPECT_TRUE(Same(sensor8, sensor));
   }
 }
 
@@ -400,13 +412,6 @@ struct Rig {
     return f;
   }
 };
-
-bool Same(const cv::Mat& a, const cv::Mat& b) {
-  if (a.size() != b.size() || a.type() != b.type()) return false;
-  cv::Mat diff;
-  cv::absdiff(a.reshape(1), b.reshape(1), diff);
-  return cv::countNonZero(diff) == 0;
-}
 
 TEST(SensorTemporal, MotionBlurOfAStaticSceneWithAStaticCameraIsTheIdentity) {
   Rig rig;
