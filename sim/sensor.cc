@@ -320,12 +320,16 @@ void DepthNoise::Apply(uint64_t frame, const cv::Mat1f& depth, const cv::Mat3f& 
   const float min_range = static_cast<float>(desc_.min_range), max_range = static_cast<float>(desc_.max_range);
   const float dark = static_cast<float>(desc_.dark_threshold * 255.0);
   const bool dropouts = desc_.dropouts;
-  ParallelRows(rows, [&](int y) {
+  // One row, specialised on the model (0 none, 1 kinect_v1, 2 nguyen), normals and dropouts so that
+  // the per-pixel loop carries no tests of the settings.
+  auto row = [&]<int kModel, bool kNormals, bool kDropouts>(int y) {
     Rng rng(desc_.seed, frame, kDepthStream, static_cast<uint64_t>(y));
     const float* in = depth[y];
     float* o = (*out)[y];
-    const uint8_t* bgr = dropouts && dark > 0 ? color.ptr<uint8_t>(y) : nullptr;
+    const uint8_t* bgr = kDropouts && dark > 0 ? color.ptr<uint8_t>(y) : nullptr;
     const uint8_t* hole_row = edges ? holes[y] : nullptr;
+    const cv::Vec3f* normal_row = kNormals ? normal[y] : nullptr;
+    const cv::Vec3f* ray_row = kNormals ? rays_[y] : nullptr;
     for (int x = 0; x < cols; ++x) {
       const float z0 = in[x];
       if (z0 <= 0) {
@@ -333,18 +337,19 @@ void DepthNoise::Apply(uint64_t frame, const cv::Mat1f& depth, const cv::Mat3f& 
         continue;
       }
       size_t angle = kAngleSteps - 1;  // index of cos(theta) into the angle tables
-      if (normals) {
-        const cv::Vec3f n = normal(y, x), r = rays_(y, x);
+      if constexpr (kNormals) {
+        const cv::Vec3f& n = normal_row[x];
+        const cv::Vec3f& r = ray_row[x];
         const float c = std::min(1.0f, std::abs(n[0] * r[0] + n[1] * r[1] + n[2] * r[2]));
         angle = static_cast<size_t>(c * (kAngleSteps - 1) + 0.5f);
       }
       float z = z0;
-      if (kinect) {
+      if constexpr (kModel == 1) {
         const float sx = static_cast<float>(x) + jitter * rng.Gaussian();
         const float sy = static_cast<float>(y) + jitter * rng.Gaussian();
         z = SampleDepthBilinear(depth, sx, sy);
         if (z > 0) z = KinectV1DepthWith(disparities, levels, z, rng.Gaussian(), disparity_sigma);
-      } else if (nguyen) {
+      } else if constexpr (kModel == 2) {
         const float lateral = lateral_[angle];
         const int sx = NearestIndex(static_cast<float>(x) + lateral * rng.Gaussian(), cols);
         const int sy = NearestIndex(static_cast<float>(y) + lateral * rng.Gaussian(), rows);
@@ -355,16 +360,28 @@ void DepthNoise::Apply(uint64_t frame, const cv::Mat1f& depth, const cv::Mat3f& 
           z += sigma * rng.Gaussian();
         }
       }
-      if (dropouts) {  // evaluated without branches on the (unpredictable) outcomes
+      if constexpr (kDropouts) {  // evaluated without branches on the (unpredictable) outcomes
         bool keep = (z >= min_range) & (z <= max_range);
-        if (normals) keep &= rng.Uniform16() >= drop_[angle];  // a probability of 65536 always drops
-        if (dark > 0) keep &= 0.114f * bgr[3 * x] + 0.587f * bgr[3 * x + 1] + 0.299f * bgr[3 * x + 2] >= dark;
-        if (edges) keep &= hole_row[x] == 0;
+        if constexpr (kNormals) keep &= rng.Uniform16() >= drop_[angle];  // a probability of 65536 always drops
+        if (bgr) keep &= 0.114f * bgr[3 * x] + 0.587f * bgr[3 * x + 1] + 0.299f * bgr[3 * x + 2] >= dark;
+        if (hole_row) keep &= hole_row[x] == 0;
         z = keep ? z : 0.0f;
       }
       o[x] = std::max(z, 0.0f);
     }
-  });
+  };
+  auto run = [&]<int kModel, bool kNormals, bool kDropouts>() {
+    ParallelRows(rows, [&](int y) { row.template operator()<kModel, kNormals, kDropouts>(y); });
+  };
+  auto with_model = [&]<bool kNormals, bool kDropouts>() {
+    if (kinect) run.template operator()<1, kNormals, kDropouts>();
+    else if (nguyen) run.template operator()<2, kNormals, kDropouts>();
+    else run.template operator()<0, kNormals, kDropouts>();
+  };
+  if (normals && dropouts) with_model.template operator()<true, true>();
+  else if (normals) with_model.template operator()<true, false>();
+  else if (dropouts) with_model.template operator()<false, true>();
+  else with_model.template operator()<false, false>();
 }
 
 // ---- Colour ----
