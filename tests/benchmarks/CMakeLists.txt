@@ -20,3 +20,8 @@ add_executable(doe_bench_track track_benchmark.cc)
 target_link_libraries(doe_bench_track PRIVATE doe::sim doe::slam benchmark::benchmark TBB::tbb)
 target_compile_definitions(doe_bench_track PRIVATE DOE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 doe_set_warnings(doe_bench_track)
+
+add_executable(doe_bench_sensor sensor_benchmark.cc)
+target_link_libraries(doe_bench_sensor PRIVATE doe::sim benchmark::benchmark)
+target_compile_definitions(doe_bench_sensor PRIVATE DOE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+doe_set_warnings(doe_bench_sensor)
