@@ -5,6 +5,8 @@
 #include <random>
 #include <string>
 
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 
 #include "core/pose.h"
@@ -37,8 +39,9 @@ class TempDir {
  public:
   TempDir() {
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    // The process id keeps concurrent runs of the suite (two checkouts, two users) apart.
     std::string name = std::string("doe_test_") + (info ? info->test_suite_name() : "x") + "_" +
-                       (info ? info->name() : "y");
+                       (info ? info->name() : "y") + "_" + std::to_string(::getpid());
     for (char& c : name)
       if (c == '/') c = '_';
     path_ = std::filesystem::temp_directory_path() / name;

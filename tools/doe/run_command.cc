@@ -32,8 +32,8 @@ std::atomic<bool> g_run_interrupted{false};
 extern "C" void OnRunInterrupt(int) { g_run_interrupted.store(true); }
 
 struct RunFlags {
-  std::string input, output, variants = "none,semantic,geometric,doe,oracle", size, detector_profile,
-                             tracker = "doe";
+  std::string input, output, variants = "none,semantic,geometric,doe,oracle", size, detector_profile, sensor,
+      tracker = "doe";
   std::optional<int> frames;
   std::optional<uint64_t> seed;
   std::optional<double> theta;
@@ -62,8 +62,8 @@ int RunRun(const RunFlags& flags) {
   const bool is_dataset = std::filesystem::is_directory(flags.input, ec);
   if (!is_dataset && !std::filesystem::is_regular_file(flags.input, ec))
     throw InputError(flags.input + ": neither a scene file nor a dataset folder");
-  if (is_dataset && (flags.seed || !flags.size.empty() || !flags.detector_profile.empty()))
-    throw InputError("--seed, --size and --detector-profile apply to scene files, and " + flags.input +
+  if (is_dataset && (flags.seed || !flags.size.empty() || !flags.detector_profile.empty() || !flags.sensor.empty()))
+    throw InputError("--seed, --size, --detector-profile and --sensor apply to scene files, and " + flags.input +
                      " is a dataset folder");
   const int threads = flags.threads > 0 ? flags.threads : static_cast<int>(tbb::info::default_concurrency());
   std::signal(SIGINT, OnRunInterrupt);
@@ -88,6 +88,7 @@ int RunRun(const RunFlags& flags) {
                          "' (known: yolo-tiny, perfect)");
       scene->detector.profile = flags.detector_profile;
     }
+    if (!flags.sensor.empty()) scene->sensor = sim::SensorProfile(flags.sensor, scene->sensor.seed);
     for (const std::string& w : sim::SceneWarnings(*scene)) std::fprintf(stderr, "doe: warning: %s\n", w.c_str());
   }
   slam::SequenceTrackOptions options;
@@ -165,6 +166,7 @@ Command AddRunCommand(CLI::App& root) {
   app->add_option("--size", flags->size, "scene only: image size WIDTHxHEIGHT (intrinsics scaled)");
   app->add_option("--seed", flags->seed, "scene only: replaces the scene's seed");
   app->add_option("--detector-profile", flags->detector_profile, "scene only: yolo-tiny or perfect");
+  app->add_option("--sensor", flags->sensor, "scene only: sensor profile replacing the scene's (see doe render --help)");
   app->add_option("--theta", flags->theta, "fixed epipolar threshold in pixels (default: the mean D)")
       ->check(CLI::PositiveNumber);
   app->add_option("--tracker", flags->tracker, "doe (default) or opencv-rgbd");
