@@ -49,6 +49,8 @@ class Map {
   MapPoint& AddPoint(MapPoint point);
   KeyFrame* FindKeyFrame(long id);
   MapPoint* FindPoint(long id);
+  const KeyFrame* FindKeyFrame(long id) const { return const_cast<Map*>(this)->FindKeyFrame(id); }
+  const MapPoint* FindPoint(long id) const { return const_cast<Map*>(this)->FindPoint(id); }
   const std::deque<std::unique_ptr<KeyFrame>>& keyframes() const { return keyframes_; }
   size_t point_count() const { return points_.size(); }
   long next_point_id() const { return next_point_id_; }

@@ -104,7 +104,7 @@ bool Tracker::Initialise(const Frame& f, const Pose& camera_from_world) {
 std::vector<long> Tracker::LocalPoints(const std::vector<long>& keyframes) const {
   std::vector<long> points;
   for (long id : keyframes) {
-    const KeyFrame* kf = const_cast<Map&>(map_).FindKeyFrame(id);
+    const KeyFrame* kf = map_.FindKeyFrame(id);
     if (!kf) continue;
     for (long p : kf->points)
       if (p >= 0) points.push_back(p);

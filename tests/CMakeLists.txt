@@ -83,7 +83,7 @@ doe_add_gtest(filter_test
 
 doe_add_gtest(cli_test
   SOURCES tools/eval_cli_test.cc tools/render_cli_test.cc tools/render_osmesa_cli_test.cc tools/filter_cli_test.cc
-          tools/track_cli_test.cc tools/run_cli_test.cc tools/cli_runner.cc
+          tools/track_cli_test.cc tools/run_cli_test.cc tools/sweep_cli_test.cc tools/cli_runner.cc
   DEPS doe::core opencv_imgproc opencv_imgcodecs
   LABELS cli)
 add_dependencies(cli_test doe)
@@ -119,3 +119,10 @@ doe_add_gtest(slam_test
   SOURCES slam/tracker_test.cc
   DEPS doe::slam
   LABELS unit)
+
+# The full-length validation runs: `ctest -L long` (not in tools/run_tests.sh's default run).
+doe_add_gtest(long_validation_test
+  SOURCES tools/long_validation_test.cc tools/cli_runner.cc
+  DEPS doe::core
+  LABELS long)
+add_dependencies(long_validation_test doe)

@@ -27,11 +27,15 @@ std::string Slurp(const std::filesystem::path& p) {
 
 }  // namespace
 
-RunResult RunDoe(const std::vector<std::string>& args) {
+RunResult RunDoe(const std::vector<std::string>& args) { return RunDoeInterrupted(args, 0, ""); }
+
+RunResult RunDoeInterrupted(const std::vector<std::string>& args, double after_seconds, const std::string& signal) {
   static int counter = 0;
   const auto base = std::filesystem::temp_directory_path() /
                     ("doe_cli_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
   std::string command = Quote(DOE_BINARY);
+  if (after_seconds > 0)
+    command = "timeout --preserve-status -s " + signal + " " + std::to_string(after_seconds) + " " + command;
   for (const auto& a : args) command += " " + Quote(a);
   command += " >" + Quote(base.string() + ".out") + " 2>" + Quote(base.string() + ".err") + " </dev/null";
   const int status = std::system(command.c_str());

@@ -13,5 +13,8 @@ struct RunResult {
 
 // Runs DOE_BINARY with `args` (each passed as one argument, shell-quoted).
 RunResult RunDoe(const std::vector<std::string>& args);
+// The same, but sends `signal` (e.g. "INT", "KILL") after `after_seconds` if doe still runs
+// (coreutils' timeout --preserve-status: the exit code is doe's own, or 128 + signal).
+RunResult RunDoeInterrupted(const std::vector<std::string>& args, double after_seconds, const std::string& signal);
 
 }  // namespace doe::testing

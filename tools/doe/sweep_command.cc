@@ -38,7 +38,7 @@ extern "C" void OnSweepSignal(int sig) { g_sweep_signal.store(sig); }
 struct SweepFlags {
   std::string manifest, output;
   int workers = 0;
-  bool quiet = false;
+  bool quiet = false, json = false;
 };
 
 // FNV-1a, 64 bit, as hex: the fingerprint of a job's inputs.
@@ -166,6 +166,7 @@ void Aggregate(const SweepManifest& manifest, const std::vector<SweepJob>& jobs,
     }
   }
   std::ostringstream csv, md;
+  nlohmann::json rows = nlohmann::json::array();
   csv << "scene,override,variant,seeds";
   for (const char* metric : kMetrics) csv << "," << metric << "_mean," << metric << "_std";
   csv << "\n";
@@ -176,6 +177,13 @@ void Aggregate(const SweepManifest& manifest, const std::vector<SweepJob>& jobs,
   for (const Key& key : order) {
     const auto& [scene, override_name, variant] = key;
     auto& stats = table[key];
+    nlohmann::json row = {{"scene", scene}, {"override", override_name}, {"variant", variant},
+                          {"seeds", manifest.seeds.size()}};
+    for (const char* metric : kMetrics) {
+      const Stat& s = stats[metric];
+      row[metric] = s.values.empty() ? nlohmann::json(nullptr) : nlohmann::json{{"mean", s.Mean()}, {"std", s.Std()}, {"n", s.values.size()}};
+    }
+    rows.push_back(row);
     csv << scene << "," << override_name << "," << variant << "," << manifest.seeds.size();
     for (const char* metric : kMetrics) {
       const Stat& s = stats[metric];
@@ -194,6 +202,7 @@ void Aggregate(const SweepManifest& manifest, const std::vector<SweepJob>& jobs,
        << Cell(stats["recall"], 3) << " | " << Cell(stats["f1"], 3) << " | " << Cell(stats["static_kept"], 3) << " | "
        << Cell(stats["static_in_box_kept"], 3) << " | " << Cell(stats["tracked_fraction"], 3) << " |\n";
   }
+  WriteTextFileAtomic(out / "sweep.json", rows.dump(2) + "\n");
   WriteTextFileAtomic(out / "sweep.csv", csv.str());
   WriteTextFileAtomic(out / "sweep.md", md.str());
 }
@@ -215,6 +224,7 @@ int RunSweep(const SweepFlags& flags) {
     if (e.path().filename().string().find(".partial-") != std::string::npos) std::filesystem::remove_all(e.path(), ec);
   std::filesystem::remove(out / "sweep.csv", ec);
   std::filesystem::remove(out / "sweep.md", ec);
+  std::filesystem::remove(out / "sweep.json", ec);
 
   std::vector<size_t> pending;
   std::map<size_t, std::string> fingerprints;
@@ -247,20 +257,22 @@ int RunSweep(const SweepFlags& flags) {
   std::vector<std::string> failed;
   size_t next = 0;
   int finished = 0;
+  bool forwarded = false;
   Progress progress("sweep", static_cast<long>(pending.size()), flags.quiet);
   while (next < pending.size() || !running.empty()) {
     while (g_sweep_signal.load() == 0 && next < pending.size() && static_cast<int>(running.size()) < workers) {
       const size_t i = pending[next++];
       running[Launch(jobs[i], jobs_dir)] = i;
     }
+    // Pass an interruption on to the running jobs once (they remove their partial folders and exit 2).
+    if (const int sig = g_sweep_signal.load(); sig != 0 && !forwarded) {
+      for (const auto& [child, index] : running) ::kill(child, sig);
+      forwarded = true;
+    }
     int status = 0;
     const pid_t pid = ::waitpid(-1, &status, 0);
     if (pid < 0) {
-      if (errno == EINTR) {
-        if (const int sig = g_sweep_signal.load())
-          for (const auto& [child, index] : running) ::kill(child, sig);  // children clean up their partial folders
-        continue;
-      }
+      if (errno == EINTR) continue;
       break;
     }
     auto it = running.find(pid);
@@ -285,6 +297,10 @@ int RunSweep(const SweepFlags& flags) {
                      " jobs failed (no tables written; the others are kept for a rerun); see" + list);
   }
   Aggregate(manifest, jobs, out);
+  if (flags.json) {
+    std::printf("%s", ReadTextFile(out / "sweep.json").c_str());
+    return 0;
+  }
   std::printf("%s\n", ReadTextFile(out / "sweep.md").c_str());
   std::printf("tables: %s/sweep.md, %s/sweep.csv; runs: %s/\n", out.c_str(), out.c_str(), jobs_dir.c_str());
   return 0;
@@ -304,6 +320,7 @@ Command AddSweepCommand(CLI::App& root) {
   app->add_option("--workers", flags->workers, "parallel jobs (default: the manifest's, else all cores)")
       ->check(CLI::Range(1, 256));
   app->add_flag("-q,--quiet", flags->quiet, "no progress on stderr");
+  app->add_flag("--json", flags->json, "print sweep.json (the aggregated rows) instead of the table");
   return {app, [flags] { return RunSweep(*flags); }};
 }
 

@@ -9,6 +9,7 @@
 
 #include "core/camera_yaml.h"
 #include "core/error.h"
+#include "core/text.h"
 #include "core/tum_dataset.h"
 #include "slam/sequence_tracker.h"
 #include "tools/doe/command.h"
@@ -25,7 +26,7 @@ struct TrackFlags {
   std::string dataset, output, variant = "doe", tracker = "doe", detections, detector, camera;
   std::optional<double> theta, depth_scale;
   int frames = 0;
-  bool force = false, quiet = false;
+  bool force = false, quiet = false, json = false;
 };
 
 int RunTrack(const TrackFlags& flags) {
@@ -67,6 +68,10 @@ int RunTrack(const TrackFlags& flags) {
   const slam::SequenceTrackResult r =
       slam::TrackSequence(dataset, options, [&](int done) { progress.Update(done); }, &g_track_interrupted);
   progress.Finish("");
+  if (flags.json) {
+    std::printf("%s", ReadTextFile(std::filesystem::path(flags.output) / "metrics.json").c_str());
+    return 0;
+  }
   std::printf("tracker %s, variant %s: %d frames, %d tracked (%d relocalised, %d re-initialised), %d lost, %d keyframes\n",
               flags.tracker.c_str(), flags.variant.c_str(), r.frames, r.tracked(),
               r.status[static_cast<int>(slam::TrackStatus::kRelocalised)],
@@ -120,6 +125,7 @@ Command AddTrackCommand(CLI::App& root) {
   app->add_option("--frames", flags->frames, "track only the first N frames (0 = all)")->check(CLI::NonNegativeNumber);
   app->add_flag("--force", flags->force, "replace the output folder if it exists");
   app->add_flag("-q,--quiet", flags->quiet, "no progress on stderr");
+  app->add_flag("--json", flags->json, "print metrics.json instead of the summary lines");
   return {app, [flags] { return RunTrack(*flags); }};
 }
 

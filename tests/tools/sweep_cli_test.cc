@@ -1,0 +1,136 @@
+// `doe sweep`: jobs in parallel, aggregation across seeds, resuming (finished jobs with unchanged
+// inputs are skipped, changed ones rerun), an interrupted sweep that resumes cleanly, the lock
+// against a second sweep on the same folder, and manifest errors with file and line.
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "tests/core/test_util.h"
+#include "tests/tools/cli_runner.h"
+
+namespace doe {
+namespace {
+
+using ::testing::HasSubstr;
+using testing::RunDoe;
+
+std::string Slurp(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+void Write(const std::filesystem::path& p, const std::string& text) { std::ofstream(p) << text; }
+
+size_t Lines(const std::string& text) { return static_cast<size_t>(std::count(text.begin(), text.end(), '\n')); }
+
+class SweepCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    for (const char* scene : {"walking_xyz", "office_xyz"})
+      std::filesystem::copy_file(std::string(DOE_SOURCE_DIR) + "/scenes/" + scene + ".yaml",
+                                 dir.path() / (std::string(scene) + ".yaml"));
+    Write(Manifest(), "scenes: [walking_xyz.yaml, office_xyz.yaml]\nvariants: [none, doe, oracle]\nseeds: [1, 2]\n"
+                      "frames: 12\nsize: 160x120\nworkers: 2\n");
+  }
+  std::filesystem::path Manifest() const { return dir.path() / "m.yaml"; }
+  std::filesystem::path Out() const { return dir.path() / "out"; }
+  testing::TempDir dir;
+};
+
+TEST_F(SweepCli, RunsAggregatesAndResumes) {
+  auto r = RunDoe({"sweep", Manifest().string(), "-o", Out().string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("4 jobs (2 scenes x 1 option sets x 2 seeds, 3 variants each): 0 already finished"));
+  const std::string csv = Slurp(Out() / "sweep.csv");
+  EXPECT_EQ(Lines(csv), 1u + 2u * 3u);  // header + scenes x variants
+  EXPECT_THAT(csv, HasSubstr("walking_xyz,default,oracle,2,"));
+  EXPECT_THAT(Slurp(Out() / "sweep.md"), HasSubstr("| walking_xyz | doe |"));
+  for (const char* id : {"walking_xyz__default__s1", "walking_xyz__default__s2", "office_xyz__default__s1"}) {
+    EXPECT_TRUE(std::filesystem::exists(Out() / "jobs" / id / "summary.json")) << id;
+    EXPECT_TRUE(std::filesystem::exists(Out() / "jobs" / (std::string(id) + ".done"))) << id;
+  }
+  // Seeds change the people and the detector's errors: the spread of doe's recall across them is not zero.
+  const size_t row = csv.find("walking_xyz,default,doe,2,");
+  ASSERT_NE(row, std::string::npos);
+  std::vector<std::string> cells;
+  std::stringstream line(csv.substr(row, csv.find('\n', row) - row));
+  for (std::string cell; std::getline(line, cell, ',');) cells.push_back(cell);
+  ASSERT_EQ(cells.size(), 4u + 2u * 9u);
+  EXPECT_GT(std::stod(cells[13]), 0.0);  // recall_std
+  EXPECT_GT(std::stod(cells[12]), 0.3);  // recall_mean
+
+  // Nothing changed: every job is skipped and the tables come out the same.
+  r = RunDoe({"sweep", Manifest().string(), "-o", Out().string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("4 already finished, 0 to run"));
+  EXPECT_EQ(Slurp(Out() / "sweep.csv"), csv);
+
+  // One scene file changed: its two jobs run again.
+  std::ofstream(dir.path() / "office_xyz.yaml", std::ios::app) << "# edited\n";
+  r = RunDoe({"sweep", Manifest().string(), "-o", Out().string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("2 already finished, 2 to run"));
+}
+
+TEST_F(SweepCli, InterruptedSweepLeavesNoFinishedLookingJobAndResumes) {
+  // SIGINT after 2 s: the jobs running then are stopped and cleaned up, no tables are written.
+  auto r = testing::RunDoeInterrupted({"sweep", Manifest().string(), "-o", Out().string(), "--workers", "1"}, 2.0, "INT");
+  ASSERT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("sweep interrupted"));
+  EXPECT_FALSE(std::filesystem::exists(Out() / "sweep.csv"));
+  int done = 0;
+  for (const auto& e : std::filesystem::directory_iterator(Out() / "jobs")) {
+    const std::string name = e.path().filename().string();
+    EXPECT_EQ(name.find(".partial-"), std::string::npos) << name;  // no half-written run left behind
+    if (e.path().extension() == ".done") {
+      ++done;
+      EXPECT_TRUE(std::filesystem::exists(Out() / "jobs" / e.path().stem() / "summary.json")) << name;
+    }
+  }
+  EXPECT_LT(done, 4);
+  r = RunDoe({"sweep", Manifest().string(), "-o", Out().string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.err, HasSubstr(std::to_string(done) + " already finished, " + std::to_string(4 - done) + " to run"));
+  EXPECT_EQ(Lines(Slurp(Out() / "sweep.csv")), 7u);
+}
+
+TEST_F(SweepCli, OutputFolderInUseByAnotherSweep) {
+  std::filesystem::create_directories(Out());
+  const int fd = ::open((Out() / ".sweep.lock").c_str(), O_RDWR | O_CREAT, 0644);
+  ASSERT_GE(fd, 0);
+  ASSERT_EQ(::flock(fd, LOCK_EX | LOCK_NB), 0);
+  const auto r = RunDoe({"sweep", Manifest().string(), "-o", Out().string()});
+  ::close(fd);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.err, HasSubstr("is in use by another sweep"));
+}
+
+TEST_F(SweepCli, ManifestErrorsNameFileAndLine) {
+  Write(Manifest(), "scenes: [walking_xyz.yaml]\nvariants: [none, magic]\n");
+  auto r = RunDoe({"sweep", Manifest().string(), "-o", Out().string()});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.err, HasSubstr("m.yaml:2:"));
+  EXPECT_THAT(r.err, HasSubstr("unknown variant 'magic'"));
+  Write(Manifest(), "scenes: [walking_xyz.yaml, nowhere.yaml]\n");
+  r = RunDoe({"sweep", Manifest().string(), "-o", Out().string()});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.err, HasSubstr("m.yaml:1:"));
+  EXPECT_THAT(r.err, HasSubstr("unknown scene: no file"));
+  Write(Manifest(), "scenes: [walking_xyz.yaml]\nseed: [1]\n");
+  r = RunDoe({"sweep", Manifest().string(), "-o", Out().string()});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.err, HasSubstr("unknown key 'seed' (did you mean 'seeds'?)"));
+  EXPECT_FALSE(std::filesystem::exists(Out() / "jobs"));
+}
+
+}  // namespace
+}  // namespace doe
