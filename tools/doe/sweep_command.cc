@@ -9,6 +9,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstdio>
@@ -165,6 +166,19 @@ void Aggregate(const SweepManifest& manifest, const std::vector<SweepJob>& jobs,
       }
     }
   }
+  // Tables per option set, scenes and variants in manifest order within each.
+  auto rank = [&](const Key& k) {
+    size_t o = 0, sc = 0, v = 0;
+    for (size_t i = 0; i < manifest.overrides.size(); ++i) o = manifest.overrides[i].name == std::get<1>(k) ? i : o;
+    for (size_t i = 0; i < jobs.size(); ++i)
+      if (jobs[i].scene_name == std::get<0>(k)) {
+        sc = i;
+        break;
+      }
+    for (size_t i = 0; i < manifest.variants.size(); ++i) v = manifest.variants[i] == std::get<2>(k) ? i : v;
+    return std::make_tuple(o, sc, v);
+  };
+  std::stable_sort(order.begin(), order.end(), [&](const Key& a, const Key& b) { return rank(a) < rank(b); });
   std::ostringstream csv, md;
   nlohmann::json rows = nlohmann::json::array();
   csv << "scene,override,variant,seeds";
