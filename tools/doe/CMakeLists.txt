@@ -3,6 +3,7 @@ add_executable(doe
   main.cc
   eval_command.cc
   filter_command.cc
+  flags.cc
   progress.cc
   render_command.cc
   track_command.cc

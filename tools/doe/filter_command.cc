@@ -10,6 +10,7 @@
 #include "core/tum_dataset.h"
 #include "filter/sequence_filter.h"
 #include "tools/doe/command.h"
+#include "tools/doe/flags.h"
 #include "tools/doe/progress.h"
 
 namespace doe::cli {
@@ -35,16 +36,8 @@ int RunFilter(const FilterFlags& flags) {
   options.match.mutual = !flags.no_mutual;
   options.output = flags.output;
   options.force = flags.force;
-  if (!flags.detections.empty() && !flags.detector.empty())
-    throw InputError("give either --detections FILE or --detector, not both");
-  if (!flags.detections.empty()) {
-    options.detections = filter::DetectionSource::kFile;
-    options.detections_file = flags.detections;
-  } else if (flags.detector == "hog") {
-    options.detections = filter::DetectionSource::kHog;
-  } else if (flags.detector == "none") {
-    options.detections = filter::DetectionSource::kNone;
-  }
+  options.detections = DetectionSourceFromFlags(flags.detections, flags.detector);
+  options.detections_file = flags.detections;
   if (!flags.overlays.empty()) {
     int every = 0;
     char rest = 0;

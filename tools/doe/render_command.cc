@@ -13,6 +13,7 @@
 #include "sim/scene.h"
 #include "sim/world_builder.h"
 #include "tools/doe/command.h"
+#include "tools/doe/flags.h"
 #include "tools/doe/progress.h"
 
 namespace doe::cli {
@@ -35,12 +36,8 @@ int RunRender(const RenderFlags& flags) {
   sim::SceneDescription scene = sim::ParseSceneFile(flags.scene, flags.seed);
   if (flags.frames) scene.frames = *flags.frames;
   if (!flags.size.empty()) {
-    int w = 0, h = 0;
-    char x = 0, rest = 0;
-    if (std::sscanf(flags.size.c_str(), "%d%c%d%c", &w, &x, &h, &rest) != 3 || (x != 'x' && x != 'X') || w < 1 ||
-        h < 1 || w > 16384 || h > 16384)
-      throw InputError("--size: expected WIDTHxHEIGHT with each in [1, 16384], got '" + flags.size + "'");
-    scene.camera = scene.camera.Resized(w, h);
+    const cv::Size size = ParseImageSize(flags.size, "--size");
+    scene.camera = scene.camera.Resized(size.width, size.height);
   }
   if (!flags.backend.empty()) scene.render.backend = flags.backend;
   if (!flags.sensor.empty()) scene.sensor = sim::SensorProfile(flags.sensor, scene.sensor.seed);

@@ -21,6 +21,7 @@
 #include "sim/world_builder.h"
 #include "slam/sequence_tracker.h"
 #include "tools/doe/command.h"
+#include "tools/doe/flags.h"
 #include "tools/doe/progress.h"
 #include "tools/doe/run_report.h"
 
@@ -75,12 +76,8 @@ int RunRun(const RunFlags& flags) {
     scene = sim::ParseSceneFile(flags.input, flags.seed);
     if (flags.frames) scene->frames = *flags.frames;
     if (!flags.size.empty()) {
-      int w = 0, h = 0;
-      char x = 0, rest = 0;
-      if (std::sscanf(flags.size.c_str(), "%d%c%d%c", &w, &x, &h, &rest) != 3 || (x != 'x' && x != 'X') || w < 1 ||
-          h < 1 || w > 16384 || h > 16384)
-        throw InputError("--size: expected WIDTHxHEIGHT with each in [1, 16384], got '" + flags.size + "'");
-      scene->camera = scene->camera.Resized(w, h);
+      const cv::Size size = ParseImageSize(flags.size, "--size");
+      scene->camera = scene->camera.Resized(size.width, size.height);
     }
     if (!flags.detector_profile.empty()) {
       if (flags.detector_profile != "yolo-tiny" && flags.detector_profile != "perfect")

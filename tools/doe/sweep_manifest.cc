@@ -8,6 +8,7 @@
 #include "filter/dynamic_filter.h"
 #include "sim/scene.h"
 #include "sim/yaml_reader.h"
+#include "tools/doe/flags.h"
 
 namespace doe::cli {
 
@@ -77,13 +78,7 @@ SweepManifest ReadSweepManifest(const std::filesystem::path& path) {
   }
   if (map.Has("frames")) m.frames = static_cast<int>(map.Int("frames", 0, 1, 1000000));
   m.size = map.String("size", "");
-  if (!m.size.empty()) {
-    int w = 0, h = 0;
-    char x = 0, rest = 0;
-    if (std::sscanf(m.size.c_str(), "%d%c%d%c", &w, &x, &h, &rest) != 3 || (x != 'x' && x != 'X') || w < 1 || h < 1 ||
-        w > 16384 || h > 16384)
-      throw InputError(file + ": size: expected WIDTHxHEIGHT, got '" + m.size + "'");
-  }
+  if (!m.size.empty()) ParseImageSize(m.size, file + ": size");
   m.workers = static_cast<int>(map.Int("workers", 0, 0, 256));
   if (const YAML::Node o = map.Node("overrides")) {
     if (!o.IsSequence() || o.size() == 0) throw InputError(sim::WhereIs(file, o) + ": overrides: expected a non-empty list");

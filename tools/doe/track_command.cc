@@ -13,6 +13,7 @@
 #include "core/tum_dataset.h"
 #include "slam/sequence_tracker.h"
 #include "tools/doe/command.h"
+#include "tools/doe/flags.h"
 #include "tools/doe/progress.h"
 
 namespace doe::cli {
@@ -38,16 +39,8 @@ int RunTrack(const TrackFlags& flags) {
   options.force = flags.force;
   options.max_frames = flags.frames;
   options.depth_scale = flags.depth_scale;
-  if (!flags.detections.empty() && !flags.detector.empty())
-    throw InputError("give either --detections FILE or --detector, not both");
-  if (!flags.detections.empty()) {
-    options.detections = filter::DetectionSource::kFile;
-    options.detections_file = flags.detections;
-  } else if (flags.detector == "hog") {
-    options.detections = filter::DetectionSource::kHog;
-  } else if (flags.detector == "none") {
-    options.detections = filter::DetectionSource::kNone;
-  }
+  options.detections = DetectionSourceFromFlags(flags.detections, flags.detector);
+  options.detections_file = flags.detections;
   if (!flags.camera.empty()) {
     if (auto preset = PinholeCamera::Preset(flags.camera)) {
       options.camera = *preset;
