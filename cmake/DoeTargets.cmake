@@ -28,14 +28,3 @@ function(doe_add_library name)
   set_target_properties(${target} PROPERTIES EXPORT_NAME ${name})
   doe_set_warnings(${target})
 endfunction()
-
-# doe_add_placeholder(<name> [DEPS ...]): a layer that a later issue fills; it has no code yet,
-# only its place in the dependency order.
-function(doe_add_placeholder name)
-  cmake_parse_arguments(ARG "" "" "DEPS" ${ARGN})
-  set(target doe_${name})
-  add_library(${target} INTERFACE)
-  add_library(doe::${name} ALIAS ${target})
-  target_include_directories(${target} INTERFACE $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
-  target_link_libraries(${target} INTERFACE ${ARG_DEPS})
-endfunction()
