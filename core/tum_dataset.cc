@@ -16,9 +16,10 @@ std::string FormatStamp(double stamp) {
   return buffer;
 }
 
-std::vector<TumListEntry> ReadTumList(const std::filesystem::path& path) {
+std::vector<TumListEntry> ReadTumList(const std::filesystem::path& path, std::vector<std::string>* warnings) {
   const std::string text = ReadTextFile(path);
   std::vector<TumListEntry> entries;
+  int first_out_of_order = 0;  // line number, 0: none
   for (const TextLine& line : SplitDataLines(text)) {
     if (line.fields.size() != 2) {
       throw InputError(AtLine(path.string(), line.number,
@@ -30,8 +31,12 @@ std::vector<TumListEntry> ReadTumList(const std::filesystem::path& path) {
       throw InputError(AtLine(path.string(), line.number,
                               "timestamp '" + std::string(line.fields[0]) + "' is not a number"));
     }
+    if (!first_out_of_order && !entries.empty() && *stamp < entries.back().stamp) first_out_of_order = line.number;
     entries.push_back({*stamp, std::string(line.fields[1])});
   }
+  if (first_out_of_order && warnings)
+    warnings->push_back(AtLine(path.string(), first_out_of_order,
+                               "timestamps are not in increasing order; the list is used sorted by time"));
   std::stable_sort(entries.begin(), entries.end(),
                    [](const TumListEntry& a, const TumListEntry& b) { return a.stamp < b.stamp; });
   for (size_t k = 1; k < entries.size(); ++k) {
@@ -53,8 +58,8 @@ TumDataset TumDataset::Open(const std::filesystem::path& root) {
     throw InputError(root.string() + ": no such dataset folder");
   TumDataset d;
   d.root_ = root;
-  d.rgb_ = ReadTumList(root / "rgb.txt");
-  d.depth_ = ReadTumList(root / "depth.txt");
+  d.rgb_ = ReadTumList(root / "rgb.txt", &d.warnings_);
+  d.depth_ = ReadTumList(root / "depth.txt", &d.warnings_);
   if (d.rgb_.empty()) throw InputError((root / "rgb.txt").string() + ": lists no images");
   if (d.depth_.empty()) throw InputError((root / "depth.txt").string() + ": lists no images");
 

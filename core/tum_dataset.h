@@ -25,8 +25,9 @@ struct TumListEntry {
 };
 
 // Reads rgb.txt / depth.txt: "timestamp filename" per line (comments and blank lines skipped).
-// Throws InputError with path:line for a malformed line; entries come back sorted by time.
-std::vector<TumListEntry> ReadTumList(const std::filesystem::path& path);
+// Throws InputError with path:line for a malformed line; entries come back sorted by time (a list
+// out of order is sorted, with a warning naming the first line out of order added to `warnings`).
+std::vector<TumListEntry> ReadTumList(const std::filesystem::path& path, std::vector<std::string>* warnings = nullptr);
 std::string FormatTumList(const std::vector<TumListEntry>& entries, const std::string& header_comment);
 
 // "%.6f": the stamp as TUM writes it in file names and lists.

@@ -4,6 +4,7 @@
 // keypoint is a positive.
 #pragma once
 
+#include <cmath>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -13,15 +14,21 @@
 
 namespace doe::filter {
 
+// The ratios below are NaN when undefined (0/0: no keypoint removed for precision, no moving keypoint
+// for recall, no static keypoint in a box for StaticInBoxKept): reports print them as "-", JSON as null,
+// rather than a 0 that would read as a measured failure.
+inline double Ratio(long num, long den) { return den > 0 ? static_cast<double>(num) / static_cast<double>(den) : NAN; }
+
 struct Confusion {
   long tp = 0;  // truly moving, removed
   long fp = 0;  // truly static, removed
   long fn = 0;  // truly moving, kept
   long tn = 0;  // truly static, kept
-  double Precision() const { return tp + fp > 0 ? static_cast<double>(tp) / static_cast<double>(tp + fp) : 0.0; }
-  double Recall() const { return tp + fn > 0 ? static_cast<double>(tp) / static_cast<double>(tp + fn) : 0.0; }
+  double Precision() const { return Ratio(tp, tp + fp); }
+  double Recall() const { return Ratio(tp, tp + fn); }
   double F1() const {
     const double p = Precision(), r = Recall();
+    if (!std::isfinite(p) || !std::isfinite(r)) return NAN;
     return p + r > 0 ? 2 * p * r / (p + r) : 0.0;
   }
   void Add(const Confusion& o) { tp += o.tp, fp += o.fp, fn += o.fn, tn += o.tn; }
@@ -32,10 +39,8 @@ struct Evaluation {
   Confusion dynamic_instance;   // truth: the pixel belongs to a dynamic object
   long static_total = 0, static_kept = 0;              // truly static (not moving) keypoints, and kept
   long static_in_box_total = 0, static_in_box_kept = 0;  // ... of them inside a detector box
-  double StaticKept() const { return static_total ? static_cast<double>(static_kept) / static_total : 0.0; }
-  double StaticInBoxKept() const {
-    return static_in_box_total ? static_cast<double>(static_in_box_kept) / static_in_box_total : 0.0;
-  }
+  double StaticKept() const { return Ratio(static_kept, static_total); }
+  double StaticInBoxKept() const { return Ratio(static_in_box_kept, static_in_box_total); }
   void Add(const Evaluation& o);
 };
 

@@ -273,7 +273,11 @@ void FinishVariant(VariantState& v, const TumDataset& dataset, const SequenceTra
   WriteTumTrajectory(v.folder.path() / "trajectory.txt", v.trajectory,
                      std::string("doe track: tracker ") + TrackerKindName(options.kind) + ", variant " +
                          filter::VariantName(result.variant) + ", world_from_camera");
-  if (dataset.groundtruth() && !dataset.groundtruth()->empty()) {
+  if (result.tracked() == 0) {
+    // Every pose is the starting one held through lost frames: an ATE of it would be a number about
+    // the ground truth's motion, not about tracking.
+    result.evaluation_note = "no frame was tracked (all " + std::to_string(result.frames) + " lost): no trajectory error";
+  } else if (dataset.groundtruth() && !dataset.groundtruth()->empty()) {
     try {
       result.ate = ComputeAte(*dataset.groundtruth(), v.trajectory);
     } catch (const InputError& e) {
@@ -293,7 +297,7 @@ void FinishVariant(VariantState& v, const TumDataset& dataset, const SequenceTra
   nlohmann::json metrics = {
       {"variant", filter::VariantName(result.variant)},
       {"tracker", TrackerKindName(options.kind)},
-      {"dataset", dataset.root().string()},
+      {"dataset", options.dataset_name.empty() ? dataset.root().string() : options.dataset_name.string()},
       {"frames", result.frames},
       {"frames_tracked", result.tracked()},
       {"frames_lost", result.status[static_cast<int>(TrackStatus::kLost)]},
@@ -362,10 +366,16 @@ std::vector<SequenceTrackResult> TrackSequenceVariants(const TumDataset& dataset
       throw InputError(dataset.root().string() + ": the oracle variant needs the simulator's moving masks (moving/)");
 
   std::vector<std::unique_ptr<VariantState>> states;
+  // Paths inside the dataset folder, named as options.dataset_name says.
+  const auto named = [&](const std::string& s) {
+    const std::string root = dataset.root().string();
+    if (options.dataset_name.empty() || s.compare(0, root.size(), root) != 0) return s;
+    return options.dataset_name.string() + s.substr(root.size());
+  };
   for (const VariantRun& run : runs) {
     states.push_back(std::make_unique<VariantState>(options, run, camera));
-    states.back()->result.camera_source = camera_source;
-    states.back()->result.detections = boxes.description();
+    states.back()->result.camera_source = named(camera_source);
+    states.back()->result.detections = named(boxes.description());
     states.back()->result.has_ground_truth_masks = has_masks;
   }
   const bool need_features = options.kind == TrackerKind::kDoe;

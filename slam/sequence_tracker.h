@@ -51,6 +51,9 @@ struct SequenceTrackOptions {
   int threads = 1;                    // variants run side by side on this many threads (results do not depend on it)
   std::filesystem::path output;
   bool force = false;
+  // How metrics.json names the dataset and the files in it (empty: by the dataset's own path); `doe
+  // run SCENE` tracks a dataset in its unfinished output folder and reports it where it will be.
+  std::filesystem::path dataset_name;
   void Check() const;  // throws InputError
 };
 

@@ -11,6 +11,7 @@
 #include "filter/sequence_filter.h"
 #include "tools/doe/command.h"
 #include "tools/doe/flags.h"
+#include "tools/doe/number_format.h"
 #include "tools/doe/progress.h"
 
 namespace doe::cli {
@@ -61,10 +62,11 @@ int RunFilter(const FilterFlags& flags) {
               r.keypoints, r.removed, r.detections.c_str());
   if (r.has_ground_truth) {
     const filter::Confusion& c = r.total.moving;
-    std::printf("  moving features: precision %.3f  recall %.3f  F1 %.3f  (TP %ld FP %ld FN %ld TN %ld)\n",
-                c.Precision(), c.Recall(), c.F1(), c.tp, c.fp, c.fn, c.tn);
-    std::printf("  static features kept %.3f, static features inside boxes kept %.3f\n", r.total.StaticKept(),
-                r.total.StaticInBoxKept());
+    std::printf("  moving features: precision %s  recall %s  F1 %s  (TP %ld FP %ld FN %ld TN %ld)\n",
+                Fixed(c.Precision(), 3).c_str(), Fixed(c.Recall(), 3).c_str(), Fixed(c.F1(), 3).c_str(), c.tp, c.fp,
+                c.fn, c.tn);
+    std::printf("  static features kept %s, static features inside boxes kept %s\n",
+                Fixed(r.total.StaticKept(), 3).c_str(), Fixed(r.total.StaticInBoxKept(), 3).c_str());
   }
   std::printf("  ms per frame: ORB %.2f, matching %.2f, filter %.2f; degenerate frames: %d too few matches, "
               "%d homography\n",

@@ -15,6 +15,7 @@
 
 #include "core/error.h"
 #include "core/output_folder.h"
+#include "core/text.h"
 #include "core/tum_dataset.h"
 #include "sim/render_dataset.h"
 #include "sim/scene.h"
@@ -104,6 +105,7 @@ int RunRun(const RunFlags& flags) {
   OutputFolder folder(flags.output, flags.force);
   RunSummary run;
   run.source = flags.input;
+  run.output = flags.output;
   run.rendered = !is_dataset;
   std::filesystem::path dataset_path = flags.input;
   if (scene) {
@@ -120,6 +122,7 @@ int RunRun(const RunFlags& flags) {
   const TumDataset dataset = TumDataset::Open(dataset_path);
   for (const std::string& w : dataset.warnings()) std::fprintf(stderr, "doe: warning: %s\n", w.c_str());
   run.dataset = scene ? std::filesystem::path(flags.output) / "dataset" : dataset_path;
+  if (scene) options.dataset_name = run.dataset;
   std::vector<slam::VariantRun> runs;
   for (filter::Variant v : variants) runs.push_back({v, folder.path() / filter::VariantName(v)});
   const long total = options.max_frames > 0 ? std::min<long>(options.max_frames, static_cast<long>(dataset.size()))
@@ -135,7 +138,8 @@ int RunRun(const RunFlags& flags) {
   WriteRunReport(run, dataset, folder.path());
   folder.Commit();
   if (flags.json) {
-    std::printf("%s\n", SummaryJson(run).dump(2).c_str());
+    // What was committed, not recomputed: the variants' working folders are gone by now.
+    std::printf("%s", ReadTextFile(std::filesystem::path(flags.output) / "summary.json").c_str());
   } else {
     std::printf("%s\n", SummaryMarkdown(run).c_str());
     std::printf("report: %s/report.html (summary.json, summary.md; per variant: trajectory.txt, frames.csv, "

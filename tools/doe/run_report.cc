@@ -10,6 +10,7 @@
 
 #include "core/error.h"
 #include "core/text.h"
+#include "tools/doe/number_format.h"
 #include "tools/doe/svg_plot.h"
 
 namespace doe::cli {
@@ -27,12 +28,6 @@ const char* VariantColour(filter::Variant v) {
   return "#000000";
 }
 
-std::string Fixed(double v, int decimals) {
-  if (!std::isfinite(v)) return "-";
-  char buf[32];
-  std::snprintf(buf, sizeof(buf), "%.*f", decimals, v);
-  return buf;
-}
 
 std::string Percent(double v) {
   if (!std::isfinite(v)) return "-";
@@ -108,7 +103,7 @@ nlohmann::json SummaryJson(const RunSummary& run) {
   const slam::SequenceTrackResult* none = Baseline(run);
   for (const auto& r : run.results) {
     nlohmann::json m = nlohmann::json::parse(ReadTextFile(r.output / "metrics.json"));
-    m["results"] = r.output.string();
+    m["results"] = (run.output / filter::VariantName(r.variant)).string();
     if (none && r.ate && none->ate) {
       m["ate_improvement_percent"] = ImprovementPercent(AteRmse(*none), AteRmse(r));
       m["rpe_translation_improvement_percent"] = ImprovementPercent(RpeT(*none), RpeT(r));
@@ -141,9 +136,8 @@ std::string SummaryMarkdown(const RunSummary& run) {
     o << "|---|---|---|---|---|---|---|\n";
     for (const auto& r : run.results) {
       const filter::Confusion& c = r.filter_total.moving;
-      const bool removes = c.tp + c.fp > 0;
-      o << "| " << filter::VariantName(r.variant) << " | " << (removes ? Fixed(c.Precision(), 3) : "-") << " | "
-        << Fixed(c.Recall(), 3) << " | " << (removes ? Fixed(c.F1(), 3) : "-") << " | "
+      o << "| " << filter::VariantName(r.variant) << " | " << Fixed(c.Precision(), 3) << " | "
+        << Fixed(c.Recall(), 3) << " | " << Fixed(c.F1(), 3) << " | "
         << Fixed(r.filter_total.StaticKept(), 3) << " | " << Fixed(r.filter_total.StaticInBoxKept(), 3) << " | "
         << Fixed(static_cast<double>(r.removed) / std::max(1, r.frames), 1) << " |\n";
     }
@@ -227,8 +221,7 @@ std::string ReportHtml(const RunSummary& run, const TumDataset& dataset) {
     for (const auto& r : run.results) {
       const filter::Confusion& c = r.filter_total.moving;
       groups.push_back(filter::VariantName(r.variant));
-      const bool removes = c.tp + c.fp > 0;
-      values.push_back({removes ? c.Precision() : NAN, c.Recall(), removes ? c.F1() : NAN, r.filter_total.StaticKept()});
+      values.push_back({c.Precision(), c.Recall(), c.F1(), r.filter_total.StaticKept()});
     }
     h << "<h2 id=\"precision-recall\">Precision and recall of the removal</h2>\n"
       << SvgBarChart("Removal of moving features", groups, {"precision", "recall", "F1", "static kept"},

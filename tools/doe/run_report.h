@@ -19,6 +19,7 @@ namespace doe::cli {
 struct RunSummary {
   std::string source;                 // the scene file or dataset given
   std::filesystem::path dataset;      // the dataset tracked
+  std::filesystem::path output;       // the run's folder once committed (the variants' folders are inside)
   bool rendered = false;
   double render_seconds = 0, track_seconds = 0;
   std::vector<slam::SequenceTrackResult> results;  // one per variant, folders committed

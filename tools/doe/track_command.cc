@@ -14,6 +14,7 @@
 #include "slam/sequence_tracker.h"
 #include "tools/doe/command.h"
 #include "tools/doe/flags.h"
+#include "tools/doe/number_format.h"
 #include "tools/doe/progress.h"
 
 namespace doe::cli {
@@ -81,8 +82,8 @@ int RunTrack(const TrackFlags& flags) {
   }
   if (r.has_ground_truth_masks && options.kind == slam::TrackerKind::kDoe) {
     const filter::Confusion& c = r.filter_total.moving;
-    std::printf("  filter: precision %.3f recall %.3f of moving features, static kept %.3f\n", c.Precision(),
-                c.Recall(), r.filter_total.StaticKept());
+    std::printf("  filter: precision %s recall %s of moving features, static kept %s\n", Fixed(c.Precision(), 3).c_str(),
+                Fixed(c.Recall(), 3).c_str(), Fixed(r.filter_total.StaticKept(), 3).c_str());
   }
   std::printf("  ms per frame: filter %.2f (ORB %.2f, matching %.2f, decisions %.2f), track %.2f, total %.2f\n",
               r.ms_orb + r.ms_match + r.ms_filter, r.ms_orb, r.ms_match, r.ms_filter, r.ms_track, r.ms_total);
