@@ -18,14 +18,14 @@ std::string Quote(const std::string& s) {
   return out + "'";
 }
 
+}  // namespace
+
 std::string Slurp(const std::filesystem::path& p) {
-  std::ifstream in(p);
+  std::ifstream in(p, std::ios::binary);
   std::stringstream ss;
   ss << in.rdbuf();
   return ss.str();
 }
-
-}  // namespace
 
 RunResult RunDoe(const std::vector<std::string>& args) { return RunDoeInterrupted(args, 0, ""); }
 

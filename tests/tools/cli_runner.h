@@ -1,6 +1,7 @@
 // Runs the built `doe` binary as a user would, capturing exit code, stdout and stderr.
 #pragma once
 
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -16,5 +17,8 @@ RunResult RunDoe(const std::vector<std::string>& args);
 // The same, but sends `signal` (e.g. "INT", "KILL") after `after_seconds` if doe still runs
 // (coreutils' timeout --preserve-status: the exit code is doe's own, or 128 + signal).
 RunResult RunDoeInterrupted(const std::vector<std::string>& args, double after_seconds, const std::string& signal);
+
+// The whole content of a file ("" when it cannot be read).
+std::string Slurp(const std::filesystem::path& p);
 
 }  // namespace doe::testing

@@ -20,13 +20,7 @@ namespace {
 
 using ::testing::HasSubstr;
 using testing::RunDoe;
-
-std::string Slurp(const std::filesystem::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using testing::Slurp;
 
 // One rendered dataset shared by the tests of a process (rendered on first use, removed at exit).
 struct RenderedWalking {

@@ -23,15 +23,9 @@ namespace {
 
 using ::testing::HasSubstr;
 using testing::RunDoe;
+using testing::Slurp;
 
 const std::string kScenes = std::string(DOE_SOURCE_DIR) + "/scenes/";
-
-std::string Slurp(const std::filesystem::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 size_t EntriesIn(const std::filesystem::path& folder) {
   size_t n = 0;

@@ -20,17 +20,11 @@ namespace {
 
 using ::testing::HasSubstr;
 using testing::RunDoe;
+using testing::Slurp;
 
 const std::string kScenes = std::string(DOE_SOURCE_DIR) + "/scenes/";
 
 #ifdef DOE_HAVE_OSMESA
-
-std::string Slurp(const std::filesystem::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 std::set<std::string> Files(const std::filesystem::path& root) {
   std::set<std::string> files;

@@ -19,13 +19,7 @@ namespace {
 
 using ::testing::HasSubstr;
 using testing::RunDoe;
-
-std::string Slurp(const std::filesystem::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using testing::Slurp;
 
 size_t Count(const std::string& text, const std::string& what) {
   size_t n = 0;

@@ -20,13 +20,7 @@ namespace {
 
 using ::testing::HasSubstr;
 using testing::RunDoe;
-
-std::string Slurp(const std::filesystem::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using testing::Slurp;
 
 void Write(const std::filesystem::path& p, const std::string& text) { std::ofstream(p) << text; }
 
