@@ -6,6 +6,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "core/error.h"
+#include "core/text.h"
 
 namespace doe {
 
@@ -64,7 +65,7 @@ void WriteImage(const std::filesystem::path& path, const cv::Mat& image, const s
   } catch (const cv::Exception& e) {
     throw InputError(path.string() + ": cannot write image: " + e.what());
   }
-  if (!ok) throw InputError(path.string() + ": cannot write image (is the folder writable?)");
+  if (!ok) throw InputError(path.string() + ": cannot write image: " + WriteFailureReason(path));
 }
 
 void WriteDepthImage(const std::filesystem::path& path, const cv::Mat1f& depth, double scale,

@@ -1,6 +1,8 @@
 // An output folder that appears only when complete: work goes into a hidden ".NAME.partial-PID"
 // folder beside it, renamed into place by Commit(); destroyed without Commit() (an error, an
-// interrupt) the partial folder is removed, so nothing that looks complete is left behind.
+// interrupt) the partial folder is removed, so nothing that looks complete is left behind. A process
+// killed outright (SIGKILL) leaves its partial folder; the next OutputFolder for the same path removes
+// it once that process is gone.
 #pragma once
 
 #include <filesystem>

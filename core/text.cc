@@ -1,6 +1,8 @@
 #include "core/text.h"
 
+#include <cerrno>
 #include <charconv>
+#include <cstring>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
@@ -68,19 +70,33 @@ std::optional<double> ParseDouble(std::string_view field) {
   return value;
 }
 
+std::string WriteFailureReason(const std::filesystem::path& path) {
+  const int error = errno;
+  const std::filesystem::path folder = path.has_parent_path() ? path.parent_path() : ".";
+  std::error_code ec;
+  if (!std::filesystem::is_directory(folder, ec)) return "the folder " + folder.string() + " does not exist";
+  const std::filesystem::space_info space = std::filesystem::space(folder, ec);
+  // Below 1 MB free counts as full: a failed PNG or text write needs more than what is left.
+  if (error == ENOSPC || error == EDQUOT || (!ec && space.available < (1u << 20)))
+    return "no space left on the device (" + std::to_string(ec ? 0 : space.available / 1024) + " kB free)";
+  if (::access(folder.c_str(), W_OK) != 0) return "the folder " + folder.string() + " is not writable";
+  return error ? std::strerror(error) : "unknown reason";
+}
+
 void WriteTextFileAtomic(const std::filesystem::path& path, std::string_view content) {
   const std::filesystem::path folder = path.has_parent_path() ? path.parent_path() : ".";
   const std::filesystem::path temporary =
       folder / ("." + path.filename().string() + ".tmp" + std::to_string(::getpid()));
   {
     std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
-    if (!out) throw InputError(path.string() + ": cannot write (is the folder writable?)");
+    if (!out) throw InputError(path.string() + ": cannot write: " + WriteFailureReason(temporary));
     out.write(content.data(), static_cast<std::streamsize>(content.size()));
     out.flush();
     if (!out) {
+      const std::string reason = WriteFailureReason(temporary);
       std::error_code ignored;
       std::filesystem::remove(temporary, ignored);
-      throw InputError(path.string() + ": write failed (disk full?)");
+      throw InputError(path.string() + ": write failed: " + reason);
     }
   }
   std::error_code ec;

@@ -27,6 +27,11 @@ std::vector<TextLine> SplitDataLines(std::string_view text);
 // not a number or has trailing characters.
 std::optional<double> ParseDouble(std::string_view field);
 
+// Why writing `path` failed, for a message: "no space left on the device (12 kB free)", "the folder
+// ... is not writable", "the folder ... does not exist", or the system's reason. Call right after the
+// failure (it reads errno).
+std::string WriteFailureReason(const std::filesystem::path& path);
+
 // Writes `content` to `path` through a temporary file in the same folder and a rename, so a reader
 // never sees a half-written file. Throws InputError if the folder is not writable.
 void WriteTextFileAtomic(const std::filesystem::path& path, std::string_view content);

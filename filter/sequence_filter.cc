@@ -130,7 +130,8 @@ SequenceFilterResult FilterSequence(const TumDataset& dataset, const SequenceFil
   }
   csv.close();
   frames_csv.close();
-  if (!csv || !frames_csv) throw InputError(partial.string() + ": writing the CSV files failed (disk full?)");
+  if (!csv || !frames_csv)
+    throw InputError(partial.string() + ": writing the CSV files failed: " + WriteFailureReason(partial / "features.csv"));
   const double n = std::max(1, result.frames);
   result.ms_orb = ms_orb / n, result.ms_match = ms_match / n, result.ms_filter = ms_filter / n;
 

@@ -265,7 +265,9 @@ void FinishVariant(VariantState& v, const TumDataset& dataset, const SequenceTra
                    double ms_shared_orb, double ms_shared_match, double ms_shared_io) {
   SequenceTrackResult& result = v.result;
   v.csv.close();
-  if (!v.csv) throw InputError(v.folder.path().string() + ": writing frames.csv failed (disk full?)");
+  if (!v.csv)
+    throw InputError((v.folder.path() / "frames.csv").string() + ": write failed: " +
+                     WriteFailureReason(v.folder.path() / "frames.csv"));
   const double n = std::max(1, result.frames);
   result.ms_orb = ms_shared_orb, result.ms_match = ms_shared_match;
   result.ms_filter = v.ms_filter / n, result.ms_track = v.ms_track / n;

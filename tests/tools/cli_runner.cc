@@ -27,15 +27,18 @@ std::string Slurp(const std::filesystem::path& p) {
   return ss.str();
 }
 
-RunResult RunDoe(const std::vector<std::string>& args) { return RunDoeInterrupted(args, 0, ""); }
+RunResult RunDoe(const std::vector<std::string>& args) { return RunDoeUnder("", args); }
 
 RunResult RunDoeInterrupted(const std::vector<std::string>& args, double after_seconds, const std::string& signal) {
+  return RunDoeUnder(after_seconds > 0 ? "timeout --preserve-status -s " + signal + " " + std::to_string(after_seconds) : "",
+                     args);
+}
+
+RunResult RunDoeUnder(const std::string& prefix, const std::vector<std::string>& args) {
   static int counter = 0;
   const auto base = std::filesystem::temp_directory_path() /
                     ("doe_cli_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
-  std::string command = Quote(DOE_BINARY);
-  if (after_seconds > 0)
-    command = "timeout --preserve-status -s " + signal + " " + std::to_string(after_seconds) + " " + command;
+  std::string command = prefix.empty() ? Quote(DOE_BINARY) : prefix + " " + Quote(DOE_BINARY);
   for (const auto& a : args) command += " " + Quote(a);
   command += " >" + Quote(base.string() + ".out") + " 2>" + Quote(base.string() + ".err") + " </dev/null";
   const int status = std::system(command.c_str());

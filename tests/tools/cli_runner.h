@@ -18,6 +18,10 @@ RunResult RunDoe(const std::vector<std::string>& args);
 // (coreutils' timeout --preserve-status: the exit code is doe's own, or 128 + signal).
 RunResult RunDoeInterrupted(const std::vector<std::string>& args, double after_seconds, const std::string& signal);
 
+// Runs `PREFIX DOE_BINARY args...` through sh: PREFIX is a command that runs the rest (e.g. "nice",
+// or "unshare -m sh -c '...; exec \"$0\" \"$@\"'").
+RunResult RunDoeUnder(const std::string& prefix, const std::vector<std::string>& args);
+
 // The whole content of a file ("" when it cannot be read).
 std::string Slurp(const std::filesystem::path& p);
 

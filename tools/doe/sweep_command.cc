@@ -6,6 +6,7 @@
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/file.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -90,9 +91,14 @@ pid_t Launch(const SweepJob& job, const std::filesystem::path& jobs_dir) {
                                    "--threads", "1", "--overlays", "0", "-q"};
   args.insert(args.end(), job.run_arguments.begin(), job.run_arguments.end());
   const std::string log = (jobs_dir / (job.id + ".log")).string();
+  const pid_t parent = ::getpid();
   const pid_t pid = ::fork();
   if (pid < 0) throw InputError(std::string("cannot start a job: fork failed: ") + std::strerror(errno));
   if (pid == 0) {
+    // A job outlives a sweep killed outright only to race the rerun for its folder: it gets SIGINT
+    // (its own clean stop) when the sweep dies; if the sweep died before this line, stop now.
+    ::prctl(PR_SET_PDEATHSIG, SIGINT);
+    if (::getppid() != parent) ::_exit(130);
     const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     if (fd >= 0) {
       ::dup2(fd, 1);
