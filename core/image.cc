@@ -1,6 +1,8 @@
 #include "core/image.h"
 
 #include <cmath>
+#include <cstring>
+#include <fstream>
 #include <system_error>
 
 #include <opencv2/imgcodecs.hpp>
@@ -30,11 +32,30 @@ cv::Mat DepthToPngValues(const cv::Mat1f& depth, double scale) {
   return values;
 }
 
+void CheckImageFile(const std::filesystem::path& path) {
+  CheckFileSize(path, kMaxImageFileBytes, "an image");
+  // PNG: 8-byte signature, then the IHDR chunk (length, "IHDR", width, height as big-endian uint32).
+  unsigned char head[24] = {0};
+  std::ifstream in(path, std::ios::binary);
+  in.read(reinterpret_cast<char*>(head), sizeof(head));
+  static const unsigned char kPng[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  if (in.gcount() < 24 || std::memcmp(head, kPng, 8) != 0 || std::memcmp(head + 12, "IHDR", 4) != 0) return;
+  const auto be32 = [](const unsigned char* p) {
+    return (uint32_t{p[0]} << 24) | (uint32_t{p[1]} << 16) | (uint32_t{p[2]} << 8) | uint32_t{p[3]};
+  };
+  const uint32_t width = be32(head + 16), height = be32(head + 20);
+  if (width == 0 || height == 0 || width > static_cast<uint32_t>(kMaxImageSide) ||
+      height > static_cast<uint32_t>(kMaxImageSide))
+    throw InputError(path.string() + ": the PNG header says " + std::to_string(width) + "x" + std::to_string(height) +
+                     "; images up to " + std::to_string(kMaxImageSide) + " pixels per side are accepted");
+}
+
 namespace {
 
 cv::Mat ReadImageOrThrow(const std::filesystem::path& path, int flags) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) throw InputError(path.string() + ": no such image");
+  CheckImageFile(path);
   cv::Mat image;
   try {
     image = cv::imread(path.string(), flags);

@@ -3,6 +3,7 @@
 // a 16-bit PNG holding metres x scale (TUM: 5000, so one unit is 0.2 mm).
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
 #include <vector>
 
@@ -27,6 +28,13 @@ cv::Mat1f DepthFromPngValues(const cv::Mat& values, double scale = kTumDepthScal
 cv::Mat DepthToPngValues(const cv::Mat1f& depth, double scale = kTumDepthScale);
 
 // Readers throw InputError naming the path for a missing, corrupt or wrongly typed image.
+// Images wider or taller than this, or files above kMaxImageFileBytes, are refused before decoding
+// (from the PNG header; OpenCV's own 2^30-pixel limit covers the other formats).
+inline constexpr int kMaxImageSide = 16384;
+inline constexpr uintmax_t kMaxImageFileBytes = uintmax_t{512} << 20;
+// Throws InputError naming the file when it is too large to decode (see above).
+void CheckImageFile(const std::filesystem::path& path);
+
 cv::Mat ReadColorImage(const std::filesystem::path& path);
 cv::Mat1f ReadDepthImage(const std::filesystem::path& path, double scale = kTumDepthScale);
 

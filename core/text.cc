@@ -3,6 +3,7 @@
 #include <cerrno>
 #include <charconv>
 #include <cstring>
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
@@ -14,11 +15,32 @@
 
 namespace doe {
 
-std::string ReadTextFile(const std::filesystem::path& path) {
+namespace {
+
+std::string Bytes(uintmax_t n) {
+  char buf[32];
+  if (n >= (uintmax_t{1} << 30)) std::snprintf(buf, sizeof(buf), "%.1f GB", static_cast<double>(n) / (1 << 30));
+  else if (n >= (uintmax_t{1} << 20)) std::snprintf(buf, sizeof(buf), "%.1f MB", static_cast<double>(n) / (1 << 20));
+  else std::snprintf(buf, sizeof(buf), "%ju bytes", n);
+  return buf;
+}
+
+}  // namespace
+
+void CheckFileSize(const std::filesystem::path& path, uintmax_t max_bytes, const std::string& what) {
+  std::error_code ec;
+  const uintmax_t size = std::filesystem::file_size(path, ec);
+  if (!ec && size > max_bytes)
+    throw InputError(path.string() + ": " + Bytes(size) + ", more than the " + Bytes(max_bytes) + " accepted for " +
+                     what);
+}
+
+std::string ReadTextFile(const std::filesystem::path& path, uintmax_t max_bytes) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) throw InputError(path.string() + ": no such file");
   if (std::filesystem::is_directory(path, ec))
     throw InputError(path.string() + ": is a folder, expected a file");
+  CheckFileSize(path, max_bytes, "a text input");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path.string() + ": cannot open for reading");
   std::ostringstream buffer;

@@ -3,6 +3,7 @@
 // is '#' is a comment, fields are separated by spaces, tabs or commas, blank lines are ignored.
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -17,8 +18,17 @@ struct TextLine {
   std::vector<std::string_view> fields;
 };
 
-// Reads a whole file. Throws InputError naming the path if it is missing or unreadable.
-std::string ReadTextFile(const std::filesystem::path& path);
+// Throws InputError "<path>: 2.0 GB, more than the 1.0 GB accepted for <what>" when the file is larger
+// than `max_bytes`: checked before anything is read or allocated.
+void CheckFileSize(const std::filesystem::path& path, uintmax_t max_bytes, const std::string& what);
+
+// Text inputs (trajectories, lists, detections, manifests) larger than this are refused unread: a
+// 30-minute TUM ground truth is about 3 MB.
+inline constexpr uintmax_t kMaxTextFileBytes = uintmax_t{1} << 30;
+
+// Reads a whole file. Throws InputError naming the path if it is missing, unreadable or larger than
+// `max_bytes`.
+std::string ReadTextFile(const std::filesystem::path& path, uintmax_t max_bytes = kMaxTextFileBytes);
 
 // Splits text into data lines as described above. The returned views point into `text`.
 std::vector<TextLine> SplitDataLines(std::string_view text);

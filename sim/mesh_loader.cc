@@ -16,6 +16,8 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/error.h"
+#include "core/image.h"
+#include "core/text.h"
 
 namespace doe::sim {
 namespace {
@@ -186,6 +188,7 @@ cv::Mat LoadModelTexture(const fs::path& model, const aiScene& scene, const std:
     std::string tried;
     const fs::path file = FindTextureFile(model, name, &tried);
     if (file.empty()) Fail(model, "texture '" + name + "' not found (looked for " + tried + ")");
+    CheckImageFile(file);
     cv::Mat texture = cv::imread(file.string(), cv::IMREAD_COLOR);
     if (texture.empty()) Fail(model, "cannot read its texture " + file.string());
     *source = file.lexically_normal().string();  // no "./" from the file's reference
@@ -200,6 +203,9 @@ const aiScene* ImportModelFile(Assimp::Importer& importer, const fs::path& path,
   std::error_code ec;
   if (!fs::exists(path, ec)) Fail(path, "no such file");
   if (!fs::is_regular_file(path, ec)) Fail(path, "not a regular file");
+  // assimp reads the whole file into memory and then builds its scene from it: refuse a huge file
+  // before it does (the largest common humanoid models are tens of MB).
+  CheckFileSize(path, uintmax_t{1} << 30, "a mesh or model file");
   importer.SetPropertyBool(AI_CONFIG_IMPORT_NO_SKELETON_MESHES, true);
   const aiScene* scene =
       importer.ReadFile(path.string(), aiProcess_Triangulate | aiProcess_JoinIdenticalVertices |

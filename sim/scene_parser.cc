@@ -492,7 +492,8 @@ SceneDescription ParseSceneText(const std::string& text, const std::string& file
 }
 
 SceneDescription ParseSceneFile(const std::filesystem::path& path, std::optional<uint64_t> seed) {
-  SceneDescription scene = ParseSceneText(ReadTextFile(path), path.string(), path.parent_path(), seed);
+  // A scene file is hand-written YAML of a few kB; 16 MB leaves room for long inline waypoint lists.
+  SceneDescription scene = ParseSceneText(ReadTextFile(path, uintmax_t{16} << 20), path.string(), path.parent_path(), seed);
   scene.file = path;
   return scene;
 }

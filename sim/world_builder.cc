@@ -11,6 +11,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "core/error.h"
+#include "core/image.h"
 #include "core/trajectory.h"
 #include "sim/mesh_loader.h"
 #include "sim/office.h"
@@ -60,6 +61,7 @@ std::shared_ptr<const Texture> MakeTexture(const TextureDesc& desc) {
       std::error_code ec;
       if (!std::filesystem::is_regular_file(desc.file, ec))
         throw InputError(desc.location.where + ": texture file " + desc.file.string() + " does not exist");
+      CheckImageFile(desc.file);
       const cv::Mat image = cv::imread(desc.file.string(), cv::IMREAD_COLOR);
       if (image.empty())
         throw InputError(desc.location.where + ": texture file " + desc.file.string() + " cannot be decoded");
