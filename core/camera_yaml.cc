@@ -1,5 +1,6 @@
 #include "core/camera_yaml.h"
 
+#include <cmath>
 #include <cstdio>
 
 #include <opencv2/core.hpp>
@@ -40,22 +41,25 @@ void WriteCameraYaml(const std::filesystem::path& path, const CameraSettings& se
 }
 
 CameraSettings ReadCameraYaml(const std::filesystem::path& path) {
-  const std::string text = ReadTextFile(path);  // names the path if missing
+  return ParseCameraYaml(ReadTextFile(path), path.string());  // ReadTextFile names the path if missing
+}
+
+CameraSettings ParseCameraYaml(const std::string& text, const std::string& name) {
   cv::FileStorage fs;
   try {
     fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
   } catch (const cv::Exception& e) {
-    throw InputError(path.string() + ": not a readable camera settings file: " + e.what());
+    throw InputError(name + ": not a readable camera settings file: " + e.what());
   }
-  if (!fs.isOpened()) throw InputError(path.string() + ": not a readable camera settings file");
+  if (!fs.isOpened()) throw InputError(name + ": not a readable camera settings file");
   auto number = [&](const std::string& key, const std::string& old_key, bool required, double fallback) {
     cv::FileNode n = fs[key];
     if (n.empty() && !old_key.empty()) n = fs[old_key];
     if (n.empty()) {
-      if (required) throw InputError(path.string() + ": missing '" + key + "'");
+      if (required) throw InputError(name + ": missing '" + key + "'");
       return fallback;
     }
-    if (!n.isReal() && !n.isInt()) throw InputError(path.string() + ": '" + key + "' is not a number");
+    if (!n.isReal() && !n.isInt()) throw InputError(name + ": '" + key + "' is not a number");
     return static_cast<double>(n);
   };
   CameraSettings s;
@@ -69,16 +73,31 @@ CameraSettings ReadCameraYaml(const std::filesystem::path& path) {
   c.distortion.p1 = number("Camera1.p1", "Camera.p1", false, 0);
   c.distortion.p2 = number("Camera1.p2", "Camera.p2", false, 0);
   c.distortion.k3 = number("Camera1.k3", "Camera.k3", false, 0);
-  c.width = static_cast<int>(number("Camera.width", "", false, 640));
-  c.height = static_cast<int>(number("Camera.height", "", false, 480));
+  auto text_of = [](double v) {
+    char buffer[64];
+    std::snprintf(buffer, sizeof(buffer), "%g", v);
+    return std::string(buffer);
+  };
+  // Checked before the cast to int: NaN or 1e300 cast to int is undefined (found by tests/fuzz).
+  auto side = [&](const std::string& key, double fallback) {
+    const double v = number(key, "", false, fallback);
+    if (!(v >= 1 && v <= 16384 && v == std::floor(v)))
+      throw InputError(name + ": '" + key + "' must be an integer in [1, 16384], got " + text_of(v));
+    return static_cast<int>(v);
+  };
+  c.width = side("Camera.width", 640);
+  c.height = side("Camera.height", 480);
   s.fps = number("Camera.fps", "", false, 30.0);
+  if (!(std::isfinite(s.fps) && s.fps > 0))
+    throw InputError(name + ": 'Camera.fps' must be a positive number, got " + text_of(s.fps));
   s.depth_scale = number("RGBD.DepthMapFactor", "DepthMapFactor", false, 5000.0);
   try {
     c.Check();
   } catch (const InputError& e) {
-    throw InputError(path.string() + ": " + e.what());
+    throw InputError(name + ": " + e.what());
   }
-  if (!(s.depth_scale > 0)) throw InputError(path.string() + ": RGBD.DepthMapFactor must be positive");
+  if (!(std::isfinite(s.depth_scale) && s.depth_scale > 0))
+    throw InputError(name + ": RGBD.DepthMapFactor must be a positive number, got " + text_of(s.depth_scale));
   return s;
 }
 

@@ -21,5 +21,7 @@ void WriteCameraYaml(const std::filesystem::path& path, const CameraSettings& se
 // Reads Camera1.* (or the older Camera.fx ...), Camera.width/height, Camera.fps and
 // RGBD.DepthMapFactor; InputError naming the file for anything missing or out of range.
 CameraSettings ReadCameraYaml(const std::filesystem::path& path);
+// Parses the text of such a file; `name` is used in messages in place of a path.
+CameraSettings ParseCameraYaml(const std::string& text, const std::string& name);
 
 }  // namespace doe

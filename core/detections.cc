@@ -15,8 +15,9 @@ nlohmann::json DetectionsToJson(const std::string& timestamp, const std::vector<
   return {{"timestamp", timestamp}, {"detections", list}};
 }
 
-DetectionsByTimestamp ReadDetectionsJson(const std::filesystem::path& path) {
-  const JsonFileReader r(path);
+namespace {
+
+DetectionsByTimestamp ReadDetections(const JsonFileReader& r) {
   return r.Frames<Detection>("detections", [&r](const nlohmann::json& e, const std::string& where) {
     r.OnlyKeys(e, {"class", "box", "confidence", "instance"}, where);
     Detection d;
@@ -29,6 +30,16 @@ DetectionsByTimestamp ReadDetectionsJson(const std::filesystem::path& path) {
     }
     return d;
   }, {"frames", "profile", "seed"});
+}
+
+}  // namespace
+
+DetectionsByTimestamp ReadDetectionsJson(const std::filesystem::path& path) {
+  return ReadDetections(JsonFileReader(path));
+}
+
+DetectionsByTimestamp ParseDetectionsJson(const std::string& text, const std::string& name) {
+  return ReadDetections(JsonFileReader(name, text));
 }
 
 

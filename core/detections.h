@@ -40,5 +40,7 @@ using DetectionsByTimestamp = std::map<std::string, std::vector<Detection>>;
 
 // InputError naming the file (and the frame and entry) if it is missing, not JSON, or off-format.
 DetectionsByTimestamp ReadDetectionsJson(const std::filesystem::path& path);
+// Parses the text of such a file; `name` is used in messages in place of a path.
+DetectionsByTimestamp ParseDetectionsJson(const std::string& text, const std::string& name);
 
 }  // namespace doe

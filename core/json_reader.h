@@ -4,8 +4,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -26,17 +28,20 @@ std::string FormatNumber(double v);
 // Reads one file's entries, building messages "path: frames[i] (timestamp t): boxes[j]: what".
 class JsonFileReader {
  public:
-  explicit JsonFileReader(std::filesystem::path path) : path_(std::move(path)) {}
+  // Reads the file at `path` (in Parse()).
+  explicit JsonFileReader(const std::filesystem::path& path) : name_(path.string()), path_(path) {}
+  // Parses `text` in place of a file; `name` stands for the path in messages.
+  JsonFileReader(std::string name, std::string text) : name_(std::move(name)), text_(std::move(text)) {}
 
   [[noreturn]] void Fail(const std::string& where, const std::string& what) const {
-    throw InputError(path_.string() + ": " + (where.empty() ? "" : where + ": ") + what);
+    throw InputError(name_ + ": " + (where.empty() ? "" : where + ": ") + what);
   }
 
   nlohmann::json Parse() const {
-    const std::string text = ReadTextFile(path_);
+    const std::string text = text_ ? *text_ : ReadTextFile(path_);
     try {
       return nlohmann::json::parse(text);
-    } catch (const nlohmann::json::parse_error& e) {
+    } catch (const nlohmann::json::exception& e) {  // parse_error, and out_of_range for "1e3080"
       Fail("", std::string("not valid JSON: ") + e.what());
     }
   }
@@ -83,7 +88,9 @@ class JsonFileReader {
   int64_t Integer(const nlohmann::json& object, const std::string& key, int64_t lo, int64_t hi,
                   const std::string& where) const {
     const nlohmann::json& v = Field(object, key, where);
-    if (!v.is_number_integer() || v.get<int64_t>() < lo || v.get<int64_t>() > hi) {
+    // An unsigned value above INT64_MAX would wrap to a negative int64_t (2^64 - 1 read as -1).
+    const bool too_big = v.is_number_unsigned() && v.get<uint64_t>() > static_cast<uint64_t>(INT64_MAX);
+    if (!v.is_number_integer() || too_big || v.get<int64_t>() < lo || v.get<int64_t>() > hi) {
       Fail(where, "'" + key + "' must be an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) +
                       "], got " + v.dump());
     }
@@ -132,7 +139,9 @@ class JsonFileReader {
   }
 
  private:
+  std::string name_;
   std::filesystem::path path_;
+  std::optional<std::string> text_;
 };
 
 }  // namespace doe

@@ -48,7 +48,11 @@ TrajectoryFile ParseTumTrajectory(std::string_view text, const std::string& name
       out.warnings.push_back(AtLine(name, line.number, "has NaNs, skipping line"));
       continue;
     }
-    const Eigen::Quaterniond q(v[7], v[4], v[5], v[6]);  // Eigen's constructor takes w first
+    Eigen::Quaterniond q(v[7], v[4], v[5], v[6]);  // Eigen's constructor takes w first
+    // Scaled by the largest component before normalising: the squared norm of (1e200, 0, 0, 1)
+    // overflows to infinity and Eigen's normalisation would silently give the identity.
+    const double largest = q.coeffs().cwiseAbs().maxCoeff();
+    if (largest > 0) q.coeffs() /= largest;
     if (q.squaredNorm() < 1e-20)
       throw InputError(AtLine(name, line.number, "zero quaternion (qx qy qz qw all 0)"));
     rows.push_back({v[0], line.number, PoseFromTranslationQuaternion({v[1], v[2], v[3]}, q)});
@@ -84,12 +88,15 @@ std::string FormatTumTrajectory(const Trajectory& trajectory, const std::string&
   text.reserve(trajectory.size() * 96 + 128);
   if (!header_comment.empty()) text += "# " + header_comment + "\n";
   text += "# timestamp tx ty tz qx qy qz qw\n";
-  char buffer[256];
+  // Room for the longest line: "%.6f"/"%.9f" of a finite double take at most 320 characters each (a
+  // line of huge values, e.g. a stamp of 1e308, overran a 256-byte buffer; found by tests/fuzz).
+  char buffer[8 * 330];
   for (size_t i = 0; i < trajectory.size(); ++i) {
     const Eigen::Vector3d t = trajectory.poses[i].translation();
     const Eigen::Quaterniond q = QuaternionOf(trajectory.poses[i]);
     const int n = std::snprintf(buffer, sizeof(buffer), "%.6f %.9f %.9f %.9f %.9f %.9f %.9f %.9f\n",
                                 trajectory.stamps[i], t.x(), t.y(), t.z(), q.x(), q.y(), q.z(), q.w());
+    DOE_CHECK(n > 0 && static_cast<size_t>(n) < sizeof(buffer), "trajectory line longer than its buffer");
     text.append(buffer, static_cast<size_t>(n));
   }
   return text;

@@ -11,23 +11,28 @@
 namespace doe {
 
 std::string FormatStamp(double stamp) {
-  char buffer[64];
+  // "%.6f" of a finite double is at most 317 characters (DBL_MAX has 309 digits); a stamp as big as
+  // 1e308 is finite and must not be cut short (found by tests/fuzz, tum_list).
+  char buffer[400];
   std::snprintf(buffer, sizeof(buffer), "%.6f", stamp);
   return buffer;
 }
 
 std::vector<TumListEntry> ReadTumList(const std::filesystem::path& path) {
-  const std::string text = ReadTextFile(path);
+  return ParseTumList(ReadTextFile(path), path.string());
+}
+
+std::vector<TumListEntry> ParseTumList(std::string_view text, const std::string& name) {
   std::vector<TumListEntry> entries;
   for (const TextLine& line : SplitDataLines(text)) {
     if (line.fields.size() != 2) {
-      throw InputError(AtLine(path.string(), line.number,
+      throw InputError(AtLine(name, line.number,
                               "expected 'timestamp filename', got " + std::to_string(line.fields.size()) +
                                   " fields"));
     }
     const auto stamp = ParseDouble(line.fields[0]);
     if (!stamp || !std::isfinite(*stamp)) {
-      throw InputError(AtLine(path.string(), line.number,
+      throw InputError(AtLine(name, line.number,
                               "timestamp '" + std::string(line.fields[0]) + "' is not a number"));
     }
     entries.push_back({*stamp, std::string(line.fields[1])});
@@ -36,7 +41,7 @@ std::vector<TumListEntry> ReadTumList(const std::filesystem::path& path) {
                    [](const TumListEntry& a, const TumListEntry& b) { return a.stamp < b.stamp; });
   for (size_t k = 1; k < entries.size(); ++k) {
     if (entries[k].stamp == entries[k - 1].stamp)
-      throw InputError(path.string() + ": timestamp " + FormatStamp(entries[k].stamp) + " is listed twice");
+      throw InputError(name + ": timestamp " + FormatStamp(entries[k].stamp) + " is listed twice");
   }
   return entries;
 }

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "core/association.h"
@@ -27,6 +28,8 @@ struct TumListEntry {
 // Reads rgb.txt / depth.txt: "timestamp filename" per line (comments and blank lines skipped).
 // Throws InputError with path:line for a malformed line; entries come back sorted by time.
 std::vector<TumListEntry> ReadTumList(const std::filesystem::path& path);
+// Parses the text of such a list; `name` is used in messages in place of a path.
+std::vector<TumListEntry> ParseTumList(std::string_view text, const std::string& name);
 std::string FormatTumList(const std::vector<TumListEntry>& entries, const std::string& header_comment);
 
 // "%.6f": the stamp as TUM writes it in file names and lists.

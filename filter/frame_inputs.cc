@@ -55,18 +55,22 @@ GroundTruthMasks::GroundTruthMasks(const TumDataset& dataset) : dataset_(&datase
   const auto instances = dataset.root() / "instances.json";
   available_ = std::filesystem::is_directory(dataset.root() / "moving", ec) && std::filesystem::exists(instances, ec);
   if (!available_) return;
-  const std::string text = ReadTextFile(instances);
-  dynamic_ids_.assign(65536, false);
+  dynamic_ids_ = ParseInstancesJson(ReadTextFile(instances), instances.string());
+}
+
+std::vector<bool> ParseInstancesJson(const std::string& text, const std::string& name) {
+  std::vector<bool> dynamic_ids(65536, false);
   try {
     const auto j = nlohmann::json::parse(text);
     for (const auto& i : j.at("instances")) {
       const int id = i.at("id").get<int>();
-      if (id < 0 || id > 65535) throw InputError(instances.string() + ": instance id out of range");
-      dynamic_ids_[static_cast<size_t>(id)] = i.at("dynamic").get<bool>();
+      if (id < 0 || id > 65535) throw InputError(name + ": instance id out of range");
+      dynamic_ids[static_cast<size_t>(id)] = i.at("dynamic").get<bool>();
     }
   } catch (const nlohmann::json::exception& e) {
-    throw InputError(instances.string() + ": not a doe instances file: " + e.what());
+    throw InputError(name + ": not a doe instances file: " + e.what());
   }
+  return dynamic_ids;
 }
 
 void GroundTruthMasks::Load(size_t frame, cv::Size size, cv::Mat* moving, cv::Mat* instance) const {

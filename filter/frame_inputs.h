@@ -64,4 +64,8 @@ class GroundTruthMasks {
   std::vector<bool> dynamic_ids_;
 };
 
+// Parses an instances.json ({"instances": [{"id": 3, "dynamic": true}, ...]}) into a table indexed by
+// instance id (65536 entries) that is true for dynamic instances; InputError naming `name` if malformed.
+std::vector<bool> ParseInstancesJson(const std::string& text, const std::string& name);
+
 }  // namespace doe::filter

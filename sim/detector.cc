@@ -320,8 +320,9 @@ nlohmann::json BoxesToJson(const std::string& timestamp, const std::vector<Groun
   return {{"timestamp", timestamp}, {"boxes", list}};
 }
 
-BoxesByTimestamp ReadBoxesJson(const std::filesystem::path& path) {
-  const JsonFileReader r(path);
+namespace {
+
+BoxesByTimestamp ReadBoxes(const JsonFileReader& r) {
   return r.Frames<GroundTruthBox>("boxes", [&r](const nlohmann::json& e, const std::string& where) {
     r.OnlyKeys(e, {"instance", "class", "full_box", "visible_box", "visible_pixels", "visible_fraction"},
                where);
@@ -334,6 +335,14 @@ BoxesByTimestamp ReadBoxesJson(const std::filesystem::path& path) {
     b.visible_fraction = r.Number(e, "visible_fraction", 0, 1, false, where);
     return b;
   });
+}
+
+}  // namespace
+
+BoxesByTimestamp ReadBoxesJson(const std::filesystem::path& path) { return ReadBoxes(JsonFileReader(path)); }
+
+BoxesByTimestamp ParseBoxesJson(const std::string& text, const std::string& name) {
+  return ReadBoxes(JsonFileReader(name, text));
 }
 
 }  // namespace doe::sim

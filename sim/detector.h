@@ -206,5 +206,7 @@ using BoxesByTimestamp = std::map<std::string, std::vector<GroundTruthBox>>;
 // Read the files above. InputError naming the file (and the frame and entry) if the file is missing,
 // not JSON, or does not follow the format.
 BoxesByTimestamp ReadBoxesJson(const std::filesystem::path& path);
+// Parses the text of a boxes.json; `name` is used in messages in place of a path.
+BoxesByTimestamp ParseBoxesJson(const std::string& text, const std::string& name);
 
 }  // namespace doe::sim

@@ -47,7 +47,81 @@ std::string WhereIs(const std::string& file, const YAML::Node& node) {
   return file + ":" + std::to_string(mark.line + 1) + ":" + std::to_string(mark.column + 1);
 }
 
+namespace {
+
+// yaml-cpp 0.7 parses recursively and overflows the stack on deeply nested input ("[[[[...", "- - - ...").
+// A cheap scan bounds the nesting first: flow brackets outside quotes and comments, plus block levels
+// (increasing indentation, and compact "- " / "? " indicators on one line). It over-counts rather
+// than under-counts (e.g. brackets in a block scalar), which only matters far beyond any real file.
+void CheckNesting(const std::string& text, const std::string& file) {
+  int line = 1, column = 1;
+  int flow = 0;                     // open [ and {
+  std::vector<size_t> indents;      // block indentation levels of the current line's ancestors
+  char quote = 0;                   // inside '...' or "..."
+  bool line_start = true, comment = false;
+  size_t indent = 0;
+  int compact = 0;                  // "- " / "? " indicators at the start of this line
+  bool in_indicators = false;
+  char previous = '\n';
+  auto fail = [&]() {
+    throw InputError(file + ":" + std::to_string(line) + ":" + std::to_string(column) +
+                     ": nested more than " + std::to_string(kMaxYamlNesting) + " levels deep");
+  };
+  for (size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (c == '\n') {
+      ++line, column = 1;
+      line_start = true, comment = false, indent = 0, compact = 0, in_indicators = false;
+      previous = c;
+      continue;
+    }
+    if (line_start && c == ' ') {
+      ++indent, ++column, previous = c;
+      continue;
+    }
+    if (line_start) {  // first character of the line's content
+      line_start = false;
+      if (flow == 0 && quote == 0 && c != '#' && c != '\r') {
+        while (!indents.empty() && indents.back() >= indent) indents.pop_back();
+        indents.push_back(indent);
+        in_indicators = true;
+      }
+    }
+    if (comment) {
+      ++column;
+      continue;
+    }
+    const bool after_space = previous == ' ' || previous == '\t' || previous == '\n';
+    if (quote == '"' && c == '\\' && i + 1 < text.size() && text[i + 1] != '\n') {
+      ++i, column += 2, previous = 'x';  // an escape: the next character does not end the string
+      continue;
+    }
+    if (quote != 0) {
+      if (c == quote) quote = 0;
+    } else if (c == '#' && after_space) {
+      comment = true;
+    } else if ((c == '\'' || c == '"') &&
+               (after_space || previous == '[' || previous == '{' || previous == ',' || previous == ':')) {
+      quote = c;
+    } else if (c == '[' || c == '{') {
+      ++flow;
+    } else if ((c == ']' || c == '}') && flow > 0) {
+      --flow;
+    }
+    if (in_indicators) {
+      const char next = i + 1 < text.size() ? text[i + 1] : ' ';
+      if ((c == '-' || c == '?') && (next == ' ' || next == '\t')) ++compact;
+      else if (c != ' ' && c != '\t') in_indicators = false;
+    }
+    if (flow + compact + static_cast<int>(indents.size()) > kMaxYamlNesting) fail();
+    ++column, previous = c;
+  }
+}
+
+}  // namespace
+
 YAML::Node LoadYaml(const std::string& text, const std::string& file) {
+  CheckNesting(text, file);
   try {
     return YAML::Load(text);
   } catch (const YAML::ParserException& e) {

@@ -15,7 +15,11 @@ namespace doe::sim {
 // "file:line:col" of a node (1-based), or just "file" when the node has no position.
 std::string WhereIs(const std::string& file, const YAML::Node& node);
 
-// Parses YAML text; a syntax error becomes an InputError at its position.
+// How deeply YAML text may nest (flow brackets and block levels together).
+inline constexpr int kMaxYamlNesting = 64;
+
+// Parses YAML text; a syntax error becomes an InputError at its position, and so does nesting deeper
+// than kMaxYamlNesting (yaml-cpp would overflow the stack on deep enough input).
 YAML::Node LoadYaml(const std::string& text, const std::string& file);
 
 // A mapping whose keys are consumed one by one; Finish() rejects the ones nobody asked for.

@@ -120,6 +120,11 @@ doe_add_gtest(slam_test
   DEPS doe::slam
   LABELS unit)
 
+# The fuzz targets' inputs replayed (tests/fuzz); under DOE_BUILD_FUZZERS the top level builds them as fuzzers.
+if(NOT DOE_BUILD_FUZZERS)
+  add_subdirectory(fuzz)
+endif()
+
 # The full-length validation runs: `ctest -L long` (not in tools/run_tests.sh's default run).
 doe_add_gtest(long_validation_test
   SOURCES tools/long_validation_test.cc tools/cli_runner.cc

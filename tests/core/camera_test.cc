@@ -125,6 +125,8 @@ TEST(PinholeCamera, CheckRejectsBadValues) {
 namespace doe {
 namespace {
 
+using ::testing::HasSubstr;
+
 TEST(CameraYaml, RoundTripAndOrbSlam3Keys) {
   testing::TempDir dir;
   CameraSettings s;
@@ -154,6 +156,25 @@ TEST(CameraYaml, OldStyleKeysAndErrors) {
   std::ofstream(dir.path() / "neg.yaml") << "%YAML:1.0\nCamera1.fx: -1\nCamera1.fy: 1\nCamera1.cx: 1\nCamera1.cy: 1\n";
   EXPECT_THROW(ReadCameraYaml(dir.path() / "neg.yaml"), InputError);
   EXPECT_THROW(ReadCameraYaml(dir.path() / "absent.yaml"), InputError);
+}
+
+// Found by tests/fuzz (camera_yaml): the image size was cast to int before any check.
+TEST(CameraYaml, SizeFpsAndDepthFactorAreRangeChecked) {
+  const std::string head = "%YAML:1.0\nCamera.fx: 1\nCamera.fy: 1\nCamera.cx: 1\nCamera.cy: 1\n";
+  auto error_of = [&](const std::string& tail) {
+    try {
+      ParseCameraYaml(head + tail, "camera.yaml");
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_THAT(error_of("Camera.width: .nan\n"), HasSubstr("camera.yaml: 'Camera.width' must be an integer in [1, 16384], got"));
+  EXPECT_THAT(error_of("Camera.height: 1e300\n"), HasSubstr("'Camera.height' must be an integer in [1, 16384], got 1e+300"));
+  EXPECT_THAT(error_of("Camera.width: 640.5\n"), HasSubstr("got 640.5"));
+  EXPECT_THAT(error_of("Camera.fps: -30\n"), HasSubstr("'Camera.fps' must be a positive number, got -30"));
+  EXPECT_THAT(error_of("RGBD.DepthMapFactor: .inf\n"), HasSubstr("RGBD.DepthMapFactor must be a positive number"));
+  EXPECT_EQ(error_of("Camera.width: 320\nCamera.height: 240\n"), "");
 }
 
 }  // namespace

@@ -26,6 +26,22 @@ TEST(TumList, ReadsRealTumHeaderAndLines) {
   EXPECT_EQ(entries[1].path, "rgb/1305031102.211214.png");
 }
 
+TEST(TumList, TextOverloadAndHugeStampsFormatInFull) {
+  const auto entries = ParseTumList("1e308 rgb/a.png\n0.5,rgb/b.png\n", "rgb.txt");
+  ASSERT_EQ(entries.size(), 2u);
+  EXPECT_EQ(entries[0].path, "rgb/b.png");
+  // FormatStamp once cut such a stamp to 63 characters (found by tests/fuzz, tum_list).
+  EXPECT_EQ(ParseTumList(FormatTumList(entries, "x"), "again")[1].stamp, 1e308);
+  EXPECT_THAT([] {
+    try {
+      ParseTumList("1 a\n1.0 b\n", "depth.txt");
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  }(), HasSubstr("depth.txt: timestamp 1.000000 is listed twice"));
+}
+
 TEST(TumList, BadLinesNameFileAndLine) {
   testing::TempDir dir;
   std::ofstream(dir.path() / "depth.txt") << "# h\n1.0 depth/1.png\n2.0\n";

@@ -581,6 +581,7 @@ TEST(DetectorJson, MalformedFilesGiveInputErrorsThatSayWhere) {
            entry + "]}]}";
   };
   ExpectInputError("{\"frames\": [", false, {"not valid JSON"});
+  ExpectInputError("1e3080", false, {"not valid JSON", "number overflow"});  // found by tests/fuzz
   ExpectInputError("[]", false, {"expected an object"});
   ExpectInputError("{}", false, {"missing 'frames'"});
   ExpectInputError(R"({"frames": {}})", false, {"'frames' must be an array"});
@@ -613,6 +614,10 @@ TEST(DetectorJson, MalformedFilesGiveInputErrorsThatSayWhere) {
   ExpectInputError(
       det_file(R"({"class": "person", "box": [1, 2, 3, 4], "confidence": 0.5, "instance": 1.5})"), false,
       {"'instance' must be an integer"});
+  // 2^64 - 1 once came back as -1 (a false positive) through get<int64_t>.
+  ExpectInputError(
+      det_file(R"({"class": "person", "box": [1, 2, 3, 4], "confidence": 0.5, "instance": 18446744073709551615})"),
+      false, {"'instance' must be an integer in [-1, 65535]"});
   ExpectInputError(det_file(R"({"class": "person", "box": [1, 2, 3, 4], "confidence": 0.5, "score": 1})"),
                    false, {"unknown key 'score'"});
 

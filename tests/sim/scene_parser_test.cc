@@ -9,6 +9,7 @@ namespace doe::sim {
 namespace {
 
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 std::string ErrorOf(const std::string& text) {
   try {
@@ -102,6 +103,23 @@ TEST(SceneParser, SyntaxErrorsAndEmptyFiles) {
   EXPECT_THAT(ErrorOf("name: [unclosed\n"), HasSubstr("YAML syntax error"));
   EXPECT_THAT(ErrorOf(""), HasSubstr("empty"));
   EXPECT_THAT(ErrorOf("- a\n- b\n"), HasSubstr("expected a mapping"));
+}
+
+// yaml-cpp recurses per nesting level (Debian's 0.7 stops at its own depth limit with the message
+// "bad file"); doe refuses deep nesting first, naming where it goes too deep.
+TEST(SceneParser, DeepNestingIsRefusedWithItsPosition) {
+  EXPECT_THAT(ErrorOf("name: " + std::string(100000, '[')), HasSubstr("scene.yaml:1:70: nested more than 64 levels deep"));
+  EXPECT_THAT(ErrorOf("a: " + std::string(5000, '{')), HasSubstr("nested more than 64 levels deep"));
+  std::string dashes;
+  for (int i = 0; i < 3000; ++i) dashes += "- ";
+  EXPECT_THAT(ErrorOf("a:\n  " + dashes + "x\n"), HasSubstr("scene.yaml:2:"));
+  std::string indented;
+  for (int i = 0; i < 80; ++i) indented += std::string(static_cast<size_t>(i), ' ') + "k" + std::to_string(i) + ":\n";
+  EXPECT_THAT(ErrorOf(indented), HasSubstr("scene.yaml:65:65: nested more than 64 levels deep"));
+  // Brackets in quotes and comments are not nesting; 64 levels are allowed.
+  EXPECT_THAT(ErrorOf("name: '" + std::string(100, '[') + "' # " + std::string(100, '{') + "\n"), Not(HasSubstr("nested")));
+  EXPECT_THAT(ErrorOf("name: \"\\\"" + std::string(100, '[') + "\"\n"), Not(HasSubstr("nested")));
+  EXPECT_THAT(ErrorOf("x: " + std::string(63, '[') + std::string(63, ']') + "\n"), HasSubstr("unknown key 'x'"));
 }
 
 TEST(SceneParser, WaypointsAndReplay) {

@@ -28,10 +28,14 @@ std::vector<std::string> StringList(const YAML::Node& node, const std::string& f
 }  // namespace
 
 SweepManifest ReadSweepManifest(const std::filesystem::path& path) {
+  return ParseSweepManifest(ReadTextFile(path), path);
+}
+
+SweepManifest ParseSweepManifest(const std::string& text, const std::filesystem::path& path) {
   SweepManifest m;
   m.file = path;
   const std::string file = path.string();
-  const YAML::Node root = sim::LoadYaml(ReadTextFile(path), file);
+  const YAML::Node root = sim::LoadYaml(text, file);
   if (!root.IsMap()) throw InputError(file + ": a sweep manifest is a mapping (scenes:, variants:, seeds:, ...)");
   sim::YamlMap map(root, file, "");
   const YAML::Node scenes = map.Node("scenes");

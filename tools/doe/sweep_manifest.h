@@ -51,6 +51,9 @@ struct SweepJob {
 // Throws InputError naming file:line:col for a malformed manifest, an unknown variant, a missing
 // scene file (each scene is parsed, so its errors come out before any job starts).
 SweepManifest ReadSweepManifest(const std::filesystem::path& path);
+// Parses manifest text as if read from `path` (named in messages; relative scene paths resolve
+// against its folder, and the scene files themselves are read).
+SweepManifest ParseSweepManifest(const std::string& text, const std::filesystem::path& path);
 std::vector<SweepJob> SweepJobs(const SweepManifest& manifest);
 
 }  // namespace doe::cli
