@@ -52,9 +52,17 @@ CameraSettings ParseCameraYaml(const std::string& text, const std::string& name)
     throw InputError(name + ": not a readable camera settings file: " + e.what());
   }
   if (!fs.isOpened()) throw InputError(name + ": not a readable camera settings file");
+  // fs[key] asserts (cv::Exception) unless the top level is a mapping (found by tests/fuzz).
+  cv::FileNode root;
+  try {
+    root = fs.root();
+  } catch (const cv::Exception& e) {
+    throw InputError(name + ": not a readable camera settings file: " + e.what());
+  }
+  if (!root.isMap()) throw InputError(name + ": not a camera settings file (the top level is not a mapping of keys)");
   auto number = [&](const std::string& key, const std::string& old_key, bool required, double fallback) {
-    cv::FileNode n = fs[key];
-    if (n.empty() && !old_key.empty()) n = fs[old_key];
+    cv::FileNode n = root[key];
+    if (n.empty() && !old_key.empty()) n = root[old_key];
     if (n.empty()) {
       if (required) throw InputError(name + ": missing '" + key + "'");
       return fallback;

@@ -63,9 +63,12 @@ std::vector<bool> ParseInstancesJson(const std::string& text, const std::string&
   try {
     const auto j = nlohmann::json::parse(text);
     for (const auto& i : j.at("instances")) {
-      const int id = i.at("id").get<int>();
-      if (id < 0 || id > 65535) throw InputError(name + ": instance id out of range");
-      dynamic_ids[static_cast<size_t>(id)] = i.at("dynamic").get<bool>();
+      // get<int>() of 1e300 is an undefined cast and of 2.5 a silent 2: the id must be an integer.
+      const nlohmann::json& id = i.at("id");
+      if (!id.is_number_integer() || (id.is_number_unsigned() && id.get<uint64_t>() > 65535) ||
+          id.get<int64_t>() < 0 || id.get<int64_t>() > 65535)
+        throw InputError(name + ": instance id must be an integer in [0, 65535], got " + id.dump());
+      dynamic_ids[static_cast<size_t>(id.get<int64_t>())] = i.at("dynamic").get<bool>();
     }
   } catch (const nlohmann::json::exception& e) {
     throw InputError(name + ": not a doe instances file: " + e.what());

@@ -175,6 +175,12 @@ TEST(CameraYaml, SizeFpsAndDepthFactorAreRangeChecked) {
   EXPECT_THAT(error_of("Camera.fps: -30\n"), HasSubstr("'Camera.fps' must be a positive number, got -30"));
   EXPECT_THAT(error_of("RGBD.DepthMapFactor: .inf\n"), HasSubstr("RGBD.DepthMapFactor must be a positive number"));
   EXPECT_EQ(error_of("Camera.width: 320\nCamera.height: 240\n"), "");
+  try {
+    ParseCameraYaml("%YAML:1.0\n- 1\n", "list.yaml");  // OpenCV asserted in operator[] (tests/fuzz)
+    ADD_FAILURE();
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("list.yaml: not a camera settings file"));
+  }
 }
 
 }  // namespace

@@ -11,6 +11,7 @@
 #include "core/camera.h"
 #include "core/error.h"
 #include "core/pose.h"
+#include "filter/frame_inputs.h"
 
 namespace doe::filter {
 namespace {
@@ -284,6 +285,27 @@ TEST(Evaluation, CountsAgainstTheMasks) {
   EXPECT_EQ(e.static_in_box_total, 2);
   EXPECT_EQ(e.static_in_box_kept, 1);
   EXPECT_DOUBLE_EQ(e.StaticKept(), 0.5);
+}
+
+// instances.json: found by tests/fuzz (instances) - an id of 1e300 went through an undefined cast to int.
+TEST(InstancesJson, IdsMustBeIntegersInRange) {
+  const std::vector<bool> d =
+      ParseInstancesJson(R"({"instances": [{"id": 3, "dynamic": true}, {"id": 4, "dynamic": false}]})", "i.json");
+  ASSERT_EQ(d.size(), 65536u);
+  EXPECT_TRUE(d[3]);
+  EXPECT_FALSE(d[4]);
+  for (const char* bad : {R"({"instances": [{"id": 1e300, "dynamic": true}]})", R"({"instances": [{"id": 2.5, "dynamic": true}]})",
+                          R"({"instances": [{"id": 65536, "dynamic": true}]})", R"({"instances": [{"id": -1, "dynamic": true}]})",
+                          R"({"instances": [{"id": 18446744073709551615, "dynamic": true}]})"}) {
+    try {
+      ParseInstancesJson(bad, "i.json");
+      ADD_FAILURE() << bad;
+    } catch (const InputError& e) {
+      EXPECT_THAT(e.what(), ::testing::HasSubstr("i.json: instance id must be an integer in [0, 65535]")) << bad;
+    }
+  }
+  EXPECT_THROW(ParseInstancesJson(R"({"instances": [{"id": 1, "dynamic": 1}]})", "i.json"), InputError);
+  EXPECT_THROW(ParseInstancesJson("[", "i.json"), InputError);
 }
 
 }  // namespace

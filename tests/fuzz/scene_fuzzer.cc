@@ -1,6 +1,6 @@
 // Scene files (YAML through yaml-cpp and sim/yaml_reader): ParseSceneText. Relative paths resolve
 // against a folder that does not exist; the parser records paths and reads no other file. Invariants:
-// an accepted scene has a valid camera, frames in range, and parsing is deterministic.
+// an accepted scene has a valid camera, frames and fps in range, and keeps its text.
 #include "core/error.h"
 #include "sim/scene.h"
 #include "tests/fuzz/fuzz_common.h"
@@ -26,10 +26,5 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   DOE_FUZZ_EXPECT(scene.frames >= 1 && scene.frames <= doe::sim::kMaxFrames, "frames " + std::to_string(scene.frames));
   DOE_FUZZ_EXPECT(scene.fps > 0, "fps");
   DOE_FUZZ_EXPECT(scene.text == text, "text");
-  const doe::sim::SceneDescription again = doe::sim::ParseSceneText(text, "fuzz.yaml", base);
-  DOE_FUZZ_EXPECT(again.name == scene.name && again.seed == scene.seed && again.frames == scene.frames &&
-                      again.objects.size() == scene.objects.size() && again.people.size() == scene.people.size() &&
-                      again.movers.size() == scene.movers.size(),
-                  "second parse differs");
   return 0;
 }

@@ -129,6 +129,17 @@ TEST_F(SweepCli, ManifestErrorsNameFileAndLine) {
   r = RunDoe({"sweep", Manifest().string(), "-o", Out().string()});
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_THAT(r.err, HasSubstr("unknown key 'seed' (did you mean 'seeds'?)"));
+  // Found by tests/fuzz (sweep_manifest): a scene listed twice gave two jobs with one id and folder.
+  std::filesystem::create_directory(dir.path() / "sub");
+  std::filesystem::copy_file(dir.path() / "office_xyz.yaml", dir.path() / "sub" / "office_xyz.yaml");
+  Write(Manifest(), "scenes: [office_xyz.yaml, walking_xyz.yaml,\n         sub/office_xyz.yaml]\n");
+  r = RunDoe({"sweep", Manifest().string(), "-o", Out().string()});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.err, HasSubstr("m.yaml:2:10: scenes: a scene named 'office_xyz' is listed twice"));
+  Write(Manifest(), "scenes: {a: b}\n");  // YAML::InvalidNode escaped (tests/fuzz)
+  r = RunDoe({"sweep", Manifest().string(), "-o", Out().string()});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.err, HasSubstr("m.yaml:1:9: scenes: expected a non-empty list"));
   EXPECT_FALSE(std::filesystem::exists(Out() / "jobs"));
 }
 

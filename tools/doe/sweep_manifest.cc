@@ -40,7 +40,12 @@ SweepManifest ParseSweepManifest(const std::string& text, const std::filesystem:
   sim::YamlMap map(root, file, "");
   const YAML::Node scenes = map.Node("scenes");
   if (!scenes) throw InputError(file + ": no 'scenes:' list");
+  // Before iterating: a mapping's items are key/value pairs, and asking one whether it is a scalar
+  // throws YAML::InvalidNode (found by tests/fuzz).
+  if (!scenes.IsSequence() || scenes.size() == 0)
+    throw InputError(sim::WhereIs(file, scenes) + ": scenes: expected a non-empty list");
   const auto base = path.parent_path();
+  std::set<std::string> stems;  // job ids and their output folders are named by the scene's stem
   for (const auto& item : scenes) {
     if (!item.IsScalar()) throw InputError(sim::WhereIs(file, item) + ": scenes: expected a scene file path");
     std::filesystem::path scene = item.Scalar();
@@ -48,10 +53,12 @@ SweepManifest ParseSweepManifest(const std::string& text, const std::filesystem:
     std::error_code ec;
     if (!std::filesystem::is_regular_file(scene, ec))
       throw InputError(sim::WhereIs(file, item) + ": unknown scene: no file " + scene.string());
+    if (!stems.insert(scene.stem().string()).second)
+      throw InputError(sim::WhereIs(file, item) + ": scenes: a scene named '" + scene.stem().string() +
+                       "' is listed twice (job ids and output folders are named by the file name)");
     sim::ParseSceneFile(scene);  // its own errors, file:line, now rather than in a job
     m.scenes.push_back(std::filesystem::absolute(scene).lexically_normal());
   }
-  if (!scenes.IsSequence() || m.scenes.empty()) throw InputError(sim::WhereIs(file, scenes) + ": scenes: expected a non-empty list");
   if (const YAML::Node v = map.Node("variants")) {
     for (const std::string& name : StringList(v, file, "variants")) {
       try {

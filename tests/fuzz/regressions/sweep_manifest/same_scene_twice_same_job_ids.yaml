@@ -1,0 +1,1 @@
+scenes: [../office_static.yaml, ../sweeps/../office_static.yaml]
