@@ -89,13 +89,15 @@ TEST(TumTrajectory, HugeFiniteValuesRoundTrip) {
   const auto file = ParseTumTrajectory("1e308 1e300 0 -1e300 0 0 0 1\n2 0 0 0 1e200 0 0 1\n", "t");
   ASSERT_EQ(file.trajectory.size(), 2u);
   const Eigen::Matrix3d about_x = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
-  EXPECT_TRUE(file.trajectory.poses[0].linear().isIdentity(1e-12));
-  EXPECT_TRUE(file.trajectory.poses[1].linear().isApprox(about_x, 1e-12));
+  // Sorted by time: the stamp-2 line comes first.
+  EXPECT_TRUE(file.trajectory.poses[0].linear().isApprox(about_x, 1e-12));
+  EXPECT_TRUE(file.trajectory.poses[1].linear().isIdentity(1e-12));
   const auto back = ParseTumTrajectory(FormatTumTrajectory(file.trajectory), "again").trajectory;
   ASSERT_EQ(back.size(), 2u);
   EXPECT_EQ(back.stamps[1], 1e308);
   EXPECT_EQ(back.poses[1].translation().x(), 1e300);
   EXPECT_TRUE(back.poses[0].linear().isApprox(about_x, 1e-9));
+  EXPECT_TRUE(back.poses[1].linear().isIdentity(1e-9));
 }
 
 TEST(TumTrajectory, WriteReadRoundTrip) {
