@@ -1,0 +1,35 @@
+%YAML:1.0
+# Camera of a doe dataset, in ORB-SLAM3's RGB-D settings format.
+File.version: "1.0"
+Camera.type: "PinHole"
+Camera1.fx: 133.85
+Camera1.fy: 134.8
+Camera1.cx: 79.65
+Camera1.cy: 61.525
+Camera1.k1: 0
+Camera1.k2: 0
+Camera1.p1: 0
+Camera1.p2: 0
+Camera1.k3: 0
+Camera.width: 160
+Camera.height: 120
+Camera.fps: 30
+Camera.RGB: 1
+Stereo.ThDepth: 40.0
+Stereo.b: 0.07732
+RGBD.DepthMapFactor: 5000
+ORBextractor.nFeatures: 1000
+ORBextractor.scaleFactor: 1.2
+ORBextractor.nLevels: 8
+ORBextractor.iniThFAST: 20
+ORBextractor.minThFAST: 7
+Viewer.KeyFrameSize: 0.05
+Viewer.KeyFrameLineWidth: 1.0
+Viewer.GraphLineWidth: 0.9
+Viewer.PointSize: 2.0
+Viewer.CameraSize: 0.08
+Viewer.CameraLineWidth: 3.0
+Viewer.ViewpointX: 0.0
+Viewer.ViewpointY: -0.7
+Viewer.ViewpointZ: -1.8
+Viewer.ViewpointF: 500.0
