@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "core/association.h"
@@ -28,6 +29,9 @@ struct TumListEntry {
 // Throws InputError with path:line for a malformed line; entries come back sorted by time (a list
 // out of order is sorted, with a warning naming the first line out of order added to `warnings`).
 std::vector<TumListEntry> ReadTumList(const std::filesystem::path& path, std::vector<std::string>* warnings = nullptr);
+// Parses the text of such a list; `name` is used in messages in place of a path.
+std::vector<TumListEntry> ParseTumList(std::string_view text, const std::string& name,
+                                       std::vector<std::string>* warnings = nullptr);
 std::string FormatTumList(const std::vector<TumListEntry>& entries, const std::string& header_comment);
 
 // "%.6f": the stamp as TUM writes it in file names and lists.
