@@ -28,3 +28,16 @@ function(doe_add_library name)
   set_target_properties(${target} PROPERTIES EXPORT_NAME ${name})
   doe_set_warnings(${target})
 endfunction()
+
+# DOE_SANITIZE=<list>: build every target (libraries, the doe binary, tests) with
+# -fsanitize=<list>, e.g. address,undefined (the `asan` preset in CMakePresets.json). UBSan findings
+# abort (-fno-sanitize-recover) so a test cannot pass over one. Empty: no sanitizers.
+set(DOE_SANITIZE "" CACHE STRING "Comma-separated -fsanitize= list for all doe targets (empty: none)")
+if(DOE_SANITIZE)
+  add_compile_options(-fsanitize=${DOE_SANITIZE} -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=${DOE_SANITIZE})
+  if(DOE_SANITIZE MATCHES "undefined")
+    add_compile_options(-fno-sanitize-recover=undefined)
+  endif()
+  message(STATUS "Sanitizers on: -fsanitize=${DOE_SANITIZE}")
+endif()
