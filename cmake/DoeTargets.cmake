@@ -39,5 +39,12 @@ if(DOE_SANITIZE)
   if(DOE_SANITIZE MATCHES "undefined")
     add_compile_options(-fno-sanitize-recover=undefined)
   endif()
+  # GCC documents that the sanitizers' instrumentation makes -Wmaybe-uninitialized report false
+  # positives; GCC 12 does so inside libstdc++'s std::regex (std::function in _NFA::_M_insert_*,
+  # instantiated by slam/sequence_tracker.cc), which -Werror would turn into a build failure.
+  # Ordinary builds keep the warning.
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    add_compile_options(-Wno-maybe-uninitialized)
+  endif()
   message(STATUS "Sanitizers on: -fsanitize=${DOE_SANITIZE}")
 endif()
