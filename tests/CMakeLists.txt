@@ -112,7 +112,8 @@ endif()
 
 # The filter library installs and works on its own (find_package(doe), doe::filter).
 add_test(NAME install_consumer
-         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/check_install.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/check_install.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}
+                 "${DOE_SANITIZE}")
 set_tests_properties(install_consumer PROPERTIES LABELS "install" TIMEOUT 300)
 
 doe_add_gtest(slam_test
