@@ -51,6 +51,19 @@ class EmbreeRenderer final : public Renderer {
     const std::string config = options_.threads > 0 ? "threads=" + std::to_string(options_.threads) : "";
     device_ = rtcNewDevice(config.c_str());
     DOE_CHECK(device_ != nullptr, "rtcNewDevice failed");
+    // The destructor does not run when the constructor throws (a bad world): release what was made.
+    try {
+      Build();
+    } catch (...) {
+      Release();
+      throw;
+    }
+  }
+
+  ~EmbreeRenderer() override { Release(); }
+
+ private:
+  void Build() {
     rtcSetDeviceErrorFunction(device_, OnEmbreeError, nullptr);
     scene_ = rtcNewScene(device_);
     bool any_dynamic = false;
@@ -83,13 +96,17 @@ class EmbreeRenderer final : public Renderer {
       if (alone) rtcCommitScene(alone);
   }
 
-  ~EmbreeRenderer() override {
+  void Release() {
     for (RTCScene alone : object_scenes_)
       if (alone) rtcReleaseScene(alone);
+    object_scenes_.clear();
     if (scene_) rtcReleaseScene(scene_);
+    scene_ = nullptr;
     if (device_) rtcReleaseDevice(device_);
+    device_ = nullptr;
   }
 
+ public:
   std::string name() const override { return "embree"; }
 
   void SetObjectPose(size_t object, const Pose& world_from_object) override {
