@@ -46,5 +46,8 @@ if(DOE_SANITIZE)
   if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
     add_compile_options(-Wno-maybe-uninitialized)
   endif()
+  # Tests that must behave differently under a sanitizer (an address-space ulimit cannot hold ASan's
+  # shadow memory) see DOE_SANITIZED.
+  add_compile_definitions(DOE_SANITIZED=1)
   message(STATUS "Sanitizers on: -fsanitize=${DOE_SANITIZE}")
 endif()

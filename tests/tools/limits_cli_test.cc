@@ -22,7 +22,13 @@ using testing::RunDoe;
 const std::string kScene = std::string(DOE_SOURCE_DIR) + "/scenes/office_xyz.yaml";
 
 testing::RunResult Bounded(const std::vector<std::string>& args) {
+#ifdef DOE_SANITIZED
+  // ASan reserves terabytes of address space for its shadow memory: no ulimit -v under it (its
+  // allocator reports a failed huge allocation itself, which would not be the exit code 2 asked for).
+  return RunDoe(args);
+#else
   return testing::RunDoeUnder("sh -c 'ulimit -v 3000000 && exec \"$0\" \"$@\"'", args);
+#endif
 }
 
 void Write(const std::filesystem::path& p, const std::string& text) { std::ofstream(p, std::ios::binary) << text; }
