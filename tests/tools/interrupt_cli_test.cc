@@ -191,7 +191,8 @@ TEST(InterruptCli, SweepKilledOutrightTakesItsJobsWithItAndResumes) {
   }
   EXPECT_TRUE(gone) << "a job of the killed sweep still runs";
   EXPECT_FALSE(std::filesystem::exists(out / "sweep.csv"));
-  for (const auto& e : std::filesystem::directory_iterator(out / "jobs")) {
+  std::error_code ec;  // killed before it made jobs/ (a slow start, e.g. under the sanitizers): nothing to check
+  for (const auto& e : std::filesystem::directory_iterator(out / "jobs", ec)) {
     const std::string name = e.path().filename().string();
     EXPECT_EQ(name.find(".partial-"), std::string::npos) << name;
     if (e.is_directory()) {  // a job folder is there only with its .done marker (finished before the kill)

@@ -97,8 +97,10 @@ TEST(LimitsCli, ImageClaimingHugeSizeIsRefusedBeforeDecoding) {
   const auto dataset = dir.path() / "d";
   ASSERT_EQ(RunDoe({"render", kScene, "-o", dataset.string(), "--frames", "3", "--size", "160x120", "-q"}).exit_code, 0);
   // A PNG whose header announces 100000 x 100000 pixels (30 GB decoded), then garbage.
-  std::string png("\x89PNG\r\n\x1a\n\0\0\0\x0dIHDR\0\x01\x86\xa0\0\x01\x86\xa0\x08\x02\0\0\0", 33);
-  png += std::string(64, 'x');
+  // Signature (8), IHDR length and type (8), width and height 100000 (8), depth, colour type,
+  // compression, filter, interlace (5), then a CRC and data that are never looked at.
+  std::string png("\x89PNG\r\n\x1a\n\0\0\0\x0dIHDR\0\x01\x86\xa0\0\x01\x86\xa0\x08\x02\0\0\0", 29);
+  png += std::string(68, 'x');
   std::filesystem::path first;
   for (const auto& e : std::filesystem::directory_iterator(dataset / "rgb"))
     if (first.empty() || e.path() < first) first = e.path();
