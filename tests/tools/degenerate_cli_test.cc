@@ -210,6 +210,14 @@ TEST(DegenerateCli, SingleFrameDatasetRunsAndReportsNoTrajectoryError) {
     EXPECT_FALSE(v.contains("ate"));  // one pose cannot be aligned
     EXPECT_THAT(v["evaluation_note"].get<std::string>(), HasSubstr("ATE"));
   }
+  // From a scene, with --json: what it prints is the committed summary, naming committed paths only.
+  WriteFile(dir.path() / "scene.yaml", "frames: 2\n");
+  const auto j = RunDoe({"run", (dir.path() / "scene.yaml").string(), "-o", (dir.path() / "js").string(), "--size",
+                         "160x120", "--variants", "none,doe", "-q", "--json"});
+  ASSERT_EQ(j.exit_code, 0) << j.err;
+  EXPECT_EQ(j.out, Slurp(dir.path() / "js" / "summary.json"));
+  EXPECT_EQ(j.out.find(".partial-"), std::string::npos) << j.out;
+  EXPECT_EQ(nlohmann::json::parse(j.out)["variants"]["doe"]["results"], (dir.path() / "js" / "doe").string());
   const auto f = RunDoe({"filter", dataset.string(), "-o", (dir.path() / "f").string(), "-q"});
   EXPECT_EQ(f.exit_code, 0) << f.err;
   const auto e = RunDoe({"eval", (dataset / "groundtruth.txt").string(),
