@@ -1,6 +1,7 @@
 #include "core/text.h"
 
 #include <cerrno>
+#include <cmath>
 #include <charconv>
 #include <cstring>
 #include <cstdio>
@@ -90,6 +91,14 @@ std::optional<double> ParseDouble(std::string_view field) {
   }
   if (ec != std::errc() || ptr != end) return std::nullopt;
   return value;
+}
+
+std::string FormatNumber(double value) {
+  if (std::isnan(value)) return "nan";
+  if (std::isinf(value)) return value > 0 ? "inf" : "-inf";
+  char buf[32];
+  const auto [end, ec] = std::to_chars(buf, buf + sizeof(buf), value);
+  return ec == std::errc() ? std::string(buf, end) : std::string("?");
 }
 
 std::string WriteFailureReason(const std::filesystem::path& path) {

@@ -46,6 +46,17 @@ TEST(ParseDouble, AcceptsNumbersAndRejectsGarbage) {
   EXPECT_FALSE(ParseDouble("+"));
 }
 
+TEST(FormatNumber, ShortestTextThatReadsBack) {
+  EXPECT_EQ(FormatNumber(0.5), "0.5");
+  EXPECT_EQ(FormatNumber(2.0), "2");
+  EXPECT_EQ(FormatNumber(-0.001), "-0.001");
+  EXPECT_EQ(FormatNumber(1e300), "1e+300");
+  EXPECT_EQ(FormatNumber(1e-9), "1e-09");
+  EXPECT_EQ(FormatNumber(NAN), "nan");
+  EXPECT_EQ(FormatNumber(-INFINITY), "-inf");
+  for (double v : {0.1, 1.0 / 3.0, 123456.789, 5e-324}) EXPECT_EQ(*ParseDouble(FormatNumber(v)), v);
+}
+
 TEST(ReadTextFile, MissingFileNamesThePath) {
   try {
     ReadTextFile("/nonexistent/doe/file.txt");
