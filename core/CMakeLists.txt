@@ -7,7 +7,6 @@ doe_add_library(core
     detections.cc
     error.cc
     image.cc
-    json_reader.cc
     output_folder.cc
     metrics.cc
     pose.cc

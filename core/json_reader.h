@@ -22,9 +22,6 @@ namespace doe {
 // A box as the files store it: [x, y, w, h].
 inline nlohmann::json JsonBox(const cv::Rect2d& b) { return nlohmann::json::array({b.x, b.y, b.width, b.height}); }
 
-// "%g" of a number, for messages.
-std::string FormatNumber(double v);
-
 // Reads one file's entries, building messages "path: frames[i] (timestamp t): boxes[j]: what".
 class JsonFileReader {
  public:
