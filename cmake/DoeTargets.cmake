@@ -25,6 +25,8 @@ function(doe_add_library name)
   target_include_directories(${target} PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
                                                $<INSTALL_INTERFACE:include/doe>)
   target_link_libraries(${target} PUBLIC ${ARG_DEPS})
+  # Consumers of the installed package compile doe's headers as C++20 too.
+  target_compile_features(${target} PUBLIC cxx_std_20)
   set_target_properties(${target} PROPERTIES EXPORT_NAME ${name})
   doe_set_warnings(${target})
 endfunction()
@@ -41,7 +43,7 @@ if(DOE_SANITIZE)
   endif()
   # GCC documents that the sanitizers' instrumentation makes -Wmaybe-uninitialized report false
   # positives; GCC 12 does so inside libstdc++'s std::regex (std::function in _NFA::_M_insert_*,
-  # instantiated by slam/sequence_tracker.cc), which -Werror would turn into a build failure.
+  # instantiated by core/dataset_camera.cc), which -Werror would turn into a build failure.
   # Ordinary builds keep the warning.
   if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
     add_compile_options(-Wno-maybe-uninitialized)

@@ -9,6 +9,8 @@ doe_add_library(core
     image.cc
     output_folder.cc
     metrics.cc
+    metrics_json.cc
+    dataset_camera.cc
     pose.cc
     text.cc
     trajectory.cc

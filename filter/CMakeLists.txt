@@ -9,9 +9,10 @@ doe_add_library(filter
     hog_detector.cc
     matcher.cc
     overlay.cc
-    sequence_filter.cc
+    pipeline.cc
+    variant_filter.cc
     orb_extractor.cc
   DEPS
-    doe::core nlohmann_json::nlohmann_json
+    doe::core nlohmann_json::nlohmann_json TBB::tbb
     opencv_core opencv_imgproc opencv_features2d opencv_calib3d opencv_objdetect opencv_imgcodecs
 )

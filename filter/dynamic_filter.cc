@@ -6,6 +6,7 @@
 #include <opencv2/calib3d.hpp>
 
 #include "core/error.h"
+#include "core/text.h"
 
 namespace doe::filter {
 
@@ -73,7 +74,7 @@ const char* DegeneracyName(Degeneracy degeneracy) {
 void FilterOptions::Check() const {
   auto fail = [](const std::string& what) { throw InputError("filter: " + what); };
   if (fixed_theta && !(std::isfinite(*fixed_theta) && *fixed_theta > 0))
-    fail("theta must be a positive number of pixels, got " + std::to_string(*fixed_theta));
+    fail("theta must be a positive number of pixels, got " + FormatNumber(*fixed_theta));
   if (!(min_confidence >= 0 && min_confidence <= 1)) fail("min_confidence must be in [0, 1]");
   if (min_matches_for_f < kMinimumForF) fail("min_matches_for_f must be at least 8");
   if (!(ransac_threshold_px > 0)) fail("ransac_threshold_px must be positive");
@@ -91,156 +92,189 @@ double EpipolarDistance(const cv::Matx33d& f, const cv::Point2f& p1, const cv::P
 
 DynamicFilter::DynamicFilter(FilterOptions options) : options_(std::move(options)) { options_.Check(); }
 
+std::vector<cv::Rect2d> SelectDynamicBoxes(const std::vector<Detection>& detections, const FilterOptions& options) {
+  std::vector<cv::Rect2d> boxes;
+  for (const Detection& d : detections) {
+    if (d.confidence < options.min_confidence) continue;
+    if (std::find(options.dynamic_classes.begin(), options.dynamic_classes.end(), d.class_name) ==
+        options.dynamic_classes.end())
+      continue;
+    boxes.push_back(d.box);
+  }
+  return boxes;
+}
+
+namespace {
+
+// The matches of the frame, checked, with each current keypoint's previous match recorded.
+std::vector<cv::DMatch> CollectMatches(const FilterInput& input, FilterReport& report) {
+  std::vector<cv::DMatch> matches;
+  if (!input.matches || !input.previous) return matches;
+  for (const cv::DMatch& m : *input.matches) {
+    DOE_CHECK(m.queryIdx >= 0 && static_cast<size_t>(m.queryIdx) < input.current->size() && m.trainIdx >= 0 &&
+                  static_cast<size_t>(m.trainIdx) < input.previous->size(),
+              "match indices out of range");
+    matches.push_back(m);
+    report.keypoints[static_cast<size_t>(m.queryIdx)].previous = m.trainIdx;
+  }
+  return matches;
+}
+
+// The positions the geometry works on: the undistorted ones where given, else the keypoints'.
+cv::Point2f GeometryPoint(const std::vector<cv::KeyPoint>& keypoints, const std::vector<cv::Point2f>* points,
+                          int index) {
+  return points ? (*points)[static_cast<size_t>(index)] : keypoints[static_cast<size_t>(index)].pt;
+}
+
+// F by MAGSAC on (fit1, fit2); an empty matrix when OpenCV finds none.
+cv::Mat FitFundamental(const std::vector<cv::Point2f>& fit1, const std::vector<cv::Point2f>& fit2,
+                       const FilterOptions& options, cv::Mat* inliers) {
+  cv::UsacParams params;
+  params.sampler = cv::SAMPLING_UNIFORM;
+  params.score = cv::SCORE_METHOD_MAGSAC;
+  params.loMethod = cv::LOCAL_OPTIM_SIGMA;
+  params.threshold = options.ransac_threshold_px;
+  params.confidence = options.ransac_confidence;
+  params.maxIterations = options.ransac_iterations;
+  params.randomGeneratorState = static_cast<int>(options.seed & 0x7fffffff);
+  try {
+    return cv::findFundamentalMat(fit1, fit2, *inliers, params);
+  } catch (const cv::Exception&) {
+    return {};
+  }
+}
+
+// A homography that explains the matches about as well as F (ORB-SLAM's model selection in spirit):
+// the camera only rotated or did not move, F is undefined, the transfer test applies. H is a
+// least-squares fit on F's inliers (one solve, no second RANSAC); the transfer error is 2-D where D is
+// 1-D, so twice the threshold admits the same noise.
+void CheckHomography(const std::vector<cv::Point2f>& fit1, const std::vector<cv::Point2f>& fit2,
+                     const cv::Mat& inliers, const FilterOptions& options, FilterReport& report) {
+  std::vector<cv::Point2f> in1, in2;
+  for (int k = 0; k < inliers.rows * inliers.cols; ++k) {
+    if (!inliers.at<uint8_t>(k)) continue;
+    in1.push_back(fit1[static_cast<size_t>(k)]), in2.push_back(fit2[static_cast<size_t>(k)]);
+  }
+  const cv::Mat h = in1.size() >= 8 ? cv::findHomography(in1, in2, 0) : cv::Mat();
+  if (h.rows != 3 || h.cols != 3) return;
+  const cv::Matx33d hm(h.ptr<double>());
+  int h_inliers = 0;
+  for (size_t k = 0; k < fit1.size(); ++k)
+    h_inliers += TransferDistance(hm, fit1[k], fit2[k]) < 2.0 * options.ransac_threshold_px;
+  if (h_inliers >= options.homography_ratio * static_cast<double>(report.inliers)) {
+    report.degeneracy = Degeneracy::kHomography;
+    report.homography = hm;
+  }
+}
+
+// F (or H) from the matches - doe fits on the background (matches outside the boxes), geometric on
+// all - then D of every match and theta.
+void EstimateGeometry(const FilterInput& input, const std::vector<cv::DMatch>& matches, const FilterOptions& options,
+                      FilterReport& report) {
+  const bool boxes_for_f = options.variant == Variant::kDoe;
+  std::vector<cv::Point2f> p1, p2, p1_out, p2_out;
+  for (const cv::DMatch& m : matches) {
+    const cv::Point2f a = GeometryPoint(*input.previous, input.previous_points, m.trainIdx);
+    const cv::Point2f b = GeometryPoint(*input.current, input.current_points, m.queryIdx);
+    p1.push_back(a), p2.push_back(b);
+    if (!(boxes_for_f && report.keypoints[static_cast<size_t>(m.queryIdx)].in_box))
+      p1_out.push_back(a), p2_out.push_back(b);
+  }
+  report.matches_outside_boxes = static_cast<int>(p1_out.size());
+  const bool use_outside = static_cast<int>(p1_out.size()) >= options.min_matches_for_f;
+  report.f_from_all_matches = !use_outside;
+  const std::vector<cv::Point2f>& fit1 = use_outside ? p1_out : p1;
+  const std::vector<cv::Point2f>& fit2 = use_outside ? p2_out : p2;
+  if (static_cast<int>(fit1.size()) < kMinimumForF) {
+    report.degeneracy = Degeneracy::kTooFewMatches;
+    return;
+  }
+  cv::Mat inliers;
+  const cv::Mat f = FitFundamental(fit1, fit2, options, &inliers);
+  if (f.rows != 3 || f.cols != 3) {
+    report.degeneracy = Degeneracy::kTooFewMatches;
+    return;
+  }
+  report.fundamental = cv::Matx33d(f.ptr<double>());
+  report.inliers = cv::countNonZero(inliers);
+  cv::Vec3d singular;
+  cv::SVD::compute(cv::Mat(report.fundamental), singular);
+  if (singular[0] <= 0 || singular[1] / singular[0] < 1e-9) report.degeneracy = Degeneracy::kRankDeficientF;
+  if (report.degeneracy == Degeneracy::kNone) CheckHomography(fit1, fit2, inliers, options, report);
+  if (report.degeneracy != Degeneracy::kNone && report.degeneracy != Degeneracy::kHomography) return;
+  report.has_geometry = true;
+  double sum = 0;
+  for (size_t k = 0; k < matches.size(); ++k) {
+    const double d = report.degeneracy == Degeneracy::kHomography ? TransferDistance(report.homography, p1[k], p2[k])
+                                                                  : EpipolarDistance(report.fundamental, p1[k], p2[k]);
+    report.keypoints[static_cast<size_t>(matches[k].queryIdx)].distance = d;
+    sum += d;
+  }
+  report.theta = options.fixed_theta ? *options.fixed_theta : sum / static_cast<double>(matches.size());
+}
+
+// The variant's label of keypoint i (its in_box, previous and distance already set).
+void LabelKeypoint(const FilterInput& input, const FilterOptions& options, const FilterReport& report, size_t i,
+                   KeypointDecision& k) {
+  const bool matched = k.previous >= 0;
+  switch (options.variant) {
+    case Variant::kNone:
+      k.label = Label::kStatic, k.reason = Reason::kKept;
+      return;
+    case Variant::kSemantic:
+      k.label = k.in_box ? Label::kDynamic : Label::kStatic;
+      k.reason = k.in_box ? Reason::kInBox : Reason::kOutsideBox;
+      return;
+    case Variant::kOracle: {
+      DOE_CHECK(input.moving_mask != nullptr && !input.moving_mask->empty(), "the oracle needs the moving mask");
+      const cv::Point2f& p = (*input.current)[i].pt;
+      const int x = std::clamp(static_cast<int>(std::lround(p.x)), 0, input.moving_mask->cols - 1);
+      const int y = std::clamp(static_cast<int>(std::lround(p.y)), 0, input.moving_mask->rows - 1);
+      k.label = input.moving_mask->at<uint8_t>(y, x) ? Label::kDynamic : Label::kStatic;
+      k.reason = Reason::kGroundTruth;
+      return;
+    }
+    case Variant::kGeometric:
+    case Variant::kDoe: {
+      const bool boxes_count = options.variant == Variant::kDoe;
+      if (!report.has_geometry) {
+        k.label = boxes_count && k.in_box ? Label::kDynamic : Label::kStatic;
+        k.reason = Reason::kNoGeometry;
+      } else if (!matched) {
+        k.label = boxes_count && k.in_box ? Label::kDynamic : Label::kStatic;
+        k.reason = Reason::kUnmatched;
+      } else {
+        // Algorithm 1: the same epipolar test inside a box (D <= theta recovers a static point) and
+        // outside every box.
+        k.label = k.distance > report.theta ? Label::kDynamic : Label::kStatic;
+        k.reason = Reason::kEpipolar;
+      }
+      return;
+    }
+  }
+}
+
+}  // namespace
+
 FilterReport DynamicFilter::Run(const FilterInput& input) const {
   DOE_CHECK(input.current != nullptr, "the filter needs the current keypoints");
+  DOE_CHECK(!input.current_points || input.current_points->size() == input.current->size(),
+            "one undistorted position per current keypoint");
+  DOE_CHECK(!input.previous_points || (input.previous && input.previous_points->size() == input.previous->size()),
+            "one undistorted position per previous keypoint");
   const std::vector<cv::KeyPoint>& current = *input.current;
   FilterReport report;
   report.keypoints.resize(current.size());
-
-  std::vector<cv::Rect2d> boxes;
-  if (input.detections) {
-    for (const Detection& d : *input.detections) {
-      if (d.confidence < options_.min_confidence) continue;
-      if (std::find(options_.dynamic_classes.begin(), options_.dynamic_classes.end(), d.class_name) ==
-          options_.dynamic_classes.end())
-        continue;
-      boxes.push_back(d.box);
-    }
-  }
+  const std::vector<cv::Rect2d> boxes =
+      input.detections ? SelectDynamicBoxes(*input.detections, options_) : std::vector<cv::Rect2d>{};
   for (size_t i = 0; i < current.size(); ++i) report.keypoints[i].in_box = InBox(current[i].pt, boxes);
-
-  const bool uses_geometry = options_.variant == Variant::kGeometric || options_.variant == Variant::kDoe;
-  std::vector<cv::DMatch> matches;
-  if (input.matches && input.previous) {
-    for (const cv::DMatch& m : *input.matches) {
-      DOE_CHECK(m.queryIdx >= 0 && static_cast<size_t>(m.queryIdx) < current.size() && m.trainIdx >= 0 &&
-                    static_cast<size_t>(m.trainIdx) < input.previous->size(),
-                "match indices out of range");
-      matches.push_back(m);
-      report.keypoints[static_cast<size_t>(m.queryIdx)].previous = m.trainIdx;
-    }
-  }
+  const std::vector<cv::DMatch> matches = CollectMatches(input, report);
   report.matches = static_cast<int>(matches.size());
-
-  if (uses_geometry) {
-    // doe fits F on the background (matches outside the boxes); geometric uses no boxes at all.
-    const bool boxes_for_f = options_.variant == Variant::kDoe;
-    std::vector<cv::Point2f> p1, p2, p1_out, p2_out;
-    for (const cv::DMatch& m : matches) {
-      const cv::Point2f a = (*input.previous)[static_cast<size_t>(m.trainIdx)].pt;
-      const cv::Point2f b = current[static_cast<size_t>(m.queryIdx)].pt;
-      p1.push_back(a), p2.push_back(b);
-      if (!(boxes_for_f && report.keypoints[static_cast<size_t>(m.queryIdx)].in_box))
-        p1_out.push_back(a), p2_out.push_back(b);
-    }
-    report.matches_outside_boxes = static_cast<int>(p1_out.size());
-    const bool use_outside = static_cast<int>(p1_out.size()) >= options_.min_matches_for_f;
-    report.f_from_all_matches = !use_outside;
-    const std::vector<cv::Point2f>& fit1 = use_outside ? p1_out : p1;
-    const std::vector<cv::Point2f>& fit2 = use_outside ? p2_out : p2;
-    if (static_cast<int>(fit1.size()) < kMinimumForF) {
-      report.degeneracy = Degeneracy::kTooFewMatches;
-    } else {
-      cv::UsacParams params;
-      params.sampler = cv::SAMPLING_UNIFORM;
-      params.score = cv::SCORE_METHOD_MAGSAC;
-      params.loMethod = cv::LOCAL_OPTIM_SIGMA;
-      params.threshold = options_.ransac_threshold_px;
-      params.confidence = options_.ransac_confidence;
-      params.maxIterations = options_.ransac_iterations;
-      params.randomGeneratorState = static_cast<int>(options_.seed & 0x7fffffff);
-      cv::Mat inliers;
-      cv::Mat f;
-      try {
-        f = cv::findFundamentalMat(fit1, fit2, inliers, params);
-      } catch (const cv::Exception&) {
-        f.release();
-      }
-      if (f.rows != 3 || f.cols != 3) {
-        report.degeneracy = Degeneracy::kTooFewMatches;
-      } else {
-        report.fundamental = cv::Matx33d(f.ptr<double>());
-        report.inliers = cv::countNonZero(inliers);
-        cv::Vec3d singular;
-        cv::SVD::compute(cv::Mat(report.fundamental), singular);
-        if (singular[0] <= 0 || singular[1] / singular[0] < 1e-9) report.degeneracy = Degeneracy::kRankDeficientF;
-        // A homography that explains the matches about as well as F (ORB-SLAM's model selection in
-        // spirit): the camera only rotated or did not move, F is undefined, the transfer test applies.
-        // H is a least-squares fit on F's inliers (one solve, no second RANSAC); the transfer error is
-        // 2-D where D is 1-D, so twice the threshold admits the same noise.
-        if (report.degeneracy == Degeneracy::kNone) {
-          std::vector<cv::Point2f> in1, in2;
-          for (int k = 0; k < inliers.rows * inliers.cols; ++k) {
-            if (!inliers.at<uint8_t>(k)) continue;
-            in1.push_back(fit1[static_cast<size_t>(k)]), in2.push_back(fit2[static_cast<size_t>(k)]);
-          }
-          const cv::Mat h = in1.size() >= 8 ? cv::findHomography(in1, in2, 0) : cv::Mat();
-          if (h.rows == 3 && h.cols == 3) {
-            const cv::Matx33d hm(h.ptr<double>());
-            int h_inliers = 0;
-            for (size_t k = 0; k < fit1.size(); ++k)
-              h_inliers += TransferDistance(hm, fit1[k], fit2[k]) < 2.0 * options_.ransac_threshold_px;
-            if (h_inliers >= options_.homography_ratio * static_cast<double>(report.inliers)) {
-              report.degeneracy = Degeneracy::kHomography;
-              report.homography = hm;
-            }
-          }
-        }
-        if (report.degeneracy == Degeneracy::kNone || report.degeneracy == Degeneracy::kHomography) {
-          report.has_geometry = true;
-          double sum = 0;
-          for (const cv::DMatch& m : matches) {
-            const cv::Point2f a = (*input.previous)[static_cast<size_t>(m.trainIdx)].pt;
-            const cv::Point2f b = current[static_cast<size_t>(m.queryIdx)].pt;
-            const double d = report.degeneracy == Degeneracy::kHomography ? TransferDistance(report.homography, a, b)
-                                                                          : EpipolarDistance(report.fundamental, a, b);
-            report.keypoints[static_cast<size_t>(m.queryIdx)].distance = d;
-            sum += d;
-          }
-          report.theta = options_.fixed_theta ? *options_.fixed_theta : sum / static_cast<double>(matches.size());
-        }
-      }
-    }
-  }
-
+  if (options_.variant == Variant::kGeometric || options_.variant == Variant::kDoe)
+    EstimateGeometry(input, matches, options_, report);
   for (size_t i = 0; i < current.size(); ++i) {
-    KeypointDecision& k = report.keypoints[i];
-    const bool matched = k.previous >= 0;
-    switch (options_.variant) {
-      case Variant::kNone:
-        k.label = Label::kStatic, k.reason = Reason::kKept;
-        break;
-      case Variant::kSemantic:
-        k.label = k.in_box ? Label::kDynamic : Label::kStatic;
-        k.reason = k.in_box ? Reason::kInBox : Reason::kOutsideBox;
-        break;
-      case Variant::kOracle: {
-        DOE_CHECK(input.moving_mask != nullptr && !input.moving_mask->empty(), "the oracle needs the moving mask");
-        const int x = std::clamp(static_cast<int>(std::lround(current[i].pt.x)), 0, input.moving_mask->cols - 1);
-        const int y = std::clamp(static_cast<int>(std::lround(current[i].pt.y)), 0, input.moving_mask->rows - 1);
-        k.label = input.moving_mask->at<uint8_t>(y, x) ? Label::kDynamic : Label::kStatic;
-        k.reason = Reason::kGroundTruth;
-        break;
-      }
-      case Variant::kGeometric:
-      case Variant::kDoe: {
-        const bool boxes_count = options_.variant == Variant::kDoe;
-        if (!report.has_geometry) {
-          k.label = boxes_count && k.in_box ? Label::kDynamic : Label::kStatic;
-          k.reason = Reason::kNoGeometry;
-        } else if (!matched) {
-          k.label = boxes_count && k.in_box ? Label::kDynamic : Label::kStatic;
-          k.reason = Reason::kUnmatched;
-        } else {
-          // Algorithm 1: the same epipolar test inside a box (D <= theta recovers a static point) and
-          // outside every box.
-          k.label = k.distance > report.theta ? Label::kDynamic : Label::kStatic;
-          k.reason = Reason::kEpipolar;
-        }
-        break;
-      }
-    }
-    (k.label == Label::kDynamic ? report.dynamic_count : report.static_count) += 1;
+    LabelKeypoint(input, options_, report, i, report.keypoints[i]);
+    (report.keypoints[i].label == Label::kDynamic ? report.dynamic_count : report.static_count) += 1;
   }
   return report;
 }

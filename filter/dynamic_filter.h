@@ -47,6 +47,7 @@ enum class Reason : uint8_t {
 const char* ReasonName(Reason reason);
 
 enum class Degeneracy : uint8_t { kNone, kTooFewMatches, kRankDeficientF, kHomography };
+inline constexpr size_t kDegeneracyCount = 4;
 const char* DegeneracyName(Degeneracy degeneracy);
 
 struct FilterOptions {
@@ -68,6 +69,11 @@ struct FilterOptions {
 struct FilterInput {
   const std::vector<cv::KeyPoint>* current = nullptr;
   const std::vector<cv::KeyPoint>* previous = nullptr;   // may be null for the first frame
+  // Where F and D are computed: the keypoints' positions without lens distortion (filter/pipeline.h
+  // fills them for a distorted camera); null = the keypoints' own positions. Boxes and masks are
+  // always looked up at the keypoints' image positions.
+  const std::vector<cv::Point2f>* current_points = nullptr;
+  const std::vector<cv::Point2f>* previous_points = nullptr;
   const std::vector<cv::DMatch>* matches = nullptr;      // may be null or empty
   const std::vector<Detection>* detections = nullptr;    // may be null: no boxes
   const cv::Mat* moving_mask = nullptr;                  // CV_8U, oracle only: non-zero = moving
@@ -102,6 +108,9 @@ class DynamicFilter {
  private:
   FilterOptions options_;
 };
+
+// The boxes of `detections` that count as priors: a dynamic class and at least the minimum confidence.
+std::vector<cv::Rect2d> SelectDynamicBoxes(const std::vector<Detection>& detections, const FilterOptions& options);
 
 // D of Eq. 2: distance (pixels) of p2 to the epipolar line F p1.
 double EpipolarDistance(const cv::Matx33d& fundamental, const cv::Point2f& p1, const cv::Point2f& p2);

@@ -41,6 +41,9 @@ struct Features {
   std::vector<cv::KeyPoint> keypoints;
   // CV_8U, keypoints.size() x 32: row i is the 256-bit rotated BRIEF descriptor of keypoint i.
   cv::Mat descriptors;
+  // The keypoints' positions without lens distortion (filter/pipeline.h's Undistort); empty when the
+  // camera has none, and then the keypoints' own positions are the pinhole ones.
+  std::vector<cv::Point2f> undistorted;
 };
 
 class OrbExtractor {

@@ -6,7 +6,8 @@ doe_add_library(slam
     map.cc
     opencv_odometry.cc
     pose_optimizer.cc
-    sequence_tracker.cc
+    sequence_runner.cc
+    variant_result.cc
     tracker.cc
   DEPS
     doe::core doe::filter Ceres::ceres TBB::tbb nlohmann_json::nlohmann_json

@@ -63,6 +63,7 @@ struct TrackerFrame {
 };
 
 enum class TrackStatus : uint8_t { kInitialised, kTracked, kRelocalised, kLost };
+inline constexpr size_t kTrackStatusCount = 4;
 const char* TrackStatusName(TrackStatus status);
 
 struct TrackResult {

@@ -17,7 +17,7 @@
 #include "filter/orb_extractor.h"
 #include "sim/render_dataset.h"
 #include "sim/scene.h"
-#include "slam/sequence_tracker.h"
+#include "slam/sequence_runner.h"
 #include "slam/tracker.h"
 
 namespace doe {

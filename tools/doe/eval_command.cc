@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/metrics.h"
+#include "core/metrics_json.h"
 #include "core/trajectory.h"
 #include "tools/doe/command.h"
 
@@ -24,11 +25,6 @@ struct EvalFlags {
   double offset = 0.0;
   bool json = false;
 };
-
-nlohmann::json StatsJson(const ErrorStats& s) {
-  return {{"rmse", s.rmse}, {"mean", s.mean}, {"median", s.median},
-          {"std", s.std},   {"min", s.min},   {"max", s.max}};
-}
 
 void PrintStatsRow(const char* label, const ErrorStats& s) {
   std::printf("  %-10s %10.6f %10.6f %10.6f %10.6f %10.6f %10.6f\n", label, s.rmse, s.mean, s.median,
@@ -69,7 +65,7 @@ int RunEval(const EvalFlags& flags) {
          {{"rotation", {{r(0, 0), r(0, 1), r(0, 2)}, {r(1, 0), r(1, 1), r(1, 2)}, {r(2, 0), r(2, 1), r(2, 2)}}},
           {"translation", {t.x(), t.y(), t.z()}},
           {"scale", ate.scale}}},
-        {"ate", StatsJson(ate.stats)},
+        {"ate", ErrorStatsJson(ate.stats)},
         {"rpe",
          {{"delta", flags.delta},
           {"delta_unit", unit},

@@ -8,7 +8,7 @@
 
 #include "core/error.h"
 #include "core/tum_dataset.h"
-#include "filter/sequence_filter.h"
+#include "slam/sequence_runner.h"
 #include "tools/doe/command.h"
 #include "tools/doe/flags.h"
 #include "tools/doe/number_format.h"
@@ -30,15 +30,16 @@ struct FilterFlags {
 };
 
 int RunFilter(const FilterFlags& flags) {
-  filter::SequenceFilterOptions options;
+  slam::SequenceOptions options;
+  options.kind = slam::TrackerKind::kNone;
   options.filter.variant = filter::VariantFromName(flags.variant);
   options.filter.fixed_theta = flags.theta;
-  options.match.ratio = flags.match_ratio;
-  options.match.mutual = !flags.no_mutual;
-  options.output = flags.output;
+  options.pipeline.match.ratio = flags.match_ratio;
+  options.pipeline.match.mutual = !flags.no_mutual;
+  options.pipeline.detections = DetectionSourceFromFlags(flags.detections, flags.detector);
+  options.pipeline.detections_file = flags.detections;
+  options.features_csv = true;
   options.force = flags.force;
-  options.detections = DetectionSourceFromFlags(flags.detections, flags.detector);
-  options.detections_file = flags.detections;
   if (!flags.overlays.empty()) {
     int every = 0;
     char rest = 0;
@@ -52,26 +53,31 @@ int RunFilter(const FilterFlags& flags) {
   std::signal(SIGINT, OnFilterInterrupt);
   std::signal(SIGTERM, OnFilterInterrupt);
   Progress progress("filter", static_cast<long>(dataset.size()), flags.quiet);
-  const filter::SequenceFilterResult r =
-      filter::FilterSequence(dataset, options, [&](int done) { progress.Update(done); }, &g_filter_interrupted);
+  const slam::VariantResult result =
+      slam::RunSequence(dataset, options, {{options.filter.variant, flags.output}},
+                        [&](int done) { progress.Update(done); }, &g_filter_interrupted)
+          .front();
   progress.Finish("");
-  if (!r.has_ground_truth && !flags.quiet)
+  const slam::VariantMetrics& m = result.metrics;
+  const filter::FilterSummary& f = *m.filter;
+  if (!m.ground_truth && !flags.quiet)
     std::fprintf(stderr, "doe: note: %s has no ground-truth masks (moving/, instances.json): labels and counts only\n",
                  flags.dataset.c_str());
-  std::printf("variant %s: %d frames, %ld keypoints, %ld removed (boxes: %s)\n", flags.variant.c_str(), r.frames,
-              r.keypoints, r.removed, r.detections.c_str());
-  if (r.has_ground_truth) {
-    const filter::Confusion& c = r.total.moving;
+  std::printf("variant %s: %d frames, %ld keypoints, %ld removed (boxes: %s)\n", flags.variant.c_str(), m.frames,
+              f.keypoints, f.removed, m.detections.c_str());
+  if (f.evaluation) {
+    const filter::Confusion& c = f.evaluation->moving;
     std::printf("  moving features: precision %s  recall %s  F1 %s  (TP %ld FP %ld FN %ld TN %ld)\n",
                 Fixed(c.Precision(), 3).c_str(), Fixed(c.Recall(), 3).c_str(), Fixed(c.F1(), 3).c_str(), c.tp, c.fp,
                 c.fn, c.tn);
     std::printf("  static features kept %s, static features inside boxes kept %s\n",
-                Fixed(r.total.StaticKept(), 3).c_str(), Fixed(r.total.StaticInBoxKept(), 3).c_str());
+                Fixed(f.evaluation->StaticKept(), 3).c_str(), Fixed(f.evaluation->StaticInBoxKept(), 3).c_str());
   }
-  std::printf("  ms per frame: ORB %.2f, matching %.2f, filter %.2f; degenerate frames: %d too few matches, "
-              "%d homography\n",
-              r.ms_orb, r.ms_match, r.ms_filter, r.degenerate[1], r.degenerate[3]);
-  std::printf("  results in %s (metrics.json, features.csv%s)\n", flags.output.c_str(),
+  std::printf("  ms per frame: ORB %.2f, matching %.2f, filter %.2f; degenerate frames: %ld too few matches, "
+              "%ld homography\n",
+              m.ms_per_frame.orb, m.ms_per_frame.match, m.ms_per_frame.filter,
+              f.degenerate[filter::Degeneracy::kTooFewMatches], f.degenerate[filter::Degeneracy::kHomography]);
+  std::printf("  results in %s (metrics.json, frames.csv, features.csv%s)\n", flags.output.c_str(),
               options.overlay_every ? ", overlays/" : "");
   return 0;
 }

@@ -20,7 +20,7 @@
 #include "sim/render_dataset.h"
 #include "sim/scene.h"
 #include "sim/world_builder.h"
-#include "slam/sequence_tracker.h"
+#include "slam/sequence_runner.h"
 #include "tools/doe/command.h"
 #include "tools/doe/flags.h"
 #include "tools/doe/progress.h"
@@ -89,18 +89,15 @@ int RunRun(const RunFlags& flags) {
     if (!flags.sensor.empty()) scene->sensor = sim::SensorProfile(flags.sensor, scene->sensor.seed);
     for (const std::string& w : sim::SceneWarnings(*scene)) std::fprintf(stderr, "doe: warning: %s\n", w.c_str());
   }
-  slam::SequenceTrackOptions options;
+  slam::SequenceOptions options;
   options.filter.fixed_theta = flags.theta;
   options.kind = slam::TrackerKindFromName(flags.tracker);
+  if (options.kind == slam::TrackerKind::kNone)
+    throw InputError("--tracker none: doe run compares trajectories; doe filter runs the filter alone");
   options.overlay_every = flags.overlays;
   options.threads = std::min<int>(threads, static_cast<int>(variants.size()));
-  if (is_dataset && flags.frames) options.max_frames = *flags.frames;
-  for (filter::Variant v : variants) {
-    slam::SequenceTrackOptions check = options;
-    check.filter.variant = v;
-    check.output = "x";
-    check.Check();
-  }
+  if (is_dataset && flags.frames) options.pipeline.max_frames = *flags.frames;
+  for (filter::Variant v : variants) options.Check(v);
 
   OutputFolder folder(flags.output, flags.force);
   RunSummary run;
@@ -125,21 +122,20 @@ int RunRun(const RunFlags& flags) {
   if (scene) options.dataset_name = run.dataset;
   std::vector<slam::VariantRun> runs;
   for (filter::Variant v : variants) runs.push_back({v, folder.path() / filter::VariantName(v)});
-  const long total = options.max_frames > 0 ? std::min<long>(options.max_frames, static_cast<long>(dataset.size()))
-                                            : static_cast<long>(dataset.size());
+  const long total = options.pipeline.max_frames > 0
+                         ? std::min<long>(options.pipeline.max_frames, static_cast<long>(dataset.size()))
+                         : static_cast<long>(dataset.size());
   const auto t0 = Clock::now();
   {
     Progress progress("track " + std::to_string(variants.size()) + " variants", total, flags.quiet);
-    run.results = slam::TrackSequenceVariants(dataset, options, runs, [&](int d) { progress.Update(d); },
-                                              &g_run_interrupted);
+    run.results = slam::RunSequence(dataset, options, runs, [&](int d) { progress.Update(d); }, &g_run_interrupted);
     progress.Finish("");
   }
   run.track_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
   WriteRunReport(run, dataset, folder.path());
   folder.Commit();
   if (flags.json) {
-    // What was committed, not recomputed: the variants' working folders are gone by now.
-    std::printf("%s", ReadTextFile(std::filesystem::path(flags.output) / "summary.json").c_str());
+    std::printf("%s\n", SummaryJson(run).dump(2).c_str());
   } else {
     std::printf("%s\n", SummaryMarkdown(run).c_str());
     std::printf("report: %s/report.html (summary.json, summary.md; per variant: trajectory.txt, frames.csv, "

@@ -2,8 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
-#include <fstream>
-#include <map>
+#include <algorithm>
 #include <sstream>
 
 #include <opencv2/imgcodecs.hpp>
@@ -36,40 +35,36 @@ std::string Percent(double v) {
   return buf;
 }
 
-const slam::SequenceTrackResult* Baseline(const RunSummary& run) {
+const slam::VariantResult* Baseline(const RunSummary& run) {
   for (const auto& r : run.results)
-    if (r.variant == filter::Variant::kNone) return &r;
+    if (r.metrics.variant == filter::Variant::kNone) return &r;
   return nullptr;
 }
 
-double AteRmse(const slam::SequenceTrackResult& r) { return r.ate ? r.ate->stats.rmse : NAN; }
-double RpeT(const slam::SequenceTrackResult& r) { return r.rpe ? r.rpe->translation.rmse : NAN; }
-double RpeR(const slam::SequenceTrackResult& r) { return r.rpe ? r.rpe->rotation_deg.rmse : NAN; }
-
-// One frames.csv as columns of numbers (status as text).
-struct FrameRows {
-  std::vector<double> stamp, usable, removed;
-  std::vector<std::string> status;
-};
-
-FrameRows ReadFrames(const std::filesystem::path& csv) {
-  FrameRows rows;
-  std::ifstream in(csv);
-  std::string line;
-  std::getline(in, line);  // header
-  while (std::getline(in, line)) {
-    std::vector<std::string> f;
-    std::stringstream ss(line);
-    std::string cell;
-    while (std::getline(ss, cell, ',')) f.push_back(cell);
-    if (f.size() < 4) continue;
-    rows.stamp.push_back(std::stod(f[0]));
-    rows.status.push_back(f[1]);
-    rows.usable.push_back(std::stod(f[2]));
-    rows.removed.push_back(std::stod(f[3]));
-  }
-  return rows;
+const char* Name(const slam::VariantResult& r) { return filter::VariantName(r.metrics.variant); }
+double AteRmse(const slam::VariantResult& r) {
+  const auto& t = r.metrics.tracking;
+  return t && t->ate ? t->ate->rmse : NAN;
 }
+double RpeT(const slam::VariantResult& r) {
+  const auto& t = r.metrics.tracking;
+  return t && t->rpe_translation ? t->rpe_translation->rmse : NAN;
+}
+double RpeR(const slam::VariantResult& r) {
+  const auto& t = r.metrics.tracking;
+  return t && t->rpe_rotation_deg ? t->rpe_rotation_deg->rmse : NAN;
+}
+long Tracked(const slam::VariantResult& r) { return r.metrics.tracking ? r.metrics.tracking->tracked() : 0; }
+// The filter's evaluation; all zero (ratios undefined) for the dense tracker or without ground truth.
+filter::Evaluation Scores(const slam::VariantResult& r) {
+  return r.metrics.filter && r.metrics.filter->evaluation ? *r.metrics.filter->evaluation : filter::Evaluation{};
+}
+bool AnyScores(const RunSummary& run) {
+  for (const auto& r : run.results)
+    if (r.metrics.ground_truth) return true;
+  return false;
+}
+double Removed(const slam::VariantResult& r) { return r.metrics.filter ? static_cast<double>(r.metrics.filter->removed) : 0.0; }
 
 std::string Base64(const std::vector<uint8_t>& data) {
   static const char* table = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
@@ -86,6 +81,11 @@ std::string Base64(const std::vector<uint8_t>& data) {
   return out;
 }
 
+std::string Improvement(const slam::VariantResult* none, double (*metric)(const slam::VariantResult&),
+                        const slam::VariantResult& r) {
+  return none ? Percent(ImprovementPercent(metric(*none), metric(r))) : "-";
+}
+
 }  // namespace
 
 double ImprovementPercent(double baseline, double value) {
@@ -100,62 +100,58 @@ nlohmann::json SummaryJson(const RunSummary& run) {
                       {"render_seconds", run.render_seconds},
                       {"track_seconds", run.track_seconds},
                       {"variants", nlohmann::json::object()}};
-  const slam::SequenceTrackResult* none = Baseline(run);
+  const slam::VariantResult* none = Baseline(run);
   for (const auto& r : run.results) {
-    nlohmann::json m = nlohmann::json::parse(ReadTextFile(r.output / "metrics.json"));
-    m["results"] = (run.output / filter::VariantName(r.variant)).string();
-    if (none && r.ate && none->ate) {
+    nlohmann::json m = slam::MetricsJson(r.metrics);
+    m["results"] = (run.output / Name(r)).string();
+    if (none && std::isfinite(AteRmse(r)) && std::isfinite(AteRmse(*none))) {
       m["ate_improvement_percent"] = ImprovementPercent(AteRmse(*none), AteRmse(r));
       m["rpe_translation_improvement_percent"] = ImprovementPercent(RpeT(*none), RpeT(r));
       m["rpe_rotation_improvement_percent"] = ImprovementPercent(RpeR(*none), RpeR(r));
     }
-    j["variants"][filter::VariantName(r.variant)] = m;
+    j["variants"][Name(r)] = m;
   }
-  if (!run.results.empty()) j["frames"] = run.results.front().frames;
+  if (!run.results.empty()) j["frames"] = run.results.front().metrics.frames;
   return j;
 }
 
 std::string SummaryMarkdown(const RunSummary& run) {
-  const slam::SequenceTrackResult* none = Baseline(run);
+  const slam::VariantResult* none = Baseline(run);
   std::ostringstream o;
-  o << "## " << run.source << " (" << (run.results.empty() ? 0 : run.results.front().frames) << " frames)\n\n";
+  o << "## " << run.source << " (" << (run.results.empty() ? 0 : run.results.front().metrics.frames) << " frames)\n\n";
   o << "Trajectory error (ATE: se3 alignment; RPE: per 1 s), improvement over `none` in per cent:\n\n";
   o << "| variant | ATE RMSE (m) | ATE impr. | RPE trans. RMSE (m/s) | RPE impr. | RPE rot. RMSE (deg/s) | RPE rot. impr. | frames tracked |\n";
   o << "|---|---|---|---|---|---|---|---|\n";
-  for (const auto& r : run.results) {
-    o << "| " << filter::VariantName(r.variant) << " | " << Fixed(AteRmse(r), 4) << " | "
-      << (none ? Percent(ImprovementPercent(AteRmse(*none), AteRmse(r))) : "-") << " | " << Fixed(RpeT(r), 4) << " | "
-      << (none ? Percent(ImprovementPercent(RpeT(*none), RpeT(r))) : "-") << " | " << Fixed(RpeR(r), 3) << " | "
-      << (none ? Percent(ImprovementPercent(RpeR(*none), RpeR(r))) : "-") << " | " << r.tracked() << " / " << r.frames
-      << " |\n";
-  }
-  const bool any_masks = !run.results.empty() && run.results.front().has_ground_truth_masks;
-  if (any_masks) {
+  for (const auto& r : run.results)
+    o << "| " << Name(r) << " | " << Fixed(AteRmse(r), 4) << " | " << Improvement(none, AteRmse, r) << " | "
+      << Fixed(RpeT(r), 4) << " | " << Improvement(none, RpeT, r) << " | " << Fixed(RpeR(r), 3) << " | "
+      << Improvement(none, RpeR, r) << " | " << Tracked(r) << " / " << r.metrics.frames << " |\n";
+  if (AnyScores(run)) {
     o << "\nDynamic-feature removal against the ground-truth moving mask (all frames, all keypoints):\n\n";
     o << "| variant | precision | recall | F1 | static kept | static in boxes kept | removed per frame |\n";
     o << "|---|---|---|---|---|---|---|\n";
     for (const auto& r : run.results) {
-      const filter::Confusion& c = r.filter_total.moving;
-      o << "| " << filter::VariantName(r.variant) << " | " << Fixed(c.Precision(), 3) << " | "
-        << Fixed(c.Recall(), 3) << " | " << Fixed(c.F1(), 3) << " | "
-        << Fixed(r.filter_total.StaticKept(), 3) << " | " << Fixed(r.filter_total.StaticInBoxKept(), 3) << " | "
-        << Fixed(static_cast<double>(r.removed) / std::max(1, r.frames), 1) << " |\n";
+      const filter::Evaluation e = Scores(r);
+      o << "| " << Name(r) << " | " << Fixed(e.moving.Precision(), 3) << " | " << Fixed(e.moving.Recall(), 3) << " | "
+        << Fixed(e.moving.F1(), 3) << " | " << Fixed(e.StaticKept(), 3) << " | " << Fixed(e.StaticInBoxKept(), 3)
+        << " | " << Fixed(Removed(r) / std::max(1, r.metrics.frames), 1) << " |\n";
     }
   }
   o << "\nms per frame (one pass: images, ORB and matching shared by the variants): ";
   if (!run.results.empty()) {
-    const auto& f = run.results.front();
-    o << "ORB " << Fixed(f.ms_orb, 1) << ", matching " << Fixed(f.ms_match, 1);
+    const slam::StageTimings& f = run.results.front().metrics.ms_per_frame;
+    o << "ORB " << Fixed(f.orb, 1) << ", matching " << Fixed(f.match, 1);
     for (const auto& r : run.results)
-      o << "; " << filter::VariantName(r.variant) << " filter " << Fixed(r.ms_filter, 2) << " + track "
-        << Fixed(r.ms_track, 1);
+      o << "; " << Name(r) << " filter " << Fixed(r.metrics.ms_per_frame.filter, 2) << " + track "
+        << Fixed(r.metrics.ms_per_frame.track, 1);
   }
   o << ".\n";
   return o.str();
 }
 
-std::string ReportHtml(const RunSummary& run, const TumDataset& dataset) {
-  std::ostringstream h;
+namespace {
+
+void HtmlHead(std::ostream& h, const RunSummary& run) {
   h << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>doe run: " << XmlEscape(run.source)
     << "</title>\n<style>body{font-family:sans-serif;max-width:1000px;margin:2em auto;color:#222}"
        "table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #ccc;padding:3px 8px;text-align:right}"
@@ -164,94 +160,100 @@ std::string ReportHtml(const RunSummary& run, const TumDataset& dataset) {
   h << "<h1>doe run: " << XmlEscape(run.source) << "</h1>\n<p>Dataset <code>" << XmlEscape(run.dataset.string())
     << "</code>" << (run.rendered ? ", rendered by this run in " + Fixed(run.render_seconds, 1) + " s" : "")
     << "; filter and tracking of all variants " << Fixed(run.track_seconds, 1) << " s.</p>\n";
+}
 
-  // Tables (the same content as summary.md).
-  const slam::SequenceTrackResult* none = Baseline(run);
+// The tables (the same content as summary.md).
+void HtmlTables(std::ostream& h, const RunSummary& run) {
+  const slam::VariantResult* none = Baseline(run);
   h << "<h2 id=\"trajectory-error\">Trajectory error</h2>\n<table id=\"table-trajectory\"><tr><th>variant</th><th>ATE RMSE (m)"
        "</th><th>improvement</th><th>RPE trans. (m/s)</th><th>improvement</th><th>RPE rot. (deg/s)</th><th>frames "
        "tracked</th></tr>\n";
   for (const auto& r : run.results)
-    h << "<tr><td>" << filter::VariantName(r.variant) << "</td><td>" << Fixed(AteRmse(r), 4) << "</td><td>"
-      << (none ? Percent(ImprovementPercent(AteRmse(*none), AteRmse(r))) : "-") << "</td><td>" << Fixed(RpeT(r), 4)
-      << "</td><td>" << (none ? Percent(ImprovementPercent(RpeT(*none), RpeT(r))) : "-") << "</td><td>"
-      << Fixed(RpeR(r), 3) << "</td><td>" << r.tracked() << " / " << r.frames << "</td></tr>\n";
+    h << "<tr><td>" << Name(r) << "</td><td>" << Fixed(AteRmse(r), 4) << "</td><td>" << Improvement(none, AteRmse, r)
+      << "</td><td>" << Fixed(RpeT(r), 4) << "</td><td>" << Improvement(none, RpeT, r) << "</td><td>"
+      << Fixed(RpeR(r), 3) << "</td><td>" << Tracked(r) << " / " << r.metrics.frames << "</td></tr>\n";
   h << "</table>\n";
-  const bool masks = !run.results.empty() && run.results.front().has_ground_truth_masks;
-  if (masks) {
-    h << "<h2 id=\"filter\">Dynamic-feature removal</h2>\n<table id=\"table-filter\"><tr><th>variant</th><th>precision"
-         "</th><th>recall</th><th>F1</th><th>static kept</th><th>static in boxes kept</th></tr>\n";
-    for (const auto& r : run.results) {
-      const filter::Confusion& c = r.filter_total.moving;
-      h << "<tr><td>" << filter::VariantName(r.variant) << "</td><td>" << Fixed(c.Precision(), 3) << "</td><td>"
-        << Fixed(c.Recall(), 3) << "</td><td>" << Fixed(c.F1(), 3) << "</td><td>"
-        << Fixed(r.filter_total.StaticKept(), 3) << "</td><td>" << Fixed(r.filter_total.StaticInBoxKept(), 3)
-        << "</td></tr>\n";
-    }
-    h << "</table>\n";
+  if (!AnyScores(run)) return;
+  h << "<h2 id=\"filter\">Dynamic-feature removal</h2>\n<table id=\"table-filter\"><tr><th>variant</th><th>precision"
+       "</th><th>recall</th><th>F1</th><th>static kept</th><th>static in boxes kept</th></tr>\n";
+  for (const auto& r : run.results) {
+    const filter::Evaluation e = Scores(r);
+    h << "<tr><td>" << Name(r) << "</td><td>" << Fixed(e.moving.Precision(), 3) << "</td><td>"
+      << Fixed(e.moving.Recall(), 3) << "</td><td>" << Fixed(e.moving.F1(), 3) << "</td><td>" << Fixed(e.StaticKept(), 3)
+      << "</td><td>" << Fixed(e.StaticInBoxKept(), 3) << "</td></tr>\n";
   }
+  h << "</table>\n";
+}
 
-  // Trajectories, top view, estimates aligned onto the ground truth as ATE aligns them.
-  if (dataset.groundtruth()) {
-    std::vector<Series> top, ate;
-    Series gt{"ground truth", "#000000", {}, {}, true};
-    for (const Pose& p : dataset.groundtruth()->poses) gt.x.push_back(p.translation().x()), gt.y.push_back(p.translation().y());
-    top.push_back(gt);
-    for (const auto& r : run.results) {
-      if (!r.ate) continue;
-      const TrajectoryFile est = ReadTumTrajectory(r.output / "trajectory.txt");
-      Series s{filter::VariantName(r.variant), VariantColour(r.variant), {}, {}, false};
-      Series e = s;
-      for (size_t m = 0; m < r.ate->matches.size(); ++m) {
-        const size_t i = r.ate->matches[m].second;
-        const Eigen::Vector3d p = r.ate->gt_from_estimate * (r.ate->scale * est.trajectory.poses[i].translation());
-        s.x.push_back(p.x()), s.y.push_back(p.y());
-        e.x.push_back(est.trajectory.stamps[i] - est.trajectory.stamps.front());
-        e.y.push_back(r.ate->errors[m]);
-      }
-      top.push_back(s);
-      ate.push_back(e);
+// Trajectories from above, the estimates aligned onto the ground truth as ATE aligns them; ATE over time.
+void HtmlTrajectories(std::ostream& h, const RunSummary& run, const TumDataset& dataset) {
+  if (!dataset.groundtruth()) return;
+  std::vector<Series> top, ate;
+  Series gt{"ground truth", "#000000", {}, {}, true};
+  for (const Pose& p : dataset.groundtruth()->poses) gt.x.push_back(p.translation().x()), gt.y.push_back(p.translation().y());
+  top.push_back(gt);
+  for (const auto& r : run.results) {
+    if (!r.ate) continue;
+    const Trajectory& est = r.trajectory;
+    Series s{Name(r), VariantColour(r.metrics.variant), {}, {}, false};
+    Series e = s;
+    for (size_t m = 0; m < r.ate->matches.size(); ++m) {
+      const size_t i = r.ate->matches[m].second;
+      const Eigen::Vector3d p = r.ate->gt_from_estimate * (r.ate->scale * est.poses[i].translation());
+      s.x.push_back(p.x()), s.y.push_back(p.y());
+      e.x.push_back(est.stamps[i] - est.stamps.front());
+      e.y.push_back(r.ate->errors[m]);
     }
-    h << "<h2 id=\"trajectories\">Trajectories (top view, aligned)</h2>\n"
-      << SvgLinePlot("Camera positions, top view", "x (m)", "y (m)", top, true, 640, 480);
-    h << "<h2 id=\"ate-over-time\">ATE over time</h2>\n" << SvgLinePlot("Translational error per pose", "time (s)", "error (m)", ate);
+    top.push_back(s);
+    ate.push_back(e);
   }
-  if (masks) {
-    std::vector<std::string> groups;
-    std::vector<std::vector<double>> values;
-    for (const auto& r : run.results) {
-      const filter::Confusion& c = r.filter_total.moving;
-      groups.push_back(filter::VariantName(r.variant));
-      values.push_back({c.Precision(), c.Recall(), c.F1(), r.filter_total.StaticKept()});
+  h << "<h2 id=\"trajectories\">Trajectories (top view, aligned)</h2>\n"
+    << SvgLinePlot("Camera positions, top view", "x (m)", "y (m)", top, true, 640, 480);
+  h << "<h2 id=\"ate-over-time\">ATE over time</h2>\n" << SvgLinePlot("Translational error per pose", "time (s)", "error (m)", ate);
+}
+
+void HtmlRemovalBars(std::ostream& h, const RunSummary& run) {
+  if (!AnyScores(run)) return;
+  std::vector<std::string> groups;
+  std::vector<std::vector<double>> values;
+  for (const auto& r : run.results) {
+    const filter::Evaluation e = Scores(r);
+    groups.push_back(Name(r));
+    values.push_back({e.moving.Precision(), e.moving.Recall(), e.moving.F1(), e.StaticKept()});
+  }
+  h << "<h2 id=\"precision-recall\">Precision and recall of the removal</h2>\n"
+    << SvgBarChart("Removal of moving features", groups, {"precision", "recall", "F1", "static kept"},
+                   {"#d62728", "#1f77b4", "#ff7f0e", "#2ca02c"}, values, 1.0);
+}
+
+// Keypoints removed and left for tracking, per frame.
+void HtmlCounts(std::ostream& h, const RunSummary& run) {
+  std::vector<Series> removed, kept;
+  for (const auto& r : run.results) {
+    if (r.metrics.variant == filter::Variant::kNone || r.frames.empty()) continue;
+    Series s{Name(r), VariantColour(r.metrics.variant), {}, {}, false};
+    Series k = s;
+    const double t0 = r.frames.front().stamp;
+    for (const slam::FrameRow& f : r.frames) {
+      s.x.push_back(f.stamp - t0), s.y.push_back(f.filter ? f.filter->removed : 0);
+      k.x.push_back(f.stamp - t0), k.y.push_back(f.track ? f.track->usable : 0);
     }
-    h << "<h2 id=\"precision-recall\">Precision and recall of the removal</h2>\n"
-      << SvgBarChart("Removal of moving features", groups, {"precision", "recall", "F1", "static kept"},
-                     {"#d62728", "#1f77b4", "#ff7f0e", "#2ca02c"}, values, 1.0);
+    removed.push_back(s);
+    kept.push_back(k);
   }
-  {
-    std::vector<Series> removed, kept;
-    for (const auto& r : run.results) {
-      if (r.variant == filter::Variant::kNone) continue;
-      const FrameRows f = ReadFrames(r.output / "frames.csv");
-      Series s{filter::VariantName(r.variant), VariantColour(r.variant), {}, {}, false};
-      Series k = s;
-      for (size_t i = 0; i < f.stamp.size(); ++i) {
-        s.x.push_back(f.stamp[i] - f.stamp.front()), s.y.push_back(f.removed[i]);
-        k.x.push_back(f.stamp[i] - f.stamp.front()), k.y.push_back(f.usable[i]);
-      }
-      removed.push_back(s);
-      kept.push_back(k);
-    }
-    if (!removed.empty())
-      h << "<h2 id=\"counts\">Features removed and kept per frame</h2>\n"
-        << SvgLinePlot("Keypoints removed per frame", "time (s)", "keypoints", removed)
-        << SvgLinePlot("Keypoints left for tracking per frame", "time (s)", "keypoints", kept);
-  }
-  // Overlays of the frames with the most removed keypoints, for every variant that has overlays.
+  if (removed.empty()) return;
+  h << "<h2 id=\"counts\">Features removed and kept per frame</h2>\n"
+    << SvgLinePlot("Keypoints removed per frame", "time (s)", "keypoints", removed)
+    << SvgLinePlot("Keypoints left for tracking per frame", "time (s)", "keypoints", kept);
+}
+
+// Three overlays per variant that has them, spread over the sequence, embedded as JPEG data URIs.
+void HtmlOverlays(std::ostream& h, const RunSummary& run) {
   bool heading = false;
   for (const auto& r : run.results) {
     const auto dir = r.output / "overlays";
     std::error_code ec;
-    if (r.variant == filter::Variant::kNone || !std::filesystem::is_directory(dir, ec)) continue;
+    if (r.metrics.variant == filter::Variant::kNone || !std::filesystem::is_directory(dir, ec)) continue;
     std::vector<std::filesystem::path> images;
     for (const auto& e : std::filesystem::directory_iterator(dir)) images.push_back(e.path());
     std::sort(images.begin(), images.end());
@@ -261,7 +263,7 @@ std::string ReportHtml(const RunSummary& run, const TumDataset& dataset) {
            "magenta: kept but moving (FN); green: kept and static (TN); boxes: the detector's.</p>\n";
       heading = true;
     }
-    h << "<h3>" << filter::VariantName(r.variant) << "</h3>\n";
+    h << "<h3>" << Name(r) << "</h3>\n";
     const size_t shown = std::min<size_t>(3, images.size());
     for (size_t i = 0; i < shown; ++i) {
       const auto& path = images[(i * images.size()) / shown + images.size() / (2 * shown)];
@@ -270,12 +272,39 @@ std::string ReportHtml(const RunSummary& run, const TumDataset& dataset) {
       std::vector<uint8_t> jpeg;
       cv::imencode(".jpg", img, jpeg, {cv::IMWRITE_JPEG_QUALITY, 85});
       h << "<figure><img class=\"overlay\" alt=\"" << XmlEscape(path.filename().string())
-        << "\" src=\"data:image/jpeg;base64," << Base64(jpeg) << "\"><figcaption>"
-        << filter::VariantName(r.variant) << ", frame " << XmlEscape(path.stem().string()) << " s</figcaption></figure>\n";
+        << "\" src=\"data:image/jpeg;base64," << Base64(jpeg) << "\"><figcaption>" << Name(r) << ", frame "
+        << XmlEscape(path.stem().string()) << " s</figcaption></figure>\n";
     }
   }
+}
+
+}  // namespace
+
+std::string ReportHtml(const RunSummary& run, const TumDataset& dataset) {
+  std::ostringstream h;
+  HtmlHead(h, run);
+  HtmlTables(h, run);
+  HtmlTrajectories(h, run, dataset);
+  HtmlRemovalBars(h, run);
+  HtmlCounts(h, run);
+  HtmlOverlays(h, run);
   h << "</body></html>\n";
   return h.str();
+}
+
+std::map<std::string, slam::VariantMetrics> ReadRunSummary(const std::filesystem::path& path) {
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(ReadTextFile(path));
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(path.string() + ": not JSON: " + e.what());
+  }
+  if (!j.is_object() || !j.contains("variants") || !j["variants"].is_object())
+    throw InputError(path.string() + ": not a doe run summary (no 'variants' object)");
+  std::map<std::string, slam::VariantMetrics> variants;
+  for (const auto& [name, m] : j["variants"].items())
+    variants[name] = slam::MetricsFromJson(m, path.string() + ": variants." + name);
+  return variants;
 }
 
 void WriteRunReport(const RunSummary& run, const TumDataset& dataset, const std::filesystem::path& folder) {

@@ -6,13 +6,14 @@
 #pragma once
 
 #include <filesystem>
+#include <map>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "core/tum_dataset.h"
-#include "slam/sequence_tracker.h"
+#include "slam/variant_result.h"
 
 namespace doe::cli {
 
@@ -22,12 +23,16 @@ struct RunSummary {
   std::filesystem::path output;       // the run's folder once committed (the variants' folders are inside)
   bool rendered = false;
   double render_seconds = 0, track_seconds = 0;
-  std::vector<slam::SequenceTrackResult> results;  // one per variant, folders committed
+  std::vector<slam::VariantResult> results;  // one per variant, folders committed
 };
 
 nlohmann::json SummaryJson(const RunSummary& run);
 std::string SummaryMarkdown(const RunSummary& run);
 std::string ReportHtml(const RunSummary& run, const TumDataset& dataset);
+
+// The variants' metrics of a summary.json (by variant name), as `doe sweep` reads its jobs' results.
+// InputError naming the file for a malformed one.
+std::map<std::string, slam::VariantMetrics> ReadRunSummary(const std::filesystem::path& summary_json);
 
 // Writes summary.json, summary.md and report.html into `folder`.
 void WriteRunReport(const RunSummary& run, const TumDataset& dataset, const std::filesystem::path& folder);

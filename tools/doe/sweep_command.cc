@@ -17,6 +17,7 @@
 #include <cstring>
 #include <map>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -28,6 +29,7 @@
 #include "core/text.h"
 #include "tools/doe/command.h"
 #include "tools/doe/progress.h"
+#include "tools/doe/run_report.h"
 #include "tools/doe/sweep_manifest.h"
 
 namespace doe::cli {
@@ -132,21 +134,35 @@ struct Stat {
   }
 };
 
-const char* kMetrics[] = {"ate_rmse", "rpe_translation_rmse", "rpe_rotation_deg_rmse", "precision", "recall",
-                          "f1", "static_kept", "static_in_box_kept", "tracked_fraction"};
+// The metrics a sweep aggregates, each read from a variant's typed metrics (NaN where undefined).
+struct SweepMetric {
+  const char* name;
+  double (*value)(const slam::VariantMetrics&);
+};
 
-double Get(const nlohmann::json& m, const char* metric) {
-  auto num = [](const nlohmann::json& j) { return j.is_number() ? j.get<double>() : NAN; };
-  const std::string k = metric;
-  if (k == "ate_rmse") return m.contains("ate") ? num(m["ate"]["rmse"]) : NAN;
-  if (k == "rpe_translation_rmse") return m.contains("rpe") ? num(m["rpe"]["translation"]["rmse"]) : NAN;
-  if (k == "rpe_rotation_deg_rmse") return m.contains("rpe") ? num(m["rpe"]["rotation_deg"]["rmse"]) : NAN;
-  if (k == "tracked_fraction") return num(m["frames_tracked"]) / std::max(1.0, num(m["frames"]));
-  if (!m.contains("filter")) return NAN;
-  const auto& f = m["filter"];
-  if ((k == "precision" || k == "f1") && f["tp"].get<long>() + f["fp"].get<long>() == 0) return NAN;
-  return num(f[k]);
+double Tracking(const slam::VariantMetrics& m, const std::optional<ErrorStats> slam::TrackingMetrics::*stats) {
+  return m.tracking && (*m.tracking.*stats) ? (*m.tracking.*stats)->rmse : NAN;
 }
+const filter::Evaluation* Scores(const slam::VariantMetrics& m) {
+  return m.filter && m.filter->evaluation ? &*m.filter->evaluation : nullptr;
+}
+
+const SweepMetric kMetrics[] = {
+    {"ate_rmse", [](const slam::VariantMetrics& m) { return Tracking(m, &slam::TrackingMetrics::ate); }},
+    {"rpe_translation_rmse",
+     [](const slam::VariantMetrics& m) { return Tracking(m, &slam::TrackingMetrics::rpe_translation); }},
+    {"rpe_rotation_deg_rmse",
+     [](const slam::VariantMetrics& m) { return Tracking(m, &slam::TrackingMetrics::rpe_rotation_deg); }},
+    {"precision", [](const slam::VariantMetrics& m) { return Scores(m) ? Scores(m)->moving.Precision() : NAN; }},
+    {"recall", [](const slam::VariantMetrics& m) { return Scores(m) ? Scores(m)->moving.Recall() : NAN; }},
+    {"f1", [](const slam::VariantMetrics& m) { return Scores(m) ? Scores(m)->moving.F1() : NAN; }},
+    {"static_kept", [](const slam::VariantMetrics& m) { return Scores(m) ? Scores(m)->StaticKept() : NAN; }},
+    {"static_in_box_kept", [](const slam::VariantMetrics& m) { return Scores(m) ? Scores(m)->StaticInBoxKept() : NAN; }},
+    {"tracked_fraction",
+     [](const slam::VariantMetrics& m) {
+       return m.tracking ? static_cast<double>(m.tracking->tracked()) / std::max(1, m.frames) : NAN;
+     }},
+};
 
 std::string Cell(const Stat& s, int decimals) {
   if (s.values.empty() || !std::isfinite(s.Mean())) return "-";
@@ -161,14 +177,16 @@ void Aggregate(const SweepManifest& manifest, const std::vector<SweepJob>& jobs,
   std::map<Key, std::map<std::string, Stat>> table;
   std::vector<Key> order;
   for (const SweepJob& job : jobs) {
-    const auto summary = nlohmann::json::parse(ReadTextFile(out / "jobs" / job.id / "summary.json"));
+    const std::map<std::string, slam::VariantMetrics> variants = ReadRunSummary(out / "jobs" / job.id / "summary.json");
     for (const std::string& v : manifest.variants) {
       const Key key{job.scene_name, job.override_set.name, v};
       if (!table.count(key)) order.push_back(key);
-      const auto& m = summary["variants"][v];
-      for (const char* metric : kMetrics) {
-        const double value = Get(m, metric);
-        if (std::isfinite(value)) table[key][metric].values.push_back(value);
+      const auto m = variants.find(v);
+      if (m == variants.end())
+        throw InputError((out / "jobs" / job.id / "summary.json").string() + ": no results of variant '" + v + "'");
+      for (const SweepMetric& metric : kMetrics) {
+        const double value = metric.value(m->second);
+        if (std::isfinite(value)) table[key][metric.name].values.push_back(value);
       }
     }
   }
@@ -188,7 +206,7 @@ void Aggregate(const SweepManifest& manifest, const std::vector<SweepJob>& jobs,
   std::ostringstream csv, md;
   nlohmann::json rows = nlohmann::json::array();
   csv << "scene,override,variant,seeds";
-  for (const char* metric : kMetrics) csv << "," << metric << "_mean," << metric << "_std";
+  for (const SweepMetric& metric : kMetrics) csv << "," << metric.name << "_mean," << metric.name << "_std";
   csv << "\n";
   md << "# doe sweep: " << manifest.file.string() << "\n\n" << jobs.size() << " jobs; mean ± standard deviation (n-1) over seeds ";
   for (size_t i = 0; i < manifest.seeds.size(); ++i) md << (i ? ", " : "") << manifest.seeds[i];
@@ -199,14 +217,14 @@ void Aggregate(const SweepManifest& manifest, const std::vector<SweepJob>& jobs,
     auto& stats = table[key];
     nlohmann::json row = {{"scene", scene}, {"override", override_name}, {"variant", variant},
                           {"seeds", manifest.seeds.size()}};
-    for (const char* metric : kMetrics) {
-      const Stat& s = stats[metric];
-      row[metric] = s.values.empty() ? nlohmann::json(nullptr) : nlohmann::json{{"mean", s.Mean()}, {"std", s.Std()}, {"n", s.values.size()}};
+    for (const SweepMetric& metric : kMetrics) {
+      const Stat& s = stats[metric.name];
+      row[metric.name] = s.values.empty() ? nlohmann::json(nullptr) : nlohmann::json{{"mean", s.Mean()}, {"std", s.Std()}, {"n", s.values.size()}};
     }
     rows.push_back(row);
     csv << scene << "," << override_name << "," << variant << "," << manifest.seeds.size();
-    for (const char* metric : kMetrics) {
-      const Stat& s = stats[metric];
+    for (const SweepMetric& metric : kMetrics) {
+      const Stat& s = stats[metric.name];
       char buf[64];
       if (s.values.empty()) csv << ",,";
       else std::snprintf(buf, sizeof(buf), ",%.6g,%.6g", s.Mean(), s.Std()), csv << buf;

@@ -11,7 +11,7 @@
 #include "core/error.h"
 #include "core/text.h"
 #include "core/tum_dataset.h"
-#include "slam/sequence_tracker.h"
+#include "slam/sequence_runner.h"
 #include "tools/doe/command.h"
 #include "tools/doe/flags.h"
 #include "tools/doe/number_format.h"
@@ -32,16 +32,17 @@ struct TrackFlags {
 };
 
 int RunTrack(const TrackFlags& flags) {
-  slam::SequenceTrackOptions options;
+  slam::SequenceOptions options;
   options.filter.variant = filter::VariantFromName(flags.variant);
   options.filter.fixed_theta = flags.theta;
   options.kind = slam::TrackerKindFromName(flags.tracker);
-  options.output = flags.output;
+  if (options.kind == slam::TrackerKind::kNone)
+    throw InputError("--tracker none: doe filter runs the filter without a tracker");
   options.force = flags.force;
-  options.max_frames = flags.frames;
+  options.pipeline.max_frames = flags.frames;
   options.depth_scale = flags.depth_scale;
-  options.detections = DetectionSourceFromFlags(flags.detections, flags.detector);
-  options.detections_file = flags.detections;
+  options.pipeline.detections = DetectionSourceFromFlags(flags.detections, flags.detector);
+  options.pipeline.detections_file = flags.detections;
   if (!flags.camera.empty()) {
     if (auto preset = PinholeCamera::Preset(flags.camera)) {
       options.camera = *preset;
@@ -59,36 +60,38 @@ int RunTrack(const TrackFlags& flags) {
   const long total = flags.frames > 0 ? std::min<long>(flags.frames, static_cast<long>(dataset.size()))
                                       : static_cast<long>(dataset.size());
   Progress progress("track", total, flags.quiet);
-  const slam::SequenceTrackResult r =
-      slam::TrackSequence(dataset, options, [&](int done) { progress.Update(done); }, &g_track_interrupted);
+  const slam::VariantResult result =
+      slam::RunSequence(dataset, options, {{options.filter.variant, flags.output}},
+                        [&](int done) { progress.Update(done); }, &g_track_interrupted)
+          .front();
   progress.Finish("");
+  const slam::VariantMetrics& m = result.metrics;
   if (flags.json) {
-    std::printf("%s", ReadTextFile(std::filesystem::path(flags.output) / "metrics.json").c_str());
+    std::printf("%s\n", slam::MetricsJson(m).dump(2).c_str());
     return 0;
   }
-  std::printf("tracker %s, variant %s: %d frames, %d tracked (%d relocalised, %d re-initialised), %d lost, %d keyframes\n",
-              flags.tracker.c_str(), flags.variant.c_str(), r.frames, r.tracked(),
-              r.status[static_cast<int>(slam::TrackStatus::kRelocalised)],
-              std::max(0, r.status[static_cast<int>(slam::TrackStatus::kInitialised)] - 1),
-              r.status[static_cast<int>(slam::TrackStatus::kLost)], r.keyframes);
-  if (r.ate)
-    std::printf("  ATE RMSE %.4f m (mean %.4f, max %.4f, %zu poses)\n", r.ate->stats.rmse, r.ate->stats.mean,
-                r.ate->stats.max, r.ate->stats.count);
-  if (r.rpe)
-    std::printf("  RPE per 1 s RMSE %.4f m, %.3f deg (%zu pairs)\n", r.rpe->translation.rmse, r.rpe->rotation_deg.rmse,
-                r.rpe->translation.count);
-  if (!r.evaluation_note.empty() && !flags.quiet) {
-    std::fprintf(stderr, "doe: note: %s%s\n", r.ate ? "" : "no trajectory error: ", r.evaluation_note.c_str());
+  const slam::TrackingMetrics& t = *m.tracking;
+  std::printf("tracker %s, variant %s: %d frames, %ld tracked (%ld relocalised, %ld re-initialised), %ld lost, %d keyframes\n",
+              flags.tracker.c_str(), flags.variant.c_str(), m.frames, t.tracked(), t.status[slam::TrackStatus::kRelocalised],
+              std::max(0L, t.status[slam::TrackStatus::kInitialised] - 1), t.status[slam::TrackStatus::kLost], t.keyframes);
+  if (t.ate)
+    std::printf("  ATE RMSE %.4f m (mean %.4f, max %.4f, %zu poses)\n", t.ate->rmse, t.ate->mean, t.ate->max, t.ate->count);
+  if (t.rpe_translation && t.rpe_rotation_deg)
+    std::printf("  RPE per 1 s RMSE %.4f m, %.3f deg (%zu pairs)\n", t.rpe_translation->rmse, t.rpe_rotation_deg->rmse,
+                t.rpe_translation->count);
+  if (!t.evaluation_note.empty() && !flags.quiet)
+    std::fprintf(stderr, "doe: note: %s%s\n", t.ate ? "" : "no trajectory error: ", t.evaluation_note.c_str());
+  if (m.filter && m.filter->evaluation) {
+    const filter::Evaluation& e = *m.filter->evaluation;
+    std::printf("  filter: precision %s recall %s of moving features, static kept %s\n",
+                Fixed(e.moving.Precision(), 3).c_str(), Fixed(e.moving.Recall(), 3).c_str(),
+                Fixed(e.StaticKept(), 3).c_str());
   }
-  if (r.has_ground_truth_masks && options.kind == slam::TrackerKind::kDoe) {
-    const filter::Confusion& c = r.filter_total.moving;
-    std::printf("  filter: precision %s recall %s of moving features, static kept %s\n", Fixed(c.Precision(), 3).c_str(),
-                Fixed(c.Recall(), 3).c_str(), Fixed(r.filter_total.StaticKept(), 3).c_str());
-  }
-  std::printf("  ms per frame: filter %.2f (ORB %.2f, matching %.2f, decisions %.2f), track %.2f, total %.2f\n",
-              r.ms_orb + r.ms_match + r.ms_filter, r.ms_orb, r.ms_match, r.ms_filter, r.ms_track, r.ms_total);
+  const slam::StageTimings& ms = m.ms_per_frame;
+  std::printf("  ms per frame: inputs %.2f, ORB %.2f, matching %.2f, filter %.2f, track %.2f, total %.2f\n", ms.io,
+              ms.orb, ms.match, ms.filter, ms.track, ms.total());
   std::printf("  camera: %s; boxes: %s\n  results in %s (trajectory.txt, frames.csv, metrics.json)\n",
-              r.camera_source.c_str(), r.detections.c_str(), flags.output.c_str());
+              m.camera.c_str(), m.detections.c_str(), flags.output.c_str());
   return 0;
 }
 

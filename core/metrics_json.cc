@@ -1,0 +1,38 @@
+#include "core/metrics_json.h"
+
+#include <cmath>
+
+#include "core/error.h"
+
+namespace doe {
+
+nlohmann::json ErrorStatsJson(const ErrorStats& s) {
+  return {{"rmse", s.rmse}, {"mean", s.mean}, {"median", s.median}, {"std", s.std},
+          {"min", s.min},   {"max", s.max},   {"count", s.count}};
+}
+
+double JsonNumber(const nlohmann::json& object, const std::string& key, const std::string& where) {
+  if (!object.is_object() || !object.contains(key))
+    throw InputError(where + ": '" + key + "' is missing");
+  const nlohmann::json& v = object[key];
+  if (v.is_null()) return NAN;
+  if (!v.is_number()) throw InputError(where + ": '" + key + "' must be a number, got " + v.dump());
+  return v.get<double>();
+}
+
+ErrorStats ErrorStatsFromJson(const nlohmann::json& j, const std::string& where) {
+  ErrorStats s;
+  s.rmse = JsonNumber(j, "rmse", where);
+  s.mean = JsonNumber(j, "mean", where);
+  s.median = JsonNumber(j, "median", where);
+  s.std = JsonNumber(j, "std", where);
+  s.min = JsonNumber(j, "min", where);
+  s.max = JsonNumber(j, "max", where);
+  const double count = JsonNumber(j, "count", where);
+  if (!(count >= 0 && count < 1e15) || count != std::floor(count))
+    throw InputError(where + ": 'count' must be a whole number >= 0");
+  s.count = static_cast<size_t>(count);
+  return s;
+}
+
+}  // namespace doe

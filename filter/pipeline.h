@@ -1,0 +1,106 @@
+// The per-frame pipeline behind `doe filter`, `doe track` and `doe run`: over a TUM-layout dataset,
+// frame by frame, the work every variant shares is done once - the images, the simulator's ground
+// truth (moving and instance masks) where the dataset has it, the detector boxes, ORB features
+// (filter/orb_extractor.h), their positions without lens distortion when the camera has any, the
+// matches against the previous frame and the ground truth at every keypoint - then each consumer
+// (one per variant: the filter and its evaluation, filter/variant_filter.h; the tracker plugs in from
+// slam/) sees the frame. Consumers run side by side on up to `threads` threads and see the frames in
+// order; results do not depend on the thread count.
+#pragma once
+
+#include <atomic>
+#include <filesystem>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <opencv2/core/mat.hpp>
+
+#include "core/camera.h"
+#include "core/detections.h"
+#include "core/image.h"
+#include "core/tum_dataset.h"
+#include "filter/evaluation.h"
+#include "filter/frame_inputs.h"
+#include "filter/hog_detector.h"
+#include "filter/matcher.h"
+#include "filter/orb_extractor.h"
+
+namespace doe::filter {
+
+struct PipelineOptions {
+  OrbOptions orb;
+  MatchOptions match;
+  DetectionSource detections = DetectionSource::kDataset;
+  std::filesystem::path detections_file;  // kFile
+  HogOptions hog;
+  bool features = true;                   // ORB and matching (off for a dense consumer: images only)
+  int max_frames = 0;                     // 0 = all
+  double depth_scale = kTumDepthScale;    // depth PNG value per metre
+  // The camera, if known: every frame's size is checked against it, and with lens distortion the
+  // keypoints get undistorted positions (Features::undistorted). Unset: image coordinates.
+  std::optional<PinholeCamera> camera;
+  int threads = 1;                        // consumers side by side
+  void Check() const;                     // throws InputError
+};
+
+// One frame as every consumer sees it; valid during Consume only.
+struct PipelineFrame {
+  size_t index = 0;                       // into the dataset's frames
+  double stamp = 0;
+  std::string name;                       // the colour image's file name (for overlays)
+  RgbdFrame images;
+  bool has_ground_truth = false;
+  cv::Mat moving, instance;               // CV_8U / CV_16U ground truth (empty without; instance may be)
+  std::vector<Detection> detections;
+  const Features* current = nullptr;      // null when features are off
+  const Features* previous = nullptr;     // null for the first frame
+  const std::vector<cv::DMatch>* matches = nullptr;  // current (queryIdx) to previous (trainIdx)
+  std::vector<KeypointTruth> truth;       // per current keypoint, with ground truth
+};
+
+class FrameConsumer {
+ public:
+  virtual ~FrameConsumer() = default;
+  // Called once per frame, in order; consumers of one pipeline may run concurrently.
+  virtual void Consume(const PipelineFrame& frame) = 0;
+};
+
+// Mean milliseconds per frame of the shared stages: reading the inputs (images, ground truth, boxes,
+// the truth at the keypoints), ORB extraction and undistortion, matching.
+struct PipelineTimings {
+  int frames = 0;
+  double io = 0, orb = 0, match = 0;
+};
+
+class SequencePipeline {
+ public:
+  // Reads the detections file and the ground truth's instance table; InputError for bad options,
+  // an empty dataset or a bad file.
+  SequencePipeline(const TumDataset& dataset, PipelineOptions options);
+  bool has_ground_truth() const { return ground_truth_.available(); }
+  // Where the boxes come from (for messages and metrics).
+  const std::string& detections() const { return boxes_.description(); }
+  size_t frames() const { return frames_; }  // the frames a run processes (max_frames applied)
+  const PipelineOptions& options() const { return options_; }
+
+  // Runs every frame through the consumers. `progress` gets the number of frames done; a set
+  // `cancel` stops the run with InputError("interrupted: <what> ...").
+  PipelineTimings Run(const std::vector<FrameConsumer*>& consumers, const std::function<void(int)>& progress = {},
+                      const std::atomic<bool>* cancel = nullptr, const std::string& what = "the output");
+
+ private:
+  void LoadInputs(size_t k, PipelineFrame& frame) const;
+
+  const TumDataset& dataset_;
+  PipelineOptions options_;
+  DetectionProvider boxes_;
+  GroundTruthMasks ground_truth_;
+  size_t frames_ = 0;
+};
+
+// Undistorted positions of `features`' keypoints for `camera` (left empty when it has no distortion).
+void Undistort(Features& features, const PinholeCamera& camera);
+
+}  // namespace doe::filter

@@ -1,0 +1,157 @@
+#include "filter/variant_filter.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+
+#include "core/error.h"
+#include "core/metrics_json.h"
+#include "filter/overlay.h"
+
+namespace doe::filter {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+long JsonCount(const nlohmann::json& j, const std::string& key, const std::string& where) {
+  const double v = JsonNumber(j, key, where);
+  if (!(v >= 0 && v < 9e15) || v != std::floor(v)) throw InputError(where + ": '" + key + "' must be a count >= 0");
+  return static_cast<long>(v);
+}
+
+const std::pair<Degeneracy, const char*> kDegenerateKeys[] = {
+    {Degeneracy::kTooFewMatches, "too_few_matches"},
+    {Degeneracy::kRankDeficientF, "rank_deficient_f"},
+    {Degeneracy::kHomography, "homography"},
+};
+
+}  // namespace
+
+nlohmann::json ConfusionJson(const Confusion& c) {
+  return {{"tp", c.tp},
+          {"fp", c.fp},
+          {"fn", c.fn},
+          {"tn", c.tn},
+          {"precision", c.Precision()},
+          {"recall", c.Recall()},
+          {"f1", c.F1()}};
+}
+
+Confusion ConfusionFromJson(const nlohmann::json& j, const std::string& where) {
+  Confusion c;
+  c.tp = JsonCount(j, "tp", where);
+  c.fp = JsonCount(j, "fp", where);
+  c.fn = JsonCount(j, "fn", where);
+  c.tn = JsonCount(j, "tn", where);
+  return c;
+}
+
+void WriteFilterSummaryJson(const FilterSummary& s, nlohmann::json& m) {
+  m["theta"] = s.fixed_theta ? nlohmann::json(*s.fixed_theta) : nlohmann::json("mean");
+  m["keypoints"] = s.keypoints;
+  m["removed"] = s.removed;
+  nlohmann::json degenerate = nlohmann::json::object();
+  for (const auto& [d, key] : kDegenerateKeys) degenerate[key] = s.degenerate[d];
+  m["degenerate_frames"] = degenerate;
+  if (!s.evaluation) return;
+  const Evaluation& e = *s.evaluation;
+  nlohmann::json f = ConfusionJson(e.moving);
+  f["static_kept"] = e.StaticKept();
+  f["static_in_box_kept"] = e.StaticInBoxKept();
+  f["static_keypoints"] = e.static_total;
+  f["static_keypoints_kept"] = e.static_kept;
+  f["static_in_box_keypoints"] = e.static_in_box_total;
+  f["static_in_box_keypoints_kept"] = e.static_in_box_kept;
+  f["against_dynamic_instances"] = ConfusionJson(e.dynamic_instance);
+  m["filter"] = f;
+}
+
+FilterSummary FilterSummaryFromJson(const nlohmann::json& m, const std::string& where) {
+  FilterSummary s;
+  if (!m.contains("variant") || !m["variant"].is_string()) throw InputError(where + ": 'variant' is missing");
+  s.variant = VariantFromName(m["variant"].get<std::string>());
+  if (m.contains("theta") && m["theta"].is_number()) s.fixed_theta = m["theta"].get<double>();
+  s.keypoints = JsonCount(m, "keypoints", where);
+  s.removed = JsonCount(m, "removed", where);
+  if (m.contains("degenerate_frames"))
+    for (const auto& [d, key] : kDegenerateKeys) s.degenerate[d] = JsonCount(m["degenerate_frames"], key, where + ": degenerate_frames");
+  if (m.contains("filter")) {
+    const nlohmann::json& f = m["filter"];
+    const std::string in = where + ": filter";
+    Evaluation e;
+    e.moving = ConfusionFromJson(f, in);
+    e.static_total = JsonCount(f, "static_keypoints", in);
+    e.static_kept = JsonCount(f, "static_keypoints_kept", in);
+    e.static_in_box_total = JsonCount(f, "static_in_box_keypoints", in);
+    e.static_in_box_kept = JsonCount(f, "static_in_box_keypoints_kept", in);
+    if (!f.contains("against_dynamic_instances")) throw InputError(in + ": 'against_dynamic_instances' is missing");
+    e.dynamic_instance = ConfusionFromJson(f["against_dynamic_instances"], in + ": against_dynamic_instances");
+    s.evaluation = e;
+  }
+  return s;
+}
+
+const char* FeaturesCsvHeader() {
+  return "timestamp,x,y,octave,label,reason,distance,in_box,matched,truth_moving,truth_dynamic_instance\n";
+}
+
+VariantFilter::VariantFilter(const FilterOptions& options, Outputs outputs)
+    : filter_(options), outputs_(std::move(outputs)) {
+  summary_.variant = options.variant;
+  summary_.fixed_theta = options.fixed_theta;
+}
+
+const FilterReport& VariantFilter::Step(const PipelineFrame& s) {
+  DOE_CHECK(s.current != nullptr, "the filter needs the pipeline's features");
+  if (s.has_ground_truth && !summary_.evaluation) summary_.evaluation = Evaluation{};
+  const auto t0 = Clock::now();
+  FilterInput input;
+  input.current = &s.current->keypoints;
+  input.previous = s.previous ? &s.previous->keypoints : nullptr;
+  input.matches = s.matches;
+  input.detections = &s.detections;
+  input.moving_mask = s.has_ground_truth ? &s.moving : nullptr;
+  report_ = filter_.Run(input);
+  summary_.ms_filter += std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+
+  row_ = FilterFrameRow{};
+  row_.keypoints = static_cast<int>(s.current->keypoints.size());
+  row_.matches = report_.matches;
+  row_.removed = report_.dynamic_count;
+  row_.boxes = static_cast<int>(s.detections.size());
+  row_.theta = report_.theta;
+  row_.degeneracy = report_.degeneracy;
+  if (s.has_ground_truth) {
+    const Evaluation e = Evaluate(report_, s.truth);
+    row_.confusion = e.moving;
+    summary_.evaluation->Add(e);
+  }
+  summary_.keypoints += row_.keypoints;
+  summary_.removed += row_.removed;
+  summary_.degenerate[report_.degeneracy] += 1;
+  if (outputs_.overlay_every > 0 && s.index % static_cast<size_t>(outputs_.overlay_every) == 0)
+    DrawFilterOverlay(s.images.color, s.current->keypoints, report_, s.has_ground_truth ? &s.truth : nullptr,
+                      s.detections, outputs_.overlays / s.name);
+  if (outputs_.features_csv) WriteFeatureRows(s);
+  return report_;
+}
+
+void VariantFilter::WriteFeatureRows(const PipelineFrame& s) const {
+  std::ostream& csv = *outputs_.features_csv;
+  const std::string stamp = FormatStamp(s.stamp);
+  char row[256];
+  for (size_t i = 0; i < s.current->keypoints.size(); ++i) {
+    const KeypointDecision& d = report_.keypoints[i];
+    const cv::KeyPoint& p = s.current->keypoints[i];
+    std::snprintf(row, sizeof(row), "%s,%.2f,%.2f,%d,%s,%s,%.4f,%d,%d,", stamp.c_str(), p.pt.x, p.pt.y, p.octave,
+                  d.label == Label::kDynamic ? "dynamic" : "static", ReasonName(d.reason), d.distance, d.in_box ? 1 : 0,
+                  d.previous >= 0 ? 1 : 0);
+    csv << row;
+    if (s.has_ground_truth) csv << (s.truth[i].moving ? 1 : 0) << "," << (s.truth[i].dynamic_instance ? 1 : 0);
+    else csv << ",";
+    csv << "\n";
+  }
+}
+
+}  // namespace doe::filter

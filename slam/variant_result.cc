@@ -1,0 +1,149 @@
+#include "slam/variant_result.h"
+
+#include <cmath>
+#include <sstream>
+
+#include "core/error.h"
+#include "core/metrics_json.h"
+#include "core/tum_dataset.h"
+
+namespace doe::slam {
+
+namespace {
+
+const std::pair<TrackStatus, const char*> kStatusKeys[] = {
+    {TrackStatus::kLost, "frames_lost"},
+    {TrackStatus::kRelocalised, "frames_relocalised"},
+    {TrackStatus::kInitialised, "frames_initialised"},
+};
+
+long Count(const nlohmann::json& j, const std::string& key, const std::string& where) {
+  const double v = JsonNumber(j, key, where);
+  if (!(v >= 0 && v < 9e15) || v != std::floor(v)) throw InputError(where + ": '" + key + "' must be a count >= 0");
+  return static_cast<long>(v);
+}
+
+std::string String(const nlohmann::json& j, const std::string& key, const std::string& where) {
+  if (!j.contains(key) || !j[key].is_string()) throw InputError(where + ": '" + key + "' must be a string");
+  return j[key].get<std::string>();
+}
+
+}  // namespace
+
+TrackerKind TrackerKindFromName(const std::string& name) {
+  if (name == "none") return TrackerKind::kNone;
+  if (name == "doe") return TrackerKind::kDoe;
+  if (name == "opencv-rgbd") return TrackerKind::kOpencvRgbd;
+  throw InputError("unknown tracker '" + name + "' (known: doe, opencv-rgbd)");
+}
+
+const char* TrackerKindName(TrackerKind kind) {
+  switch (kind) {
+    case TrackerKind::kNone: return "none";
+    case TrackerKind::kDoe: return "doe";
+    case TrackerKind::kOpencvRgbd: return "opencv-rgbd";
+  }
+  return "?";
+}
+
+nlohmann::json MetricsJson(const VariantMetrics& m) {
+  nlohmann::json j = {{"variant", filter::VariantName(m.variant)}};
+  if (m.tracking) j["tracker"] = TrackerKindName(m.tracking->tracker);
+  j["dataset"] = m.dataset;
+  j["frames"] = m.frames;
+  if (m.tracking) {
+    const TrackingMetrics& t = *m.tracking;
+    j["frames_tracked"] = t.tracked();
+    for (const auto& [status, key] : kStatusKeys) j[key] = t.status[status];
+    j["keyframes"] = t.keyframes;
+  }
+  j["camera"] = m.camera;
+  j["detections"] = m.detections;
+  j["ground_truth"] = m.ground_truth;
+  if (m.filter) filter::WriteFilterSummaryJson(*m.filter, j);
+  const StageTimings& ms = m.ms_per_frame;
+  j["ms_per_frame"] = {{"io", ms.io},         {"orb", ms.orb},     {"match", ms.match},
+                       {"filter", ms.filter}, {"track", ms.track}, {"total", ms.total()}};
+  if (m.tracking) {
+    const TrackingMetrics& t = *m.tracking;
+    if (t.ate) {
+      j["ate"] = ErrorStatsJson(*t.ate);
+      j["ate"]["alignment"] = "se3";
+    }
+    if (t.rpe_translation && t.rpe_rotation_deg)
+      j["rpe"] = {{"delta", 1.0}, {"unit", "s"}, {"translation", ErrorStatsJson(*t.rpe_translation)},
+                  {"rotation_deg", ErrorStatsJson(*t.rpe_rotation_deg)}};
+    if (!t.evaluation_note.empty()) j["evaluation_note"] = t.evaluation_note;
+  }
+  return j;
+}
+
+VariantMetrics MetricsFromJson(const nlohmann::json& j, const std::string& where) {
+  if (!j.is_object()) throw InputError(where + ": not a metrics object");
+  VariantMetrics m;
+  m.variant = filter::VariantFromName(String(j, "variant", where));
+  m.dataset = String(j, "dataset", where);
+  m.camera = String(j, "camera", where);
+  m.detections = String(j, "detections", where);
+  m.frames = static_cast<int>(Count(j, "frames", where));
+  if (!j.contains("ground_truth") || !j["ground_truth"].is_boolean())
+    throw InputError(where + ": 'ground_truth' must be true or false");
+  m.ground_truth = j["ground_truth"].get<bool>();
+  if (j.contains("keypoints")) m.filter = filter::FilterSummaryFromJson(j, where);
+  if (!j.contains("ms_per_frame")) throw InputError(where + ": 'ms_per_frame' is missing");
+  const nlohmann::json& ms = j["ms_per_frame"];
+  const std::string in = where + ": ms_per_frame";
+  m.ms_per_frame = {JsonNumber(ms, "io", in), JsonNumber(ms, "orb", in), JsonNumber(ms, "match", in),
+                    JsonNumber(ms, "filter", in), JsonNumber(ms, "track", in)};
+  if (j.contains("tracker")) {
+    TrackingMetrics t;
+    t.tracker = TrackerKindFromName(String(j, "tracker", where));
+    for (const auto& [status, key] : kStatusKeys) t.status[status] = Count(j, key, where);
+    // Tracked frames are stored as their sum; the reader cannot tell tracked from initialised apart
+    // beyond what is stored, so the remainder is counted as tracked.
+    t.status[TrackStatus::kTracked] =
+        Count(j, "frames_tracked", where) - t.status[TrackStatus::kInitialised] - t.status[TrackStatus::kRelocalised];
+    if (t.status[TrackStatus::kTracked] < 0) throw InputError(where + ": 'frames_tracked' is below its parts");
+    t.keyframes = static_cast<int>(Count(j, "keyframes", where));
+    if (j.contains("ate")) t.ate = ErrorStatsFromJson(j["ate"], where + ": ate");
+    if (j.contains("rpe")) {
+      t.rpe_translation = ErrorStatsFromJson(j["rpe"].value("translation", nlohmann::json()), where + ": rpe: translation");
+      t.rpe_rotation_deg =
+          ErrorStatsFromJson(j["rpe"].value("rotation_deg", nlohmann::json()), where + ": rpe: rotation_deg");
+    }
+    if (j.contains("evaluation_note")) t.evaluation_note = String(j, "evaluation_note", where);
+    m.tracking = t;
+  }
+  return m;
+}
+
+std::string FramesCsv(const VariantResult& r) {
+  const bool tracking = r.metrics.tracking.has_value();
+  std::ostringstream o;
+  o << "timestamp,keypoints,matches,removed,theta,degeneracy,boxes,tp,fp,fn,tn";
+  if (tracking) o << ",status,usable,map_matches,inliers,keyframe";
+  o << "\n";
+  for (const FrameRow& row : r.frames) {
+    o << FormatStamp(row.stamp) << ",";
+    if (row.filter) {
+      const filter::FilterFrameRow& f = *row.filter;
+      o << f.keypoints << "," << f.matches << "," << f.removed << "," << f.theta << ","
+        << filter::DegeneracyName(f.degeneracy) << "," << f.boxes << ",";
+      if (f.confusion) o << f.confusion->tp << "," << f.confusion->fp << "," << f.confusion->fn << "," << f.confusion->tn;
+      else o << ",,,";
+    } else {
+      o << ",,,,,,,,,";
+    }
+    if (row.track) {
+      const TrackFrameRow& t = *row.track;
+      o << "," << TrackStatusName(t.status) << "," << t.usable << "," << t.matches << "," << t.inliers << ","
+        << (t.keyframe ? 1 : 0);
+    } else if (tracking) {
+      o << ",,,,,";
+    }
+    o << "\n";
+  }
+  return o.str();
+}
+
+}  // namespace doe::slam
