@@ -20,6 +20,18 @@ double JsonNumber(const nlohmann::json& object, const std::string& key, const st
   return v.get<double>();
 }
 
+long JsonCount(const nlohmann::json& object, const std::string& key, const std::string& where) {
+  const double v = JsonNumber(object, key, where);
+  if (!(v >= 0 && v < 9e15) || v != std::floor(v)) throw InputError(where + ": '" + key + "' must be a count >= 0");
+  return static_cast<long>(v);
+}
+
+std::string JsonString(const nlohmann::json& object, const std::string& key, const std::string& where) {
+  if (!object.is_object() || !object.contains(key) || !object[key].is_string())
+    throw InputError(where + ": '" + key + "' must be a string");
+  return object[key].get<std::string>();
+}
+
 ErrorStats ErrorStatsFromJson(const nlohmann::json& j, const std::string& where) {
   ErrorStats s;
   s.rmse = JsonNumber(j, "rmse", where);
@@ -28,10 +40,7 @@ ErrorStats ErrorStatsFromJson(const nlohmann::json& j, const std::string& where)
   s.std = JsonNumber(j, "std", where);
   s.min = JsonNumber(j, "min", where);
   s.max = JsonNumber(j, "max", where);
-  const double count = JsonNumber(j, "count", where);
-  if (!(count >= 0 && count < 1e15) || count != std::floor(count))
-    throw InputError(where + ": 'count' must be a whole number >= 0");
-  s.count = static_cast<size_t>(count);
+  s.count = static_cast<size_t>(JsonCount(j, "count", where));
   return s;
 }
 

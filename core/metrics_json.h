@@ -17,5 +17,8 @@ ErrorStats ErrorStatsFromJson(const nlohmann::json& j, const std::string& where)
 // A number of a JSON object (NaN for null, as doe writes an undefined ratio); InputError naming
 // `where` and the key when it is missing or not a number.
 double JsonNumber(const nlohmann::json& object, const std::string& key, const std::string& where);
+// A whole number >= 0 (a count), and a string, likewise.
+long JsonCount(const nlohmann::json& object, const std::string& key, const std::string& where);
+std::string JsonString(const nlohmann::json& object, const std::string& key, const std::string& where);
 
 }  // namespace doe

@@ -275,6 +275,16 @@ Features OrbExtractor::Extract(const cv::Mat& image) const {
   }
   DOE_CHECK(out.descriptors.type() == CV_8U && out.descriptors.cols == 32,
             "ORB descriptors are not 32 bytes");
+  // ORB-SLAM (and OpenCV's descriptor code above) maps a level's pixel to level 0 by x * s, but with
+  // the pixel-centre convention of the pyramid's resizing the point is at (x + 0.5) s - 0.5: coarse
+  // keypoints would sit up to 0.5 (s - 1) px too far up and left (1.3 px at level 7). Harmless for
+  // matching (descriptors are computed above on the level grid), but it biases the geometry when a
+  // corner changes level as the camera approaches or recedes (measured: a 2 % scale error of the
+  // trajectory at 320x240). Every user gets the corrected positions.
+  for (cv::KeyPoint& k : out.keypoints) {
+    const float shift = 0.5f * (static_cast<float>(level_scales_[static_cast<size_t>(k.octave)]) - 1.0f);
+    k.pt += cv::Point2f(shift, shift);
+  }
   return out;
 }
 

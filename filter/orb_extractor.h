@@ -36,7 +36,9 @@ struct OrbOptions {
 };
 
 struct Features {
-  // Level-0 pixel coordinates; octave = pyramid level; size = patch_size * scale_factor^octave;
+  // Level-0 pixel coordinates, pixel-centred: a corner at pixel x of level l (scale s = scale_factor^l)
+  // is at (x + 0.5) s - 0.5, where the pyramid's resizing puts it (ORB-SLAM's x * s is up to 1.3 px off
+  // at level 7). octave = pyramid level; size = patch_size * scale_factor^octave;
   // angle in degrees in [0, 360); response = FAST score on its level. Sorted by level.
   std::vector<cv::KeyPoint> keypoints;
   // CV_8U, keypoints.size() x 32: row i is the 256-bit rotated BRIEF descriptor of keypoint i.

@@ -14,12 +14,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-long JsonCount(const nlohmann::json& j, const std::string& key, const std::string& where) {
-  const double v = JsonNumber(j, key, where);
-  if (!(v >= 0 && v < 9e15) || v != std::floor(v)) throw InputError(where + ": '" + key + "' must be a count >= 0");
-  return static_cast<long>(v);
-}
-
 const std::pair<Degeneracy, const char*> kDegenerateKeys[] = {
     {Degeneracy::kTooFewMatches, "too_few_matches"},
     {Degeneracy::kRankDeficientF, "rank_deficient_f"},
@@ -109,6 +103,10 @@ const FilterReport& VariantFilter::Step(const PipelineFrame& s) {
   FilterInput input;
   input.current = &s.current->keypoints;
   input.previous = s.previous ? &s.previous->keypoints : nullptr;
+  // F and D on the undistorted positions where the camera has distortion (the pipeline fills both
+  // frames' or neither's).
+  if (!s.current->undistorted.empty()) input.current_points = &s.current->undistorted;
+  if (s.previous && !s.previous->undistorted.empty()) input.previous_points = &s.previous->undistorted;
   input.matches = s.matches;
   input.detections = &s.detections;
   input.moving_mask = s.has_ground_truth ? &s.moving : nullptr;

@@ -36,30 +36,6 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double Ms(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double, std::milli>(b - a).count(); }
 
-// ORB (as ORB-SLAM) maps a level's keypoint to level 0 by x * s, but with the pixel-centre convention
-// of the pyramid's resizing the point is at (x + 0.5) s - 0.5: coarse-level keypoints sit up to
-// 0.5 (s - 1) px too far up and left (1.3 px at level 7). The shift is harmless for matching, but it
-// biases the geometry when a corner changes level as the camera approaches or recedes (measured here:
-// a 2 % scale error of the trajectory at 320x240). The tracker gets the corrected positions.
-std::vector<cv::KeyPoint> PixelCentred(std::vector<cv::KeyPoint> keypoints, double scale_factor) {
-  for (cv::KeyPoint& k : keypoints) {
-    const float s = static_cast<float>(std::pow(scale_factor, k.octave));
-    k.pt += cv::Point2f(0.5f * (s - 1), 0.5f * (s - 1));
-  }
-  return keypoints;
-}
-
-// Keypoint positions without lens distortion, for the tracker's pinhole model.
-std::vector<cv::KeyPoint> Undistorted(const std::vector<cv::KeyPoint>& keypoints, const PinholeCamera& camera) {
-  if (camera.distortion.IsZero() || keypoints.empty()) return keypoints;
-  std::vector<cv::Point2f> in, out;
-  for (const auto& k : keypoints) in.push_back(k.pt);
-  cv::undistortPoints(in, out, camera.CameraMatrixCv(), camera.DistortionCv(), cv::noArray(), camera.CameraMatrixCv());
-  std::vector<cv::KeyPoint> result = keypoints;
-  for (size_t i = 0; i < result.size(); ++i) result[i].pt = out[i];
-  return result;
-}
-
 // The depth of a keypoint, or 0 where its neighbourhood (the keypoint's scale) straddles a depth
 // discontinuity: corners lie on object outlines, and there the pixel's depth is as likely the
 // background's as the object's (a bias towards larger depths and so a too-large map scale). Such
@@ -274,7 +250,12 @@ TrackerFrame MakeTrackerFrame(double stamp, const filter::Features& features, co
                               const cv::Mat1f& depth, const PinholeCamera& camera, double scale_factor) {
   TrackerFrame tf;
   tf.stamp = stamp;
-  tf.keypoints = Undistorted(PixelCentred(features.keypoints, scale_factor), camera);
+  DOE_CHECK(features.undistorted.empty() || features.undistorted.size() == features.keypoints.size(),
+            "one undistorted position per keypoint");
+  DOE_CHECK(features.undistorted.size() == features.keypoints.size() || camera.distortion.IsZero(),
+            "a camera with lens distortion needs the keypoints undistorted (filter::Undistort)");
+  tf.keypoints = features.keypoints;
+  for (size_t i = 0; i < features.undistorted.size(); ++i) tf.keypoints[i].pt = features.undistorted[i];
   tf.descriptors = features.descriptors;
   const size_t n = features.keypoints.size();
   tf.depth.resize(n);
@@ -304,7 +285,7 @@ std::vector<VariantResult> RunSequence(const TumDataset& dataset, const Sequence
   context.options = &options;
   filter::PipelineOptions pipeline_options = options.pipeline;
   ResolveCamera(dataset, options, context, &pipeline_options.depth_scale);
-  if (context.camera.width > 0 && options.kind != TrackerKind::kNone) pipeline_options.camera = context.camera;
+  if (context.camera.width > 0) pipeline_options.camera = context.camera;
   pipeline_options.features = options.kind != TrackerKind::kOpencvRgbd;
   pipeline_options.threads = options.threads;
   filter::SequencePipeline pipeline(dataset, pipeline_options);

@@ -58,9 +58,9 @@ std::vector<VariantResult> RunSequence(const TumDataset& dataset, const Sequence
                                        const std::function<void(int)>& progress = {},
                                        const std::atomic<bool>* cancel = nullptr);
 
-// The tracker's view of one frame: the keypoints pixel-centred (see the .cc) and undistorted, their
-// depth (0 where the keypoint's neighbourhood straddles a depth discontinuity), and usable = the
-// filter's static label.
+// The tracker's view of one frame: the keypoints at their undistorted positions (features.undistorted,
+// required when the camera has lens distortion), their depth looked up at the image position (0 where
+// the keypoint's neighbourhood straddles a depth discontinuity), and usable = the filter's static label.
 TrackerFrame MakeTrackerFrame(double stamp, const filter::Features& features, const filter::FilterReport& report,
                               const cv::Mat1f& depth, const PinholeCamera& camera, double scale_factor);
 

@@ -17,17 +17,6 @@ const std::pair<TrackStatus, const char*> kStatusKeys[] = {
     {TrackStatus::kInitialised, "frames_initialised"},
 };
 
-long Count(const nlohmann::json& j, const std::string& key, const std::string& where) {
-  const double v = JsonNumber(j, key, where);
-  if (!(v >= 0 && v < 9e15) || v != std::floor(v)) throw InputError(where + ": '" + key + "' must be a count >= 0");
-  return static_cast<long>(v);
-}
-
-std::string String(const nlohmann::json& j, const std::string& key, const std::string& where) {
-  if (!j.contains(key) || !j[key].is_string()) throw InputError(where + ": '" + key + "' must be a string");
-  return j[key].get<std::string>();
-}
-
 }  // namespace
 
 TrackerKind TrackerKindFromName(const std::string& name) {
@@ -45,6 +34,10 @@ const char* TrackerKindName(TrackerKind kind) {
   }
   return "?";
 }
+
+namespace {
+VariantMetrics ReadMetrics(const nlohmann::json& j, const std::string& where);
+}  // namespace
 
 nlohmann::json MetricsJson(const VariantMetrics& m) {
   nlohmann::json j = {{"variant", filter::VariantName(m.variant)}};
@@ -79,13 +72,24 @@ nlohmann::json MetricsJson(const VariantMetrics& m) {
 }
 
 VariantMetrics MetricsFromJson(const nlohmann::json& j, const std::string& where) {
+  try {
+    return ReadMetrics(j, where);
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    throw InputError(what.compare(0, where.size(), where) == 0 ? what : where + ": " + what);
+  }
+}
+
+namespace {
+
+VariantMetrics ReadMetrics(const nlohmann::json& j, const std::string& where) {
   if (!j.is_object()) throw InputError(where + ": not a metrics object");
   VariantMetrics m;
-  m.variant = filter::VariantFromName(String(j, "variant", where));
-  m.dataset = String(j, "dataset", where);
-  m.camera = String(j, "camera", where);
-  m.detections = String(j, "detections", where);
-  m.frames = static_cast<int>(Count(j, "frames", where));
+  m.variant = filter::VariantFromName(JsonString(j, "variant", where));
+  m.dataset = JsonString(j, "dataset", where);
+  m.camera = JsonString(j, "camera", where);
+  m.detections = JsonString(j, "detections", where);
+  m.frames = static_cast<int>(JsonCount(j, "frames", where));
   if (!j.contains("ground_truth") || !j["ground_truth"].is_boolean())
     throw InputError(where + ": 'ground_truth' must be true or false");
   m.ground_truth = j["ground_truth"].get<bool>();
@@ -97,25 +101,27 @@ VariantMetrics MetricsFromJson(const nlohmann::json& j, const std::string& where
                     JsonNumber(ms, "filter", in), JsonNumber(ms, "track", in)};
   if (j.contains("tracker")) {
     TrackingMetrics t;
-    t.tracker = TrackerKindFromName(String(j, "tracker", where));
-    for (const auto& [status, key] : kStatusKeys) t.status[status] = Count(j, key, where);
+    t.tracker = TrackerKindFromName(JsonString(j, "tracker", where));
+    for (const auto& [status, key] : kStatusKeys) t.status[status] = JsonCount(j, key, where);
     // Tracked frames are stored as their sum; the reader cannot tell tracked from initialised apart
     // beyond what is stored, so the remainder is counted as tracked.
     t.status[TrackStatus::kTracked] =
-        Count(j, "frames_tracked", where) - t.status[TrackStatus::kInitialised] - t.status[TrackStatus::kRelocalised];
+        JsonCount(j, "frames_tracked", where) - t.status[TrackStatus::kInitialised] - t.status[TrackStatus::kRelocalised];
     if (t.status[TrackStatus::kTracked] < 0) throw InputError(where + ": 'frames_tracked' is below its parts");
-    t.keyframes = static_cast<int>(Count(j, "keyframes", where));
+    t.keyframes = static_cast<int>(JsonCount(j, "keyframes", where));
     if (j.contains("ate")) t.ate = ErrorStatsFromJson(j["ate"], where + ": ate");
     if (j.contains("rpe")) {
       t.rpe_translation = ErrorStatsFromJson(j["rpe"].value("translation", nlohmann::json()), where + ": rpe: translation");
       t.rpe_rotation_deg =
           ErrorStatsFromJson(j["rpe"].value("rotation_deg", nlohmann::json()), where + ": rpe: rotation_deg");
     }
-    if (j.contains("evaluation_note")) t.evaluation_note = String(j, "evaluation_note", where);
+    if (j.contains("evaluation_note")) t.evaluation_note = JsonString(j, "evaluation_note", where);
     m.tracking = t;
   }
   return m;
 }
+
+}  // namespace
 
 std::string FramesCsv(const VariantResult& r) {
   const bool tracking = r.metrics.tracking.has_value();

@@ -77,7 +77,7 @@ doe_add_gtest(filter_orb_test
   DEPS doe::filter
   LABELS unit)
 doe_add_gtest(filter_test
-  SOURCES filter/dynamic_filter_test.cc
+  SOURCES filter/dynamic_filter_test.cc filter/pipeline_test.cc
   DEPS doe::filter
   LABELS unit)
 
@@ -119,7 +119,7 @@ add_test(NAME install_consumer
 set_tests_properties(install_consumer PROPERTIES LABELS "install" TIMEOUT 300)
 
 doe_add_gtest(slam_test
-  SOURCES slam/tracker_test.cc
+  SOURCES slam/tracker_test.cc slam/variant_result_test.cc
   DEPS doe::slam
   LABELS unit)
 

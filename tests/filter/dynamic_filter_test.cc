@@ -24,7 +24,10 @@ struct Planted {
   std::vector<bool> dynamic;  // per current keypoint
 };
 
-Planted Plant(std::mt19937& rng, int n, double noise_px, int dynamic, double push_px, bool translate = true) {
+// With `push_region`, only dynamic points whose current position falls inside it are pushed (the others
+// become static).
+Planted Plant(std::mt19937& rng, int n, double noise_px, int dynamic, double push_px, bool translate = true,
+              const cv::Rect2d* push_region = nullptr) {
   const PinholeCamera camera = PinholeCamera::TumFr3();
   std::uniform_real_distribution<double> u(-1, 1), depth(1, 6), angle(-0.08, 0.08);
   std::normal_distribution<double> noise(0.0, noise_px);
@@ -54,6 +57,7 @@ Planted Plant(std::mt19937& rng, int n, double noise_px, int dynamic, double pus
     if (!px2) continue;
     Eigen::Vector2d q2 = *px2;
     const size_t i = p.current.size();
+    if (push_region && !push_region->contains(cv::Point2d(q2.x(), q2.y()))) p.dynamic[i] = false;
     if (p.dynamic[i]) {
       const Eigen::Vector3d line = f * Eigen::Vector3d(px1.x(), px1.y(), 1.0);
       Eigen::Vector2d normal(line.x(), line.y());
@@ -168,6 +172,43 @@ TEST(DynamicFilter, DoeRecoversStaticPointsInBoxesAndFitsFOnTheBackground) {
   EXPECT_GE(doe_kept, 0.98 * in_box);
   EXPECT_FALSE(doe.f_from_all_matches);
   EXPECT_EQ(doe.matches_outside_boxes, static_cast<int>(p.current.size()) - in_box);
+}
+
+TEST(DynamicFilter, DoeRemovesMovingPointsPlantedInsideABox) {
+  // Half the points inside a person box move (6 px off their epipolar lines, 0.5 px noise); the
+  // background outside is static. DOE fits F on the background, removes the moving in-box points and
+  // recovers the static ones; semantic removes the whole box.
+  std::mt19937 rng(9);
+  const cv::Rect2d box(100, 60, 220, 360);
+  const Planted p = Plant(rng, 800, 0.5, 400, 6.0, true, &box);
+  const std::vector<Detection> detections = {{"person", box, 0.9, 1}};
+  FilterOptions o;
+  o.fixed_theta = 2.5;
+  const FilterReport doe = RunOn(p, o, &detections);
+  ASSERT_TRUE(doe.has_geometry) << DegeneracyName(doe.degeneracy);
+  EXPECT_FALSE(doe.f_from_all_matches);
+  int moving = 0, moving_in_box = 0, moving_removed = 0, still = 0, still_kept = 0, outside = 0, outside_kept = 0;
+  for (size_t i = 0; i < p.current.size(); ++i) {
+    const bool removed = doe.keypoints[i].label == Label::kDynamic;
+    if (p.dynamic[i]) {  // a few pushed across the box's edge: the epipolar test outside finds them too
+      ++moving, moving_removed += removed, moving_in_box += doe.keypoints[i].in_box;
+      EXPECT_EQ(doe.keypoints[i].reason, Reason::kEpipolar);
+    } else if (doe.keypoints[i].in_box) {
+      ++still, still_kept += !removed;
+    } else {
+      ++outside, outside_kept += !removed;
+    }
+  }
+  EXPECT_GT(moving_in_box, 0.9 * moving);
+  ASSERT_GT(moving, 50);
+  ASSERT_GT(still, 50);
+  EXPECT_GE(moving_removed, 0.98 * moving) << moving_removed << " of " << moving;
+  EXPECT_GE(still_kept, 0.95 * still) << still_kept << " of " << still;
+  EXPECT_GE(outside_kept, 0.98 * outside) << outside_kept << " of " << outside;
+  o.variant = Variant::kSemantic;
+  const FilterReport semantic = RunOn(p, o, &detections);
+  for (size_t i = 0; i < p.current.size(); ++i)
+    EXPECT_EQ(semantic.keypoints[i].label == Label::kDynamic, semantic.keypoints[i].in_box);
 }
 
 TEST(DynamicFilter, UnmatchedKeypointsAreDynamicOnlyInsideBoxes) {

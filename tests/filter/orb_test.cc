@@ -107,12 +107,13 @@ TEST(OrbExtractor, KeypointsAndDescriptorsAreWellFormed) {
     EXPECT_NEAR(k.size, 31.0 * scale, 1e-3);
     EXPECT_GE(k.angle, 0.0f);
     EXPECT_LT(k.angle, 360.0f);
-    // Level-0 coordinates: inside the image, a whole pixel of its level times the level's scale.
+    // Level-0 coordinates: inside the image, the pixel-centred position (x + 0.5) s - 0.5 of a whole
+    // pixel x of its level.
     EXPECT_GE(k.pt.x, o.edge_threshold);
     EXPECT_GE(k.pt.y, o.edge_threshold);
     EXPECT_LT(k.pt.x, img.cols - o.edge_threshold);
     EXPECT_LT(k.pt.y, img.rows - o.edge_threshold);
-    const double lx = k.pt.x / scale, ly = k.pt.y / scale;
+    const double lx = (k.pt.x + 0.5) / scale - 0.5, ly = (k.pt.y + 0.5) / scale - 0.5;
     EXPECT_NEAR(lx, std::round(lx), 1e-3);
     EXPECT_NEAR(ly, std::round(ly), 1e-3);
     EXPECT_GE(k.response, o.min_fast);

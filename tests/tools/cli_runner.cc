@@ -3,6 +3,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -49,6 +50,29 @@ RunResult RunDoeUnder(const std::string& prefix, const std::vector<std::string>&
   std::filesystem::remove(base.string() + ".out");
   std::filesystem::remove(base.string() + ".err");
   return r;
+}
+
+std::vector<std::string> CsvColumn(const std::filesystem::path& csv, const std::string& column) {
+  std::istringstream lines(Slurp(csv));
+  auto split = [](const std::string& line) {
+    std::vector<std::string> cells;
+    std::stringstream ss(line);
+    for (std::string cell; std::getline(ss, cell, ',');) cells.push_back(cell);
+    if (!line.empty() && line.back() == ',') cells.emplace_back();
+    return cells;
+  };
+  std::string line;
+  if (!std::getline(lines, line)) return {};
+  const std::vector<std::string> header = split(line);
+  const auto at = std::find(header.begin(), header.end(), column);
+  if (at == header.end()) return {};
+  const size_t index = static_cast<size_t>(at - header.begin());
+  std::vector<std::string> out;
+  while (std::getline(lines, line)) {
+    const std::vector<std::string> cells = split(line);
+    out.push_back(index < cells.size() ? cells[index] : std::string());
+  }
+  return out;
 }
 
 }  // namespace doe::testing

@@ -25,4 +25,7 @@ RunResult RunDoeUnder(const std::string& prefix, const std::vector<std::string>&
 // The whole content of a file ("" when it cannot be read).
 std::string Slurp(const std::filesystem::path& p);
 
+// One column of a CSV file with a header line (frames.csv), by its name; empty if there is none.
+std::vector<std::string> CsvColumn(const std::filesystem::path& csv, const std::string& column);
+
 }  // namespace doe::testing

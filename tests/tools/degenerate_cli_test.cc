@@ -46,17 +46,7 @@ nlohmann::json RunAll(const std::filesystem::path& dataset, const std::filesyste
   return nlohmann::json::parse(Slurp(out / "summary.json"));
 }
 
-std::vector<std::string> Statuses(const std::filesystem::path& frames_csv) {
-  std::vector<std::string> out;
-  std::ifstream in(frames_csv);
-  std::string line;
-  std::getline(in, line);  // header
-  while (std::getline(in, line)) {
-    const auto a = line.find(','), b = line.find(',', a + 1);
-    out.push_back(line.substr(a + 1, b - a - 1));
-  }
-  return out;
-}
+std::vector<std::string> Statuses(const std::filesystem::path& frames_csv) { return testing::CsvColumn(frames_csv, "status"); }
 
 void Overwrite(const std::filesystem::path& png, const cv::Mat& image) { ASSERT_TRUE(cv::imwrite(png.string(), image)); }
 
@@ -84,7 +74,7 @@ TEST(DegenerateCli, TexturelessRoomHasNoFeaturesAndNoTrajectoryError) {
     EXPECT_EQ(v["frames"], 12);
     EXPECT_EQ(v["frames_tracked"], 0);
     EXPECT_EQ(v["frames_lost"], 12);
-    EXPECT_EQ(v["filter"]["keypoints"], 0);
+    EXPECT_EQ(v["keypoints"], 0);
     // Nothing was tracked or removed: no trajectory error, no ratios (null, not a measured 0).
     EXPECT_FALSE(v.contains("ate"));
     EXPECT_THAT(v["evaluation_note"].get<std::string>(), HasSubstr("no frame was tracked"));

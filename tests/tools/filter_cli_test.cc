@@ -59,24 +59,27 @@ TEST(FilterCli, VariantsOracleAndAblations) {
   const auto geometric = Filter("geometric", dir.path() / "geometric");
   const auto doe = Filter("doe", dir.path() / "doe", {"--overlays", "every:20"});
   const auto oracle = Filter("oracle", dir.path() / "oracle");
-  for (const char* key : {"variant", "frames", "tp", "fp", "fn", "tn", "precision", "recall", "f1", "static_kept",
-                          "static_in_box_kept", "ms_per_frame"})
+  for (const char* key : {"variant", "frames", "keypoints", "removed", "degenerate_frames", "ms_per_frame", "filter"})
     EXPECT_TRUE(doe.contains(key)) << key;
+  for (const char* key : {"tp", "fp", "fn", "tn", "precision", "recall", "f1", "static_kept", "static_in_box_kept",
+                          "against_dynamic_instances"})
+    EXPECT_TRUE(doe["filter"].contains(key)) << key;
+  EXPECT_FALSE(doe.contains("tracker")) << "doe filter runs no tracker";
   EXPECT_EQ(doe["frames"], 45);
-  EXPECT_EQ(none["tp"], 0);
-  EXPECT_EQ(none["fp"], 0);
-  ASSERT_GT(oracle["tp"].get<long>(), 100);  // people were seen
-  EXPECT_EQ(oracle["fp"], 0);
-  EXPECT_EQ(oracle["fn"], 0);
-  EXPECT_DOUBLE_EQ(oracle["precision"].get<double>(), 1.0);
+  EXPECT_EQ(none["filter"]["tp"], 0);
+  EXPECT_EQ(none["filter"]["fp"], 0);
+  ASSERT_GT(oracle["filter"]["tp"].get<long>(), 100);  // people were seen
+  EXPECT_EQ(oracle["filter"]["fp"], 0);
+  EXPECT_EQ(oracle["filter"]["fn"], 0);
+  EXPECT_DOUBLE_EQ(oracle["filter"]["precision"].get<double>(), 1.0);
   // The same keypoints for every variant: the positives are fixed by the ground truth.
-  EXPECT_EQ(doe["tp"].get<long>() + doe["fn"].get<long>(), oracle["tp"].get<long>());
-  EXPECT_EQ(semantic["tp"].get<long>() + semantic["fn"].get<long>(), oracle["tp"].get<long>());
+  EXPECT_EQ(doe["filter"]["tp"].get<long>() + doe["filter"]["fn"].get<long>(), oracle["filter"]["tp"].get<long>());
+  EXPECT_EQ(semantic["filter"]["tp"].get<long>() + semantic["filter"]["fn"].get<long>(), oracle["filter"]["tp"].get<long>());
   // semantic throws away every static point in a box; doe recovers some (Algorithm 1), and finds far
   // more of the moving points than the epipolar test alone.
-  EXPECT_EQ(semantic["static_in_box_kept"].get<double>(), 0.0);
-  EXPECT_GT(doe["static_in_box_kept"].get<double>(), 0.1);
-  EXPECT_GT(doe["recall"].get<double>(), geometric["recall"].get<double>() + 0.2);
+  EXPECT_EQ(semantic["filter"]["static_in_box_kept"].get<double>(), 0.0);
+  EXPECT_GT(doe["filter"]["static_in_box_kept"].get<double>(), 0.1);
+  EXPECT_GT(doe["filter"]["recall"].get<double>(), geometric["filter"]["recall"].get<double>() + 0.2);
   // features.csv: one row per keypoint, the labels add up to the metrics.
   const std::string csv = Slurp(dir.path() / "doe" / "features.csv");
   long rows = -1, dynamic = 0;
@@ -86,7 +89,7 @@ TEST(FilterCli, VariantsOracleAndAblations) {
     if (line.find(",dynamic,") != std::string::npos) ++dynamic;
   }
   EXPECT_EQ(rows, doe["keypoints"].get<long>());
-  EXPECT_EQ(dynamic, doe["tp"].get<long>() + doe["fp"].get<long>());
+  EXPECT_EQ(dynamic, doe["filter"]["tp"].get<long>() + doe["filter"]["fp"].get<long>());
   EXPECT_TRUE(std::filesystem::exists(dir.path() / "doe" / "overlays" / "0.000000.png"));
   // frames.csv: one row per frame whose TP column adds up to the total.
   std::istringstream frame_lines(Slurp(dir.path() / "doe" / "frames.csv"));
@@ -100,7 +103,7 @@ TEST(FilterCli, VariantsOracleAndAblations) {
     tp += std::stol(fields[7]);
   }
   EXPECT_EQ(frame_rows, 45);
-  EXPECT_EQ(tp, doe["tp"].get<long>());
+  EXPECT_EQ(tp, doe["filter"]["tp"].get<long>());
 }
 
 TEST(FilterCli, DeterministicAndFixedTheta) {
@@ -113,7 +116,7 @@ TEST(FilterCli, DeterministicAndFixedTheta) {
   // Looser matching pairs more keypoints: fewer are left unmatched (and removed) inside the boxes.
   const auto strict = Filter("doe", dir.path() / "d");
   const auto loose = Filter("doe", dir.path() / "e", {"--match-ratio", "1.0", "--no-mutual"});
-  EXPECT_GT(loose["static_in_box_kept"].get<double>(), strict["static_in_box_kept"].get<double>());
+  EXPECT_GT(loose["filter"]["static_in_box_kept"].get<double>(), strict["filter"]["static_in_box_kept"].get<double>());
 }
 
 TEST(FilterCli, ExternalDetectionsHogAndNoBoxes) {
@@ -121,9 +124,9 @@ TEST(FilterCli, ExternalDetectionsHogAndNoBoxes) {
   // The dataset's own file given explicitly gives the same result as the default.
   const auto own = Filter("semantic", dir.path() / "own");
   const auto given = Filter("semantic", dir.path() / "given", {"--detections", (Walking() / "detections.json").string()});
-  EXPECT_EQ(own["fp"], given["fp"]);
+  EXPECT_EQ(own["filter"]["fp"], given["filter"]["fp"]);
   const auto none = Filter("semantic", dir.path() / "none", {"--detector", "none"});
-  EXPECT_EQ(none["tp"], 0);
+  EXPECT_EQ(none["filter"]["tp"], 0);
   const auto hog = Filter("semantic", dir.path() / "hog", {"--detector", "hog"});
   EXPECT_EQ(hog["detections"], "hog");
 }

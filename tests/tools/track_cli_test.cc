@@ -81,7 +81,13 @@ TEST(TrackCli, DeterministicAcrossRuns) {
   Track(Office(), dir.path() / "a", {"--frames", "40"});
   Track(Office(), dir.path() / "b", {"--frames", "40"});
   EXPECT_EQ(Slurp(dir.path() / "a" / "trajectory.txt"), Slurp(dir.path() / "b" / "trajectory.txt"));
-  EXPECT_EQ(Slurp(dir.path() / "a" / "frames.csv").size(), Slurp(dir.path() / "b" / "frames.csv").size());
+  EXPECT_EQ(Slurp(dir.path() / "a" / "frames.csv"), Slurp(dir.path() / "b" / "frames.csv"));
+  // metrics.json too, but for the timings.
+  auto a = nlohmann::json::parse(Slurp(dir.path() / "a" / "metrics.json"));
+  auto b = nlohmann::json::parse(Slurp(dir.path() / "b" / "metrics.json"));
+  a.erase("ms_per_frame"), b.erase("ms_per_frame");
+  a.erase("dataset"), b.erase("dataset");
+  EXPECT_EQ(a, b);
 }
 
 TEST(TrackCli, BlackFrameIsLostAndTrackingRecovers) {
@@ -94,9 +100,13 @@ TEST(TrackCli, BlackFrameIsLostAndTrackingRecovers) {
   const nlohmann::json m = Track(data, dir.path() / "t", {"--variant", "none", "--frames", "60"});
   EXPECT_EQ(m["frames_lost"], 1);
   EXPECT_EQ(m["frames_tracked"], 59);
-  const std::string frames = Slurp(dir.path() / "t" / "frames.csv");
-  EXPECT_THAT(frames, HasSubstr("1.000000,lost,"));
-  EXPECT_THAT(frames, HasSubstr("1.033333,tracked,"));
+  const auto stamps = testing::CsvColumn(dir.path() / "t" / "frames.csv", "timestamp");
+  const auto status = testing::CsvColumn(dir.path() / "t" / "frames.csv", "status");
+  ASSERT_EQ(stamps.size(), 60u);
+  ASSERT_EQ(status.size(), 60u);
+  EXPECT_EQ(stamps[30], "1.000000");
+  EXPECT_EQ(status[30], "lost");
+  EXPECT_EQ(status[31], "tracked");
   EXPECT_LT(m["ate"]["rmse"].get<double>(), 0.01);
 }
 

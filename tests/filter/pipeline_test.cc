@@ -1,0 +1,174 @@
+// The per-frame pipeline on a small written dataset: consumers see every frame once, in order, with
+// the shared work done; results do not depend on the thread count; keypoints are pixel-centred and,
+// for a distorted camera, undistorted; ground truth and boxes reach the consumers.
+#include "filter/pipeline.h"
+
+#include <cmath>
+#include <fstream>
+#include <mutex>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "core/error.h"
+#include "filter/variant_filter.h"
+#include "tests/core/test_util.h"
+
+namespace doe::filter {
+namespace {
+
+// n frames of a textured image shifting 2 px to the right per frame; a moving mask on the right third.
+std::filesystem::path WriteSequence(const std::filesystem::path& root, int n, bool masks) {
+  cv::Mat big(480, 700, CV_8UC3);
+  cv::RNG rng(7);
+  rng.fill(big, cv::RNG::UNIFORM, 0, 255);
+  cv::GaussianBlur(big, big, cv::Size(5, 5), 1.5);
+  TumDatasetWriter writer(root);
+  for (int i = 0; i < n; ++i) {
+    const double stamp = 100.0 + i / 30.0;
+    writer.AddFrame(stamp, big(cv::Rect(40 - 2 * i, 0, 640, 480)).clone(), cv::Mat1f(480, 640, 2.0f));
+    if (masks) {
+      std::filesystem::create_directories(root / "moving");
+      std::filesystem::create_directories(root / "mask");
+      cv::Mat moving(480, 640, CV_8U, cv::Scalar(0));
+      moving(cv::Rect(430, 0, 210, 480)).setTo(255);
+      cv::imwrite((root / "moving" / TumDatasetWriter::FileName(stamp)).string(), moving);
+      cv::imwrite((root / "mask" / TumDatasetWriter::FileName(stamp)).string(), cv::Mat(480, 640, CV_16U, cv::Scalar(0)));
+    }
+  }
+  writer.Finish(std::nullopt, "pipeline_test");
+  if (masks) {
+    std::ofstream(root / "instances.json") << R"({"instances": [{"id": 1, "dynamic": true}]})";
+  }
+  return root;
+}
+
+class Recorder : public FrameConsumer {
+ public:
+  void Consume(const PipelineFrame& f) override {
+    std::lock_guard<std::mutex> lock(mutex);
+    indices.push_back(f.index);
+    keypoints.push_back(f.current ? f.current->keypoints.size() : 0);
+    matches.push_back(f.matches ? f.matches->size() : 0);
+    previous.push_back(f.previous != nullptr);
+    truth_size.push_back(f.truth.size());
+    moving_truth.push_back(0);
+    for (const KeypointTruth& t : f.truth) moving_truth.back() += t.moving;
+    if (f.current) points.push_back(f.current->keypoints);
+    undistorted.push_back(f.current ? f.current->undistorted.size() : 0);
+  }
+  std::mutex mutex;
+  std::vector<size_t> indices, keypoints, matches, truth_size, moving_truth, undistorted;
+  std::vector<bool> previous;
+  std::vector<std::vector<cv::KeyPoint>> points;
+};
+
+TEST(SequencePipeline, EveryConsumerSeesEveryFrameInOrderWithTheSharedWork) {
+  testing::TempDir dir;
+  const TumDataset dataset = TumDataset::Open(WriteSequence(dir.path() / "seq", 6, true));
+  PipelineOptions options;
+  options.threads = 2;
+  SequencePipeline pipeline(dataset, options);
+  EXPECT_TRUE(pipeline.has_ground_truth());
+  EXPECT_EQ(pipeline.frames(), 6u);
+  Recorder a, b;
+  int progress = 0;
+  const PipelineTimings t = pipeline.Run({&a, &b}, [&](int done) { progress = done; });
+  EXPECT_EQ(t.frames, 6);
+  EXPECT_EQ(progress, 6);
+  EXPECT_GT(t.orb, 0);
+  for (Recorder* r : {&a, &b}) {
+    ASSERT_EQ(r->indices, (std::vector<size_t>{0, 1, 2, 3, 4, 5}));
+    EXPECT_FALSE(r->previous[0]);
+    EXPECT_EQ(r->matches[0], 0u);
+    for (size_t k = 1; k < 6; ++k) {
+      EXPECT_TRUE(r->previous[k]);
+      EXPECT_GT(r->matches[k], 0.5 * static_cast<double>(r->keypoints[k])) << "a 2 px shift matches well";
+    }
+    for (size_t k = 0; k < 6; ++k) {
+      EXPECT_EQ(r->truth_size[k], r->keypoints[k]);
+      EXPECT_GT(r->moving_truth[k], 0u) << "keypoints on the moving third";
+      EXPECT_LT(r->moving_truth[k], r->keypoints[k]);
+      EXPECT_EQ(r->undistorted[k], 0u) << "no camera: image coordinates";
+    }
+  }
+  EXPECT_EQ(a.keypoints, b.keypoints);
+}
+
+TEST(SequencePipeline, ResultsDoNotDependOnTheThreadCount) {
+  testing::TempDir dir;
+  const TumDataset dataset = TumDataset::Open(WriteSequence(dir.path() / "seq", 5, true));
+  std::vector<std::string> reports;
+  for (int threads : {1, 2}) {
+    PipelineOptions options;
+    options.threads = threads;
+    SequencePipeline pipeline(dataset, options);
+    FilterOptions doe;
+    VariantFilter filter(doe, {});
+    struct Adapter : FrameConsumer {
+      VariantFilter* filter;
+      std::string log;
+      void Consume(const PipelineFrame& f) override {
+        const FilterReport& r = filter->Step(f);
+        log += std::to_string(r.dynamic_count) + "," + std::to_string(r.theta) + ";";
+      }
+    } adapter;
+    adapter.filter = &filter;
+    Recorder other;
+    pipeline.Run({&adapter, &other});
+    reports.push_back(adapter.log);
+    ASSERT_TRUE(filter.summary().evaluation);
+    EXPECT_EQ(filter.summary().evaluation->moving.tp + filter.summary().evaluation->moving.fn,
+              static_cast<long>(other.moving_truth[0] + other.moving_truth[1] + other.moving_truth[2] +
+                                other.moving_truth[3] + other.moving_truth[4]));
+  }
+  EXPECT_EQ(reports[0], reports[1]);
+}
+
+TEST(SequencePipeline, KeypointsArePixelCentredAndUndistortedForADistortedCamera) {
+  testing::TempDir dir;
+  const TumDataset dataset = TumDataset::Open(WriteSequence(dir.path() / "seq", 2, false));
+  PipelineOptions options;
+  options.camera = *PinholeCamera::Preset("fr1");
+  ASSERT_FALSE(options.camera->distortion.IsZero());
+  SequencePipeline pipeline(dataset, options);
+  EXPECT_FALSE(pipeline.has_ground_truth());
+  Recorder r;
+  pipeline.Run({&r});
+  ASSERT_EQ(r.points.size(), 2u);
+  EXPECT_EQ(r.undistorted[0], r.keypoints[0]);
+  int coarse = 0;
+  for (const cv::KeyPoint& k : r.points[0]) {
+    // (x + 0.5) s - 0.5 of a whole pixel x of the keypoint's level.
+    const double s = std::pow(1.2, k.octave);
+    EXPECT_NEAR((k.pt.x + 0.5) / s - 0.5, std::round((k.pt.x + 0.5) / s - 0.5), 1e-3);
+    coarse += k.octave > 0;
+  }
+  EXPECT_GT(coarse, 100);
+}
+
+TEST(SequencePipeline, BadOptionsAndImageSizesAreInputErrors) {
+  testing::TempDir dir;
+  const TumDataset dataset = TumDataset::Open(WriteSequence(dir.path() / "seq", 2, false));
+  PipelineOptions options;
+  options.threads = 0;
+  EXPECT_THROW(SequencePipeline(dataset, options), InputError);
+  options.threads = 1;
+  options.camera = PinholeCamera::TumFr3().Resized(320, 240);
+  SequencePipeline pipeline(dataset, options);
+  Recorder r;
+  try {
+    pipeline.Run({&r});
+    FAIL() << "a camera of another size than the images";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("another image size"), std::string::npos) << e.what();
+  }
+  std::atomic<bool> cancel{true};
+  PipelineOptions plain;
+  SequencePipeline stopped(dataset, plain);
+  EXPECT_THROW(stopped.Run({&r}, {}, &cancel), InputError);
+}
+
+}  // namespace
+}  // namespace doe::filter
