@@ -6,9 +6,18 @@
 
 namespace doe {
 
+namespace {
+
+const std::pair<const char*, double ErrorStats::*> kStatistics[] = {
+    {"rmse", &ErrorStats::rmse}, {"mean", &ErrorStats::mean}, {"median", &ErrorStats::median},
+    {"std", &ErrorStats::std},   {"min", &ErrorStats::min},   {"max", &ErrorStats::max}};
+
+}  // namespace
+
 nlohmann::json ErrorStatsJson(const ErrorStats& s) {
-  return {{"rmse", s.rmse}, {"mean", s.mean}, {"median", s.median}, {"std", s.std},
-          {"min", s.min},   {"max", s.max},   {"count", s.count}};
+  nlohmann::json j = {{"count", s.count}};
+  for (const auto& [key, value] : kStatistics) j[key] = s.*value;
+  return j;
 }
 
 double JsonNumber(const nlohmann::json& object, const std::string& key, const std::string& where) {
@@ -34,12 +43,7 @@ std::string JsonString(const nlohmann::json& object, const std::string& key, con
 
 ErrorStats ErrorStatsFromJson(const nlohmann::json& j, const std::string& where) {
   ErrorStats s;
-  s.rmse = JsonNumber(j, "rmse", where);
-  s.mean = JsonNumber(j, "mean", where);
-  s.median = JsonNumber(j, "median", where);
-  s.std = JsonNumber(j, "std", where);
-  s.min = JsonNumber(j, "min", where);
-  s.max = JsonNumber(j, "max", where);
+  for (const auto& [key, value] : kStatistics) s.*value = JsonNumber(j, key, where);
   s.count = static_cast<size_t>(JsonCount(j, "count", where));
   return s;
 }

@@ -5,6 +5,7 @@
 
 #include <opencv2/calib3d.hpp>
 
+#include "core/enum_names.h"
 #include "core/error.h"
 #include "core/text.h"
 
@@ -28,48 +29,34 @@ double TransferDistance(const cv::Matx33d& h, const cv::Point2f& p1, const cv::P
 
 }  // namespace
 
-Variant VariantFromName(const std::string& name) {
-  if (name == "none") return Variant::kNone;
-  if (name == "semantic") return Variant::kSemantic;
-  if (name == "geometric") return Variant::kGeometric;
-  if (name == "doe") return Variant::kDoe;
-  if (name == "oracle") return Variant::kOracle;
-  throw InputError("unknown variant '" + name + "' (known: none, semantic, geometric, doe, oracle)");
-}
+namespace {
 
-const char* VariantName(Variant variant) {
-  switch (variant) {
-    case Variant::kNone: return "none";
-    case Variant::kSemantic: return "semantic";
-    case Variant::kGeometric: return "geometric";
-    case Variant::kDoe: return "doe";
-    case Variant::kOracle: return "oracle";
-  }
-  return "?";
-}
+constexpr EnumNames<Variant, 5> kVariants{"variant",
+                                         {{{Variant::kNone, "none"},
+                                           {Variant::kSemantic, "semantic"},
+                                           {Variant::kGeometric, "geometric"},
+                                           {Variant::kDoe, "doe"},
+                                           {Variant::kOracle, "oracle"}}}};
+constexpr EnumNames<Reason, 7> kReasons{"reason",
+                                        {{{Reason::kKept, "kept"},
+                                          {Reason::kInBox, "in_box"},
+                                          {Reason::kOutsideBox, "outside_box"},
+                                          {Reason::kEpipolar, "epipolar"},
+                                          {Reason::kUnmatched, "unmatched"},
+                                          {Reason::kNoGeometry, "no_geometry"},
+                                          {Reason::kGroundTruth, "ground_truth"}}}};
+constexpr EnumNames<Degeneracy, kDegeneracyCount> kDegeneracies{"degeneracy",
+                                                                {{{Degeneracy::kNone, "none"},
+                                                                  {Degeneracy::kTooFewMatches, "too_few_matches"},
+                                                                  {Degeneracy::kRankDeficientF, "rank_deficient_f"},
+                                                                  {Degeneracy::kHomography, "homography"}}}};
 
-const char* ReasonName(Reason reason) {
-  switch (reason) {
-    case Reason::kKept: return "kept";
-    case Reason::kInBox: return "in_box";
-    case Reason::kOutsideBox: return "outside_box";
-    case Reason::kEpipolar: return "epipolar";
-    case Reason::kUnmatched: return "unmatched";
-    case Reason::kNoGeometry: return "no_geometry";
-    case Reason::kGroundTruth: return "ground_truth";
-  }
-  return "?";
-}
+}  // namespace
 
-const char* DegeneracyName(Degeneracy degeneracy) {
-  switch (degeneracy) {
-    case Degeneracy::kNone: return "none";
-    case Degeneracy::kTooFewMatches: return "too_few_matches";
-    case Degeneracy::kRankDeficientF: return "rank_deficient_f";
-    case Degeneracy::kHomography: return "homography";
-  }
-  return "?";
-}
+Variant VariantFromName(const std::string& name) { return kVariants.FromName(name); }
+const char* VariantName(Variant variant) { return kVariants.Name(variant); }
+const char* ReasonName(Reason reason) { return kReasons.Name(reason); }
+const char* DegeneracyName(Degeneracy degeneracy) { return kDegeneracies.Name(degeneracy); }
 
 void FilterOptions::Check() const {
   auto fail = [](const std::string& what) { throw InputError("filter: " + what); };

@@ -14,30 +14,28 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-const std::pair<Degeneracy, const char*> kDegenerateKeys[] = {
-    {Degeneracy::kTooFewMatches, "too_few_matches"},
-    {Degeneracy::kRankDeficientF, "rank_deficient_f"},
-    {Degeneracy::kHomography, "homography"},
-};
+// The degenerate cases metrics.json counts (by their names), and the counts it stores as they are named.
+constexpr Degeneracy kDegenerateCases[] = {Degeneracy::kTooFewMatches, Degeneracy::kRankDeficientF,
+                                           Degeneracy::kHomography};
+const std::pair<const char*, long Confusion::*> kConfusionCounts[] = {
+    {"tp", &Confusion::tp}, {"fp", &Confusion::fp}, {"fn", &Confusion::fn}, {"tn", &Confusion::tn}};
+const std::pair<const char*, long Evaluation::*> kEvaluationCounts[] = {
+    {"static_keypoints", &Evaluation::static_total},
+    {"static_keypoints_kept", &Evaluation::static_kept},
+    {"static_in_box_keypoints", &Evaluation::static_in_box_total},
+    {"static_in_box_keypoints_kept", &Evaluation::static_in_box_kept}};
 
 }  // namespace
 
 nlohmann::json ConfusionJson(const Confusion& c) {
-  return {{"tp", c.tp},
-          {"fp", c.fp},
-          {"fn", c.fn},
-          {"tn", c.tn},
-          {"precision", c.Precision()},
-          {"recall", c.Recall()},
-          {"f1", c.F1()}};
+  nlohmann::json j = {{"precision", c.Precision()}, {"recall", c.Recall()}, {"f1", c.F1()}};
+  for (const auto& [key, count] : kConfusionCounts) j[key] = c.*count;
+  return j;
 }
 
 Confusion ConfusionFromJson(const nlohmann::json& j, const std::string& where) {
   Confusion c;
-  c.tp = JsonCount(j, "tp", where);
-  c.fp = JsonCount(j, "fp", where);
-  c.fn = JsonCount(j, "fn", where);
-  c.tn = JsonCount(j, "tn", where);
+  for (const auto& [key, count] : kConfusionCounts) c.*count = JsonCount(j, key, where);
   return c;
 }
 
@@ -45,44 +43,35 @@ void WriteFilterSummaryJson(const FilterSummary& s, nlohmann::json& m) {
   m["theta"] = s.fixed_theta ? nlohmann::json(*s.fixed_theta) : nlohmann::json("mean");
   m["keypoints"] = s.keypoints;
   m["removed"] = s.removed;
-  nlohmann::json degenerate = nlohmann::json::object();
-  for (const auto& [d, key] : kDegenerateKeys) degenerate[key] = s.degenerate[d];
-  m["degenerate_frames"] = degenerate;
+  m["degenerate_frames"] = nlohmann::json::object();
+  for (Degeneracy d : kDegenerateCases) m["degenerate_frames"][DegeneracyName(d)] = s.degenerate[d];
   if (!s.evaluation) return;
   const Evaluation& e = *s.evaluation;
   nlohmann::json f = ConfusionJson(e.moving);
   f["static_kept"] = e.StaticKept();
   f["static_in_box_kept"] = e.StaticInBoxKept();
-  f["static_keypoints"] = e.static_total;
-  f["static_keypoints_kept"] = e.static_kept;
-  f["static_in_box_keypoints"] = e.static_in_box_total;
-  f["static_in_box_keypoints_kept"] = e.static_in_box_kept;
+  for (const auto& [key, count] : kEvaluationCounts) f[key] = e.*count;
   f["against_dynamic_instances"] = ConfusionJson(e.dynamic_instance);
   m["filter"] = f;
 }
 
 FilterSummary FilterSummaryFromJson(const nlohmann::json& m, const std::string& where) {
   FilterSummary s;
-  if (!m.contains("variant") || !m["variant"].is_string()) throw InputError(where + ": 'variant' is missing");
-  s.variant = VariantFromName(m["variant"].get<std::string>());
+  s.variant = VariantFromName(JsonString(m, "variant", where));
   if (m.contains("theta") && m["theta"].is_number()) s.fixed_theta = m["theta"].get<double>();
   s.keypoints = JsonCount(m, "keypoints", where);
   s.removed = JsonCount(m, "removed", where);
   if (m.contains("degenerate_frames"))
-    for (const auto& [d, key] : kDegenerateKeys) s.degenerate[d] = JsonCount(m["degenerate_frames"], key, where + ": degenerate_frames");
-  if (m.contains("filter")) {
-    const nlohmann::json& f = m["filter"];
-    const std::string in = where + ": filter";
-    Evaluation e;
-    e.moving = ConfusionFromJson(f, in);
-    e.static_total = JsonCount(f, "static_keypoints", in);
-    e.static_kept = JsonCount(f, "static_keypoints_kept", in);
-    e.static_in_box_total = JsonCount(f, "static_in_box_keypoints", in);
-    e.static_in_box_kept = JsonCount(f, "static_in_box_keypoints_kept", in);
-    if (!f.contains("against_dynamic_instances")) throw InputError(in + ": 'against_dynamic_instances' is missing");
-    e.dynamic_instance = ConfusionFromJson(f["against_dynamic_instances"], in + ": against_dynamic_instances");
-    s.evaluation = e;
-  }
+    for (Degeneracy d : kDegenerateCases)
+      s.degenerate[d] = JsonCount(m["degenerate_frames"], DegeneracyName(d), where + ": degenerate_frames");
+  if (!m.contains("filter")) return s;
+  const nlohmann::json& f = m["filter"];
+  Evaluation e;
+  e.moving = ConfusionFromJson(f, where + ": filter");
+  for (const auto& [key, count] : kEvaluationCounts) e.*count = JsonCount(f, key, where + ": filter");
+  if (!f.contains("against_dynamic_instances")) throw InputError(where + ": filter: 'against_dynamic_instances' is missing");
+  e.dynamic_instance = ConfusionFromJson(f["against_dynamic_instances"], where + ": filter: against_dynamic_instances");
+  s.evaluation = e;
   return s;
 }
 

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "core/enum_names.h"
 #include "core/error.h"
 #include "core/metrics_json.h"
 #include "core/tum_dataset.h"
@@ -11,29 +12,19 @@ namespace doe::slam {
 
 namespace {
 
-const std::pair<TrackStatus, const char*> kStatusKeys[] = {
-    {TrackStatus::kLost, "frames_lost"},
-    {TrackStatus::kRelocalised, "frames_relocalised"},
-    {TrackStatus::kInitialised, "frames_initialised"},
-};
+// The statuses metrics.json counts apart from "frames_tracked" (which sums the tracked ones).
+constexpr TrackStatus kCountedStatus[] = {TrackStatus::kLost, TrackStatus::kRelocalised, TrackStatus::kInitialised};
+std::string StatusKey(TrackStatus status) { return std::string("frames_") + TrackStatusName(status); }
 
 }  // namespace
 
-TrackerKind TrackerKindFromName(const std::string& name) {
-  if (name == "none") return TrackerKind::kNone;
-  if (name == "doe") return TrackerKind::kDoe;
-  if (name == "opencv-rgbd") return TrackerKind::kOpencvRgbd;
-  throw InputError("unknown tracker '" + name + "' (known: doe, opencv-rgbd)");
-}
+namespace {
+constexpr EnumNames<TrackerKind, 3> kTrackers{
+    "tracker", {{{TrackerKind::kNone, "none"}, {TrackerKind::kDoe, "doe"}, {TrackerKind::kOpencvRgbd, "opencv-rgbd"}}}};
+}  // namespace
 
-const char* TrackerKindName(TrackerKind kind) {
-  switch (kind) {
-    case TrackerKind::kNone: return "none";
-    case TrackerKind::kDoe: return "doe";
-    case TrackerKind::kOpencvRgbd: return "opencv-rgbd";
-  }
-  return "?";
-}
+TrackerKind TrackerKindFromName(const std::string& name) { return kTrackers.FromName(name); }
+const char* TrackerKindName(TrackerKind kind) { return kTrackers.Name(kind); }
 
 namespace {
 VariantMetrics ReadMetrics(const nlohmann::json& j, const std::string& where);
@@ -47,7 +38,7 @@ nlohmann::json MetricsJson(const VariantMetrics& m) {
   if (m.tracking) {
     const TrackingMetrics& t = *m.tracking;
     j["frames_tracked"] = t.tracked();
-    for (const auto& [status, key] : kStatusKeys) j[key] = t.status[status];
+    for (TrackStatus status : kCountedStatus) j[StatusKey(status)] = t.status[status];
     j["keyframes"] = t.keyframes;
   }
   j["camera"] = m.camera;
@@ -102,7 +93,7 @@ VariantMetrics ReadMetrics(const nlohmann::json& j, const std::string& where) {
   if (j.contains("tracker")) {
     TrackingMetrics t;
     t.tracker = TrackerKindFromName(JsonString(j, "tracker", where));
-    for (const auto& [status, key] : kStatusKeys) t.status[status] = JsonCount(j, key, where);
+    for (TrackStatus status : kCountedStatus) t.status[status] = JsonCount(j, StatusKey(status), where);
     // Tracked frames are stored as their sum; the reader cannot tell tracked from initialised apart
     // beyond what is stored, so the remainder is counted as tracked.
     t.status[TrackStatus::kTracked] =

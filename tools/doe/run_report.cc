@@ -86,6 +86,60 @@ std::string Improvement(const slam::VariantResult* none, double (*metric)(const 
   return none ? Percent(ImprovementPercent(metric(*none), metric(r))) : "-";
 }
 
+// The two tables of a run - trajectory error and dynamic-feature removal - as summary.md and
+// report.html both print them.
+struct Table {
+  std::vector<std::string> header;
+  std::vector<std::vector<std::string>> rows;
+};
+
+Table TrajectoryTable(const RunSummary& run) {
+  const slam::VariantResult* none = Baseline(run);
+  Table t{{"variant", "ATE RMSE (m)", "ATE impr.", "RPE trans. RMSE (m/s)", "RPE impr.", "RPE rot. RMSE (deg/s)",
+           "RPE rot. impr.", "frames tracked"},
+          {}};
+  for (const auto& r : run.results)
+    t.rows.push_back({Name(r), Fixed(AteRmse(r), 4), Improvement(none, AteRmse, r), Fixed(RpeT(r), 4),
+                      Improvement(none, RpeT, r), Fixed(RpeR(r), 3), Improvement(none, RpeR, r),
+                      std::to_string(Tracked(r)) + " / " + std::to_string(r.metrics.frames)});
+  return t;
+}
+
+Table RemovalTable(const RunSummary& run) {
+  Table t{{"variant", "precision", "recall", "F1", "static kept", "static in boxes kept", "removed per frame"}, {}};
+  for (const auto& r : run.results) {
+    const filter::Evaluation e = Scores(r);
+    t.rows.push_back({Name(r), Fixed(e.moving.Precision(), 3), Fixed(e.moving.Recall(), 3), Fixed(e.moving.F1(), 3),
+                      Fixed(e.StaticKept(), 3), Fixed(e.StaticInBoxKept(), 3),
+                      Fixed(Removed(r) / std::max(1, r.metrics.frames), 1)});
+  }
+  return t;
+}
+
+std::string Markdown(const Table& t) {
+  std::string md = "|", rule = "|";
+  for (const std::string& h : t.header) md += " " + h + " |", rule += "---|";
+  md += "\n" + rule + "\n";
+  for (const auto& row : t.rows) {
+    md += "|";
+    for (const std::string& cell : row) md += " " + cell + " |";
+    md += "\n";
+  }
+  return md;
+}
+
+std::string Html(const Table& t, const std::string& id) {
+  std::string h = "<table id=\"" + id + "\"><tr>";
+  for (const std::string& head : t.header) h += "<th>" + XmlEscape(head) + "</th>";
+  h += "</tr>\n";
+  for (const auto& row : t.rows) {
+    h += "<tr>";
+    for (const std::string& cell : row) h += "<td>" + XmlEscape(cell) + "</td>";
+    h += "</tr>\n";
+  }
+  return h + "</table>\n";
+}
+
 }  // namespace
 
 double ImprovementPercent(double baseline, double value) {
@@ -116,27 +170,13 @@ nlohmann::json SummaryJson(const RunSummary& run) {
 }
 
 std::string SummaryMarkdown(const RunSummary& run) {
-  const slam::VariantResult* none = Baseline(run);
   std::ostringstream o;
   o << "## " << run.source << " (" << (run.results.empty() ? 0 : run.results.front().metrics.frames) << " frames)\n\n";
-  o << "Trajectory error (ATE: se3 alignment; RPE: per 1 s), improvement over `none` in per cent:\n\n";
-  o << "| variant | ATE RMSE (m) | ATE impr. | RPE trans. RMSE (m/s) | RPE impr. | RPE rot. RMSE (deg/s) | RPE rot. impr. | frames tracked |\n";
-  o << "|---|---|---|---|---|---|---|---|\n";
-  for (const auto& r : run.results)
-    o << "| " << Name(r) << " | " << Fixed(AteRmse(r), 4) << " | " << Improvement(none, AteRmse, r) << " | "
-      << Fixed(RpeT(r), 4) << " | " << Improvement(none, RpeT, r) << " | " << Fixed(RpeR(r), 3) << " | "
-      << Improvement(none, RpeR, r) << " | " << Tracked(r) << " / " << r.metrics.frames << " |\n";
-  if (AnyScores(run)) {
-    o << "\nDynamic-feature removal against the ground-truth moving mask (all frames, all keypoints):\n\n";
-    o << "| variant | precision | recall | F1 | static kept | static in boxes kept | removed per frame |\n";
-    o << "|---|---|---|---|---|---|---|\n";
-    for (const auto& r : run.results) {
-      const filter::Evaluation e = Scores(r);
-      o << "| " << Name(r) << " | " << Fixed(e.moving.Precision(), 3) << " | " << Fixed(e.moving.Recall(), 3) << " | "
-        << Fixed(e.moving.F1(), 3) << " | " << Fixed(e.StaticKept(), 3) << " | " << Fixed(e.StaticInBoxKept(), 3)
-        << " | " << Fixed(Removed(r) / std::max(1, r.metrics.frames), 1) << " |\n";
-    }
-  }
+  o << "Trajectory error (ATE: se3 alignment; RPE: per 1 s), improvement over `none` in per cent:\n\n"
+    << Markdown(TrajectoryTable(run));
+  if (AnyScores(run))
+    o << "\nDynamic-feature removal against the ground-truth moving mask (all frames, all keypoints):\n\n"
+      << Markdown(RemovalTable(run));
   o << "\nms per frame (one pass: images, ORB and matching shared by the variants): ";
   if (!run.results.empty()) {
     const slam::StageTimings& f = run.results.front().metrics.ms_per_frame;
@@ -164,25 +204,8 @@ void HtmlHead(std::ostream& h, const RunSummary& run) {
 
 // The tables (the same content as summary.md).
 void HtmlTables(std::ostream& h, const RunSummary& run) {
-  const slam::VariantResult* none = Baseline(run);
-  h << "<h2 id=\"trajectory-error\">Trajectory error</h2>\n<table id=\"table-trajectory\"><tr><th>variant</th><th>ATE RMSE (m)"
-       "</th><th>improvement</th><th>RPE trans. (m/s)</th><th>improvement</th><th>RPE rot. (deg/s)</th><th>frames "
-       "tracked</th></tr>\n";
-  for (const auto& r : run.results)
-    h << "<tr><td>" << Name(r) << "</td><td>" << Fixed(AteRmse(r), 4) << "</td><td>" << Improvement(none, AteRmse, r)
-      << "</td><td>" << Fixed(RpeT(r), 4) << "</td><td>" << Improvement(none, RpeT, r) << "</td><td>"
-      << Fixed(RpeR(r), 3) << "</td><td>" << Tracked(r) << " / " << r.metrics.frames << "</td></tr>\n";
-  h << "</table>\n";
-  if (!AnyScores(run)) return;
-  h << "<h2 id=\"filter\">Dynamic-feature removal</h2>\n<table id=\"table-filter\"><tr><th>variant</th><th>precision"
-       "</th><th>recall</th><th>F1</th><th>static kept</th><th>static in boxes kept</th></tr>\n";
-  for (const auto& r : run.results) {
-    const filter::Evaluation e = Scores(r);
-    h << "<tr><td>" << Name(r) << "</td><td>" << Fixed(e.moving.Precision(), 3) << "</td><td>"
-      << Fixed(e.moving.Recall(), 3) << "</td><td>" << Fixed(e.moving.F1(), 3) << "</td><td>" << Fixed(e.StaticKept(), 3)
-      << "</td><td>" << Fixed(e.StaticInBoxKept(), 3) << "</td></tr>\n";
-  }
-  h << "</table>\n";
+  h << "<h2 id=\"trajectory-error\">Trajectory error</h2>\n" << Html(TrajectoryTable(run), "table-trajectory");
+  if (AnyScores(run)) h << "<h2 id=\"filter\">Dynamic-feature removal</h2>\n" << Html(RemovalTable(run), "table-filter");
 }
 
 // Trajectories from above, the estimates aligned onto the ground truth as ATE aligns them; ATE over time.

@@ -134,35 +134,20 @@ struct Stat {
   }
 };
 
-// The metrics a sweep aggregates, each read from a variant's typed metrics (NaN where undefined).
-struct SweepMetric {
-  const char* name;
-  double (*value)(const slam::VariantMetrics&);
-};
+// The metrics a sweep aggregates, and their values for one variant's run (NaN where undefined).
+const char* kMetrics[] = {"ate_rmse", "rpe_translation_rmse", "rpe_rotation_deg_rmse", "precision", "recall",
+                          "f1", "static_kept", "static_in_box_kept", "tracked_fraction"};
 
-double Tracking(const slam::VariantMetrics& m, const std::optional<ErrorStats> slam::TrackingMetrics::*stats) {
-  return m.tracking && (*m.tracking.*stats) ? (*m.tracking.*stats)->rmse : NAN;
+std::vector<double> SweepValues(const slam::VariantMetrics& m) {
+  const auto rmse = [&](const std::optional<ErrorStats> slam::TrackingMetrics::*stats) {
+    return m.tracking && (*m.tracking.*stats) ? (*m.tracking.*stats)->rmse : NAN;
+  };
+  const filter::Evaluation e = m.filter && m.filter->evaluation ? *m.filter->evaluation : filter::Evaluation{};
+  return {rmse(&slam::TrackingMetrics::ate), rmse(&slam::TrackingMetrics::rpe_translation),
+          rmse(&slam::TrackingMetrics::rpe_rotation_deg), e.moving.Precision(), e.moving.Recall(), e.moving.F1(),
+          e.StaticKept(), e.StaticInBoxKept(),
+          m.tracking ? static_cast<double>(m.tracking->tracked()) / std::max(1, m.frames) : NAN};
 }
-const filter::Evaluation* Scores(const slam::VariantMetrics& m) {
-  return m.filter && m.filter->evaluation ? &*m.filter->evaluation : nullptr;
-}
-
-const SweepMetric kMetrics[] = {
-    {"ate_rmse", [](const slam::VariantMetrics& m) { return Tracking(m, &slam::TrackingMetrics::ate); }},
-    {"rpe_translation_rmse",
-     [](const slam::VariantMetrics& m) { return Tracking(m, &slam::TrackingMetrics::rpe_translation); }},
-    {"rpe_rotation_deg_rmse",
-     [](const slam::VariantMetrics& m) { return Tracking(m, &slam::TrackingMetrics::rpe_rotation_deg); }},
-    {"precision", [](const slam::VariantMetrics& m) { return Scores(m) ? Scores(m)->moving.Precision() : NAN; }},
-    {"recall", [](const slam::VariantMetrics& m) { return Scores(m) ? Scores(m)->moving.Recall() : NAN; }},
-    {"f1", [](const slam::VariantMetrics& m) { return Scores(m) ? Scores(m)->moving.F1() : NAN; }},
-    {"static_kept", [](const slam::VariantMetrics& m) { return Scores(m) ? Scores(m)->StaticKept() : NAN; }},
-    {"static_in_box_kept", [](const slam::VariantMetrics& m) { return Scores(m) ? Scores(m)->StaticInBoxKept() : NAN; }},
-    {"tracked_fraction",
-     [](const slam::VariantMetrics& m) {
-       return m.tracking ? static_cast<double>(m.tracking->tracked()) / std::max(1, m.frames) : NAN;
-     }},
-};
 
 std::string Cell(const Stat& s, int decimals) {
   if (s.values.empty() || !std::isfinite(s.Mean())) return "-";
@@ -184,10 +169,9 @@ void Aggregate(const SweepManifest& manifest, const std::vector<SweepJob>& jobs,
       const auto m = variants.find(v);
       if (m == variants.end())
         throw InputError((out / "jobs" / job.id / "summary.json").string() + ": no results of variant '" + v + "'");
-      for (const SweepMetric& metric : kMetrics) {
-        const double value = metric.value(m->second);
-        if (std::isfinite(value)) table[key][metric.name].values.push_back(value);
-      }
+      const std::vector<double> values = SweepValues(m->second);
+      for (size_t i = 0; i < values.size(); ++i)
+        if (std::isfinite(values[i])) table[key][kMetrics[i]].values.push_back(values[i]);
     }
   }
   // Tables per option set, scenes and variants in manifest order within each.
@@ -206,7 +190,7 @@ void Aggregate(const SweepManifest& manifest, const std::vector<SweepJob>& jobs,
   std::ostringstream csv, md;
   nlohmann::json rows = nlohmann::json::array();
   csv << "scene,override,variant,seeds";
-  for (const SweepMetric& metric : kMetrics) csv << "," << metric.name << "_mean," << metric.name << "_std";
+  for (const char* metric : kMetrics) csv << "," << metric << "_mean," << metric << "_std";
   csv << "\n";
   md << "# doe sweep: " << manifest.file.string() << "\n\n" << jobs.size() << " jobs; mean ± standard deviation (n-1) over seeds ";
   for (size_t i = 0; i < manifest.seeds.size(); ++i) md << (i ? ", " : "") << manifest.seeds[i];
@@ -217,14 +201,14 @@ void Aggregate(const SweepManifest& manifest, const std::vector<SweepJob>& jobs,
     auto& stats = table[key];
     nlohmann::json row = {{"scene", scene}, {"override", override_name}, {"variant", variant},
                           {"seeds", manifest.seeds.size()}};
-    for (const SweepMetric& metric : kMetrics) {
-      const Stat& s = stats[metric.name];
-      row[metric.name] = s.values.empty() ? nlohmann::json(nullptr) : nlohmann::json{{"mean", s.Mean()}, {"std", s.Std()}, {"n", s.values.size()}};
+    for (const char* metric : kMetrics) {
+      const Stat& s = stats[metric];
+      row[metric] = s.values.empty() ? nlohmann::json(nullptr) : nlohmann::json{{"mean", s.Mean()}, {"std", s.Std()}, {"n", s.values.size()}};
     }
     rows.push_back(row);
     csv << scene << "," << override_name << "," << variant << "," << manifest.seeds.size();
-    for (const SweepMetric& metric : kMetrics) {
-      const Stat& s = stats[metric.name];
+    for (const char* metric : kMetrics) {
+      const Stat& s = stats[metric];
       char buf[64];
       if (s.values.empty()) csv << ",,";
       else std::snprintf(buf, sizeof(buf), ",%.6g,%.6g", s.Mean(), s.Std()), csv << buf;
