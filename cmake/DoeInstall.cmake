@@ -1,9 +1,10 @@
-# Installs the libraries a SLAM system can use on their own - doe::core and doe::filter - with their
-# headers under include/doe/ and a CMake package:
+# Installs the `doe` command into bin/, and the libraries a SLAM system can use on their own -
+# doe::core and doe::filter - with their headers under include/doe/ and a CMake package:
 #   find_package(doe REQUIRED)   target_link_libraries(my_slam PRIVATE doe::filter)
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
+install(TARGETS doe RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(TARGETS doe_core doe_filter EXPORT doeTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
