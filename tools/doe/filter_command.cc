@@ -1,6 +1,5 @@
 // doe filter DATASET --variant V -o OUT: the dynamic-feature filter over a dataset, evaluated per
 // feature against the simulator's ground truth where the dataset has it.
-#include <csignal>
 #include <cstdio>
 #include <memory>
 #include <optional>
@@ -17,9 +16,6 @@
 namespace doe::cli {
 
 namespace {
-
-std::atomic<bool> g_filter_interrupted{false};
-extern "C" void OnFilterInterrupt(int) { g_filter_interrupted.store(true); }
 
 struct FilterFlags {
   std::string dataset, output, variant = "doe", detections, detector, overlays;
@@ -50,12 +46,11 @@ int RunFilter(const FilterFlags& flags) {
   const TumDataset dataset = TumDataset::Open(flags.dataset);
   for (const std::string& w : dataset.warnings()) std::fprintf(stderr, "doe: warning: %s\n", w.c_str());
 
-  std::signal(SIGINT, OnFilterInterrupt);
-  std::signal(SIGTERM, OnFilterInterrupt);
+  const std::atomic<bool>* interrupted = CatchInterrupts();
   Progress progress("filter", static_cast<long>(dataset.size()), flags.quiet);
   const slam::VariantResult result =
       slam::RunSequence(dataset, options, {{options.filter.variant, flags.output}},
-                        [&](int done) { progress.Update(done); }, &g_filter_interrupted)
+                        [&](int done) { progress.Update(done); }, interrupted)
           .front();
   progress.Finish("");
   const slam::VariantMetrics& m = result.metrics;

@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <csignal>
 #include <cstdio>
 
 namespace doe::cli {
@@ -39,6 +40,17 @@ void Progress::Finish(const std::string& summary) {
   if (draw_) std::fprintf(stderr, "\n");
   finished_ = true;
   if (!quiet_ && !summary.empty()) std::fprintf(stderr, "%s\n", summary.c_str());
+}
+
+namespace {
+std::atomic<bool> g_interrupted{false};
+extern "C" void OnInterrupt(int) { g_interrupted.store(true); }
+}  // namespace
+
+const std::atomic<bool>* CatchInterrupts() {
+  std::signal(SIGINT, OnInterrupt);
+  std::signal(SIGTERM, OnInterrupt);
+  return &g_interrupted;
 }
 
 }  // namespace doe::cli

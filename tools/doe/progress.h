@@ -1,6 +1,7 @@
 // A one-line progress bar on stderr, drawn only when stderr is a terminal and not quiet.
 #pragma once
 
+#include <atomic>
 #include <chrono>
 #include <string>
 
@@ -21,5 +22,9 @@ class Progress {
   bool draw_, quiet_, finished_ = false;
   std::chrono::steady_clock::time_point start_, last_draw_;
 };
+
+// From the first call on, Ctrl-C (SIGINT) and SIGTERM set the returned flag instead of ending the
+// process: long work polls it and stops cleanly, leaving no half-written output.
+const std::atomic<bool>* CatchInterrupts();
 
 }  // namespace doe::cli

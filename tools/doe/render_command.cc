@@ -1,5 +1,4 @@
 // doe render SCENE -o DIR: a TUM RGB-D dataset with per-pixel ground truth from a scene file.
-#include <csignal>
 #include <cstdio>
 #include <memory>
 #include <optional>
@@ -19,9 +18,6 @@
 namespace doe::cli {
 
 namespace {
-
-std::atomic<bool> g_interrupted{false};
-extern "C" void OnInterrupt(int) { g_interrupted.store(true); }
 
 struct RenderFlags {
   std::string scene, output, size, backend;
@@ -51,11 +47,10 @@ int RunRender(const RenderFlags& flags) {
   options.program_version = DOE_VERSION;
 
   for (const std::string& w : sim::SceneWarnings(scene)) std::fprintf(stderr, "doe: warning: %s\n", w.c_str());
-  std::signal(SIGINT, OnInterrupt);
-  std::signal(SIGTERM, OnInterrupt);
+  const std::atomic<bool>* interrupted = CatchInterrupts();
   Progress progress("render", scene.frames, flags.quiet);
   const sim::RenderDatasetReport report =
-      sim::RenderDataset(scene, options, [&](int done) { progress.Update(done); }, &g_interrupted);
+      sim::RenderDataset(scene, options, [&](int done) { progress.Update(done); }, interrupted);
   char summary[512];
   std::snprintf(summary, sizeof(summary),
                 "doe render: %d frames %dx%d (%zu triangles) -> %s in %.1f s: set-up %.1f s, then %.1f frames/s "

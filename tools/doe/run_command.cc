@@ -3,7 +3,6 @@
 // write summary.json, summary.md and report.html. OUT appears only when complete.
 #include <atomic>
 #include <chrono>
-#include <csignal>
 #include <cstdio>
 #include <memory>
 #include <optional>
@@ -29,9 +28,6 @@
 namespace doe::cli {
 
 namespace {
-
-std::atomic<bool> g_run_interrupted{false};
-extern "C" void OnRunInterrupt(int) { g_run_interrupted.store(true); }
 
 struct RunFlags {
   std::string input, output, variants = "none,semantic,geometric,doe,oracle", size, detector_profile, sensor,
@@ -68,8 +64,7 @@ int RunRun(const RunFlags& flags) {
     throw InputError("--seed, --size, --detector-profile and --sensor apply to scene files, and " + flags.input +
                      " is a dataset folder");
   const int threads = flags.threads > 0 ? flags.threads : static_cast<int>(tbb::info::default_concurrency());
-  std::signal(SIGINT, OnRunInterrupt);
-  std::signal(SIGTERM, OnRunInterrupt);
+  const std::atomic<bool>* interrupted = CatchInterrupts();
 
   // Check everything that can be checked before spending minutes on rendering.
   std::optional<sim::SceneDescription> scene;
@@ -111,7 +106,7 @@ int RunRun(const RunFlags& flags) {
     render.output = folder.path() / "dataset";
     render.program_version = DOE_VERSION;
     Progress progress("render", scene->frames, flags.quiet);
-    const auto report = sim::RenderDataset(*scene, render, [&](int d) { progress.Update(d); }, &g_run_interrupted);
+    const auto report = sim::RenderDataset(*scene, render, [&](int d) { progress.Update(d); }, interrupted);
     progress.Finish("");
     run.render_seconds = report.seconds;
     dataset_path = render.output;
@@ -128,7 +123,7 @@ int RunRun(const RunFlags& flags) {
   const auto t0 = Clock::now();
   {
     Progress progress("track " + std::to_string(variants.size()) + " variants", total, flags.quiet);
-    run.results = slam::RunSequence(dataset, options, runs, [&](int d) { progress.Update(d); }, &g_run_interrupted);
+    run.results = slam::RunSequence(dataset, options, runs, [&](int d) { progress.Update(d); }, interrupted);
     progress.Finish("");
   }
   run.track_seconds = std::chrono::duration<double>(Clock::now() - t0).count();

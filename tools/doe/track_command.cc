@@ -1,7 +1,6 @@
 // doe track DATASET --variant V -o OUT: the dynamic-feature filter and the RGB-D tracker over a
 // dataset; the trajectory, per-frame status, and ATE/RPE against the dataset's ground truth.
 #include <atomic>
-#include <csignal>
 #include <cstdio>
 #include <memory>
 #include <optional>
@@ -20,9 +19,6 @@
 namespace doe::cli {
 
 namespace {
-
-std::atomic<bool> g_track_interrupted{false};
-extern "C" void OnTrackInterrupt(int) { g_track_interrupted.store(true); }
 
 struct TrackFlags {
   std::string dataset, output, variant = "doe", tracker = "doe", detections, detector, camera;
@@ -55,14 +51,13 @@ int RunTrack(const TrackFlags& flags) {
   const TumDataset dataset = TumDataset::Open(flags.dataset);
   for (const std::string& w : dataset.warnings()) std::fprintf(stderr, "doe: warning: %s\n", w.c_str());
 
-  std::signal(SIGINT, OnTrackInterrupt);
-  std::signal(SIGTERM, OnTrackInterrupt);
+  const std::atomic<bool>* interrupted = CatchInterrupts();
   const long total = flags.frames > 0 ? std::min<long>(flags.frames, static_cast<long>(dataset.size()))
                                       : static_cast<long>(dataset.size());
   Progress progress("track", total, flags.quiet);
   const slam::VariantResult result =
       slam::RunSequence(dataset, options, {{options.filter.variant, flags.output}},
-                        [&](int done) { progress.Update(done); }, &g_track_interrupted)
+                        [&](int done) { progress.Update(done); }, interrupted)
           .front();
   progress.Finish("");
   const slam::VariantMetrics& m = result.metrics;
