@@ -11,8 +11,8 @@ for s in walking_static walking_xyz walking_rpy walking_halfsphere sitting_stati
   for v in semantic geometric doe; do
     rm -rf $out/$s.$v; build/bin/doe filter $out/$s --variant $v -o $out/$s.$v -q > /dev/null
     /usr/bin/python3 -c "
-import json; m=json.load(open('$out/$s.$v/metrics.json'))
-print('| $s | $v | %.3f | %.3f | %.3f | %.3f | %.3f | %.2f |' % (m['precision'], m['recall'], m['f1'], m['static_kept'], m['static_in_box_kept'], m['ms_per_frame']['filter']))"
+import json; m=json.load(open('$out/$s.$v/metrics.json')); f=m['filter']
+print('| $s | $v | %.3f | %.3f | %.3f | %.3f | %.3f | %.2f |' % (f['precision'], f['recall'], f['f1'], f['static_kept'], f['static_in_box_kept'], m['ms_per_frame']['filter']))"
   done
   rm -rf $out/$s
 done
