@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "core/error.h"
+#include "core/text.h"
 
 namespace doe {
 
@@ -55,8 +56,8 @@ std::optional<PinholeCamera> PinholeCamera::Preset(const std::string& name) {
 
 void PinholeCamera::Check() const {
   auto fail = [](const std::string& what) { throw InputError("camera: " + what); };
-  if (!(std::isfinite(fx) && fx > 0)) fail("fx must be a positive number, got " + std::to_string(fx));
-  if (!(std::isfinite(fy) && fy > 0)) fail("fy must be a positive number, got " + std::to_string(fy));
+  if (!(std::isfinite(fx) && fx > 0)) fail("fx must be a positive number, got " + FormatNumber(fx));
+  if (!(std::isfinite(fy) && fy > 0)) fail("fy must be a positive number, got " + FormatNumber(fy));
   if (!std::isfinite(cx) || !std::isfinite(cy)) fail("cx and cy must be finite");
   constexpr int kMaxSide = 16384;
   if (width <= 0 || width > kMaxSide)

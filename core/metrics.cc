@@ -9,6 +9,7 @@
 #include <Eigen/Geometry>
 
 #include "core/error.h"
+#include "core/text.h"
 
 namespace doe {
 
@@ -61,15 +62,15 @@ const char* AlignmentName(Alignment alignment) {
 void AteOptions::Check() const {
   if (!(std::isfinite(max_difference) && max_difference > 0))
     throw InputError("max difference must be a positive number of seconds, got " +
-                     std::to_string(max_difference));
+                     FormatNumber(max_difference));
   if (!std::isfinite(offset)) throw InputError("offset must be finite");
 }
 
 void RpeOptions::Check() const {
   if (!(std::isfinite(delta) && delta > 0))
-    throw InputError("delta must be a positive number, got " + std::to_string(delta));
+    throw InputError("delta must be a positive number, got " + FormatNumber(delta));
   if (unit == DeltaUnit::kFrames && delta != std::floor(delta))
-    throw InputError("delta in frames must be a whole number, got " + std::to_string(delta));
+    throw InputError("delta in frames must be a whole number, got " + FormatNumber(delta));
   if (!std::isfinite(offset)) throw InputError("offset must be finite");
 }
 
@@ -171,7 +172,7 @@ RpeResult ComputeRpe(const Trajectory& ground_truth, const Trajectory& estimate,
     result.pairs.push_back(pair);
   }
   if (result.pairs.size() < 2) {
-    throw InputError("RPE: fewer than 2 pose pairs at delta " + std::to_string(options.delta) +
+    throw InputError("RPE: fewer than 2 pose pairs at delta " + FormatNumber(options.delta) +
                      (options.unit == DeltaUnit::kSeconds ? " s" : " frames") +
                      " have ground truth (estimate spans " +
                      FormatSeconds(est_stamps.back() - est_stamps.front()) + "); try a smaller --delta");

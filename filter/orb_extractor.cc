@@ -7,19 +7,13 @@
 #include <string>
 
 #include "core/error.h"
+#include "core/text.h"
 
 namespace doe::filter {
 namespace {
 
 void Require(bool ok, const std::string& field, const std::string& value, const std::string& rule) {
   if (!ok) throw InputError("ORB option " + field + " = " + value + ": " + rule);
-}
-
-std::string Str(double v) {
-  std::string s = std::to_string(v);
-  s.erase(s.find_last_not_of('0') + 1);
-  if (!s.empty() && s.back() == '.') s.pop_back();
-  return s;
 }
 
 // A quadtree node: a half-open region and the indices of the keypoints inside it.
@@ -182,7 +176,7 @@ void OrbOptions::Check() const {
   Require(features >= 1, "features", std::to_string(features), "must be >= 1");
   Require(levels >= 1 && levels <= 32, "levels", std::to_string(levels), "must be in 1..32");
   Require(std::isfinite(scale_factor) && scale_factor > 1.0 && scale_factor <= 4.0, "scale_factor",
-          Str(scale_factor), "must be > 1 and <= 4");
+          FormatNumber(scale_factor), "must be > 1 and <= 4");
   Require(ini_fast >= 1 && ini_fast <= 254, "ini_fast", std::to_string(ini_fast), "must be in 1..254");
   Require(min_fast >= 1 && min_fast <= ini_fast, "min_fast", std::to_string(min_fast),
           "must be in 1..ini_fast (" + std::to_string(ini_fast) + ")");
