@@ -10,8 +10,7 @@
 #include "slam/sequence_runner.h"
 #include "tools/doe/command.h"
 #include "tools/doe/flags.h"
-#include "tools/doe/number_format.h"
-#include "tools/doe/progress.h"
+#include "tools/doe/run_report.h"
 
 namespace doe::cli {
 
@@ -22,7 +21,7 @@ struct FilterFlags {
   std::optional<double> theta;
   double match_ratio = 0.8;
   bool no_mutual = false;
-  bool force = false, quiet = false;
+  bool force = false, quiet = false, json = false;
 };
 
 int RunFilter(const FilterFlags& flags) {
@@ -46,35 +45,7 @@ int RunFilter(const FilterFlags& flags) {
   const TumDataset dataset = TumDataset::Open(flags.dataset);
   for (const std::string& w : dataset.warnings()) std::fprintf(stderr, "doe: warning: %s\n", w.c_str());
 
-  const std::atomic<bool>* interrupted = CatchInterrupts();
-  Progress progress("filter", static_cast<long>(dataset.size()), flags.quiet);
-  const slam::VariantResult result =
-      slam::RunSequence(dataset, options, {{options.filter.variant, flags.output}},
-                        [&](int done) { progress.Update(done); }, interrupted)
-          .front();
-  progress.Finish("");
-  const slam::VariantMetrics& m = result.metrics;
-  const filter::FilterSummary& f = *m.filter;
-  if (!m.ground_truth && !flags.quiet)
-    std::fprintf(stderr, "doe: note: %s has no ground-truth masks (moving/, instances.json): labels and counts only\n",
-                 flags.dataset.c_str());
-  std::printf("variant %s: %d frames, %ld keypoints, %ld removed (boxes: %s)\n", flags.variant.c_str(), m.frames,
-              f.keypoints, f.removed, m.detections.c_str());
-  if (f.evaluation) {
-    const filter::Confusion& c = f.evaluation->moving;
-    std::printf("  moving features: precision %s  recall %s  F1 %s  (TP %ld FP %ld FN %ld TN %ld)\n",
-                Fixed(c.Precision(), 3).c_str(), Fixed(c.Recall(), 3).c_str(), Fixed(c.F1(), 3).c_str(), c.tp, c.fp,
-                c.fn, c.tn);
-    std::printf("  static features kept %s, static features inside boxes kept %s\n",
-                Fixed(f.evaluation->StaticKept(), 3).c_str(), Fixed(f.evaluation->StaticInBoxKept(), 3).c_str());
-  }
-  std::printf("  ms per frame: ORB %.2f, matching %.2f, filter %.2f; degenerate frames: %ld too few matches, "
-              "%ld homography\n",
-              m.ms_per_frame.orb, m.ms_per_frame.match, m.ms_per_frame.filter,
-              f.degenerate[filter::Degeneracy::kTooFewMatches], f.degenerate[filter::Degeneracy::kHomography]);
-  std::printf("  results in %s (metrics.json, frames.csv, features.csv%s)\n", flags.output.c_str(),
-              options.overlay_every ? ", overlays/" : "");
-  return 0;
+  return RunOneVariant(dataset, options, flags.output, flags.quiet, flags.json);
 }
 
 }  // namespace
@@ -102,6 +73,7 @@ Command AddFilterCommand(CLI::App& root) {
   app->add_flag("--no-mutual", flags->no_mutual, "matching without the mutual (cross) check");
   app->add_flag("--force", flags->force, "replace the output folder if it exists");
   app->add_flag("-q,--quiet", flags->quiet, "no progress on stderr");
+  app->add_flag("--json", flags->json, "print metrics.json instead of the summary lines");
   return {app, [flags] { return RunFilter(*flags); }};
 }
 

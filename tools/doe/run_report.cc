@@ -10,6 +10,7 @@
 #include "core/error.h"
 #include "core/text.h"
 #include "tools/doe/number_format.h"
+#include "tools/doe/progress.h"
 #include "tools/doe/svg_plot.h"
 
 namespace doe::cli {
@@ -328,6 +329,63 @@ std::map<std::string, slam::VariantMetrics> ReadRunSummary(const std::filesystem
   for (const auto& [name, m] : j["variants"].items())
     variants[name] = slam::MetricsFromJson(m, path.string() + ": variants." + name);
   return variants;
+}
+
+int RunOneVariant(const TumDataset& dataset, const slam::SequenceOptions& options, const std::filesystem::path& output,
+                  bool quiet, bool json) {
+  const bool tracking = options.kind != slam::TrackerKind::kNone;
+  const long frames = options.pipeline.max_frames > 0 ? std::min<long>(options.pipeline.max_frames, static_cast<long>(dataset.size()))
+                                                      : static_cast<long>(dataset.size());
+  const std::atomic<bool>* interrupted = CatchInterrupts();
+  Progress progress(tracking ? "track" : "filter", frames, quiet);
+  const slam::VariantResult r =
+      slam::RunSequence(dataset, options, {{options.filter.variant, output}}, [&](int d) { progress.Update(d); }, interrupted)
+          .front();
+  progress.Finish("");
+  const slam::VariantMetrics& m = r.metrics;
+  if (!m.ground_truth && !quiet)
+    std::fprintf(stderr, "doe: note: %s has no ground-truth masks (moving/, instances.json): no per-feature scores\n",
+                 dataset.root().c_str());
+  if (m.tracking && !m.tracking->evaluation_note.empty() && !quiet)
+    std::fprintf(stderr, "doe: note: %s%s\n", m.tracking->ate ? "" : "no trajectory error: ",
+                 m.tracking->evaluation_note.c_str());
+  if (json) {
+    std::printf("%s\n", slam::MetricsJson(m).dump(2).c_str());
+    return 0;
+  }
+  std::printf("variant %s%s: %d frames\n", Name(r),
+              m.tracking ? (std::string(", tracker ") + slam::TrackerKindName(m.tracking->tracker)).c_str() : "", m.frames);
+  if (const auto& t = m.tracking) {
+    std::printf("  %ld tracked (%ld relocalised, %ld re-initialised), %ld lost, %d keyframes\n", t->tracked(),
+                t->status[slam::TrackStatus::kRelocalised], std::max(0L, t->status[slam::TrackStatus::kInitialised] - 1),
+                t->status[slam::TrackStatus::kLost], t->keyframes);
+    if (t->ate)
+      std::printf("  ATE RMSE %.4f m (mean %.4f, max %.4f, %zu poses)\n", t->ate->rmse, t->ate->mean, t->ate->max,
+                  t->ate->count);
+    if (t->rpe_translation && t->rpe_rotation_deg)
+      std::printf("  RPE per 1 s RMSE %.4f m, %.3f deg (%zu pairs)\n", t->rpe_translation->rmse,
+                  t->rpe_rotation_deg->rmse, t->rpe_translation->count);
+  }
+  if (const auto& f = m.filter) {
+    std::printf("  filter: %ld keypoints, %ld removed; degenerate frames: %ld too few matches, %ld homography\n",
+                f->keypoints, f->removed, f->degenerate[filter::Degeneracy::kTooFewMatches],
+                f->degenerate[filter::Degeneracy::kHomography]);
+    if (const auto& e = f->evaluation) {
+      const filter::Confusion& c = e->moving;
+      std::printf("  moving features: precision %s  recall %s  F1 %s  (TP %ld FP %ld FN %ld TN %ld)\n",
+                  Fixed(c.Precision(), 3).c_str(), Fixed(c.Recall(), 3).c_str(), Fixed(c.F1(), 3).c_str(), c.tp, c.fp,
+                  c.fn, c.tn);
+      std::printf("  static features kept %s, static features inside boxes kept %s\n", Fixed(e->StaticKept(), 3).c_str(),
+                  Fixed(e->StaticInBoxKept(), 3).c_str());
+    }
+  }
+  const slam::StageTimings& ms = m.ms_per_frame;
+  std::printf("  ms per frame: inputs %.2f, ORB %.2f, matching %.2f, filter %.2f, track %.2f, total %.2f\n", ms.io,
+              ms.orb, ms.match, ms.filter, ms.track, ms.total());
+  std::printf("  camera: %s; boxes: %s\n  results in %s (metrics.json, frames.csv%s%s%s)\n", m.camera.c_str(),
+              m.detections.c_str(), output.c_str(), tracking ? ", trajectory.txt" : "",
+              options.features_csv ? ", features.csv" : "", options.overlay_every > 0 ? ", overlays/" : "");
+  return 0;
 }
 
 void WriteRunReport(const RunSummary& run, const TumDataset& dataset, const std::filesystem::path& folder) {

@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/tum_dataset.h"
+#include "slam/sequence_runner.h"
 #include "slam/variant_result.h"
 
 namespace doe::cli {
@@ -36,6 +37,11 @@ std::map<std::string, slam::VariantMetrics> ReadRunSummary(const std::filesystem
 
 // Writes summary.json, summary.md and report.html into `folder`.
 void WriteRunReport(const RunSummary& run, const TumDataset& dataset, const std::filesystem::path& folder);
+
+// `doe filter` and `doe track`: one variant over `dataset` into `output`, with progress on stderr,
+// then the summary lines (or, with `json`, metrics.json) on stdout and notes on stderr. Returns 0.
+int RunOneVariant(const TumDataset& dataset, const slam::SequenceOptions& options, const std::filesystem::path& output,
+                  bool quiet, bool json);
 
 // Improvement of `value` over `baseline` in per cent, as the paper quotes it: (baseline - value) / baseline.
 double ImprovementPercent(double baseline, double value);

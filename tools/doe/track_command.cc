@@ -13,8 +13,7 @@
 #include "slam/sequence_runner.h"
 #include "tools/doe/command.h"
 #include "tools/doe/flags.h"
-#include "tools/doe/number_format.h"
-#include "tools/doe/progress.h"
+#include "tools/doe/run_report.h"
 
 namespace doe::cli {
 
@@ -51,43 +50,7 @@ int RunTrack(const TrackFlags& flags) {
   const TumDataset dataset = TumDataset::Open(flags.dataset);
   for (const std::string& w : dataset.warnings()) std::fprintf(stderr, "doe: warning: %s\n", w.c_str());
 
-  const std::atomic<bool>* interrupted = CatchInterrupts();
-  const long total = flags.frames > 0 ? std::min<long>(flags.frames, static_cast<long>(dataset.size()))
-                                      : static_cast<long>(dataset.size());
-  Progress progress("track", total, flags.quiet);
-  const slam::VariantResult result =
-      slam::RunSequence(dataset, options, {{options.filter.variant, flags.output}},
-                        [&](int done) { progress.Update(done); }, interrupted)
-          .front();
-  progress.Finish("");
-  const slam::VariantMetrics& m = result.metrics;
-  if (flags.json) {
-    std::printf("%s\n", slam::MetricsJson(m).dump(2).c_str());
-    return 0;
-  }
-  const slam::TrackingMetrics& t = *m.tracking;
-  std::printf("tracker %s, variant %s: %d frames, %ld tracked (%ld relocalised, %ld re-initialised), %ld lost, %d keyframes\n",
-              flags.tracker.c_str(), flags.variant.c_str(), m.frames, t.tracked(), t.status[slam::TrackStatus::kRelocalised],
-              std::max(0L, t.status[slam::TrackStatus::kInitialised] - 1), t.status[slam::TrackStatus::kLost], t.keyframes);
-  if (t.ate)
-    std::printf("  ATE RMSE %.4f m (mean %.4f, max %.4f, %zu poses)\n", t.ate->rmse, t.ate->mean, t.ate->max, t.ate->count);
-  if (t.rpe_translation && t.rpe_rotation_deg)
-    std::printf("  RPE per 1 s RMSE %.4f m, %.3f deg (%zu pairs)\n", t.rpe_translation->rmse, t.rpe_rotation_deg->rmse,
-                t.rpe_translation->count);
-  if (!t.evaluation_note.empty() && !flags.quiet)
-    std::fprintf(stderr, "doe: note: %s%s\n", t.ate ? "" : "no trajectory error: ", t.evaluation_note.c_str());
-  if (m.filter && m.filter->evaluation) {
-    const filter::Evaluation& e = *m.filter->evaluation;
-    std::printf("  filter: precision %s recall %s of moving features, static kept %s\n",
-                Fixed(e.moving.Precision(), 3).c_str(), Fixed(e.moving.Recall(), 3).c_str(),
-                Fixed(e.StaticKept(), 3).c_str());
-  }
-  const slam::StageTimings& ms = m.ms_per_frame;
-  std::printf("  ms per frame: inputs %.2f, ORB %.2f, matching %.2f, filter %.2f, track %.2f, total %.2f\n", ms.io,
-              ms.orb, ms.match, ms.filter, ms.track, ms.total());
-  std::printf("  camera: %s; boxes: %s\n  results in %s (trajectory.txt, frames.csv, metrics.json)\n",
-              m.camera.c_str(), m.detections.c_str(), flags.output.c_str());
-  return 0;
+  return RunOneVariant(dataset, options, flags.output, flags.quiet, flags.json);
 }
 
 }  // namespace
