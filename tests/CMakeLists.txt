@@ -29,7 +29,12 @@ doe_add_gtest(core_test
   DEPS doe::core opencv_calib3d
   LABELS unit)
 
-# sim: one program per area, so each can be built and run on its own.
+# sim: one program per area, so each can be built and run on its own. The scene parser links
+# doe::scene alone, without a renderer.
+doe_add_gtest(sim_scene_test
+  SOURCES sim/scene_parser_test.cc
+  DEPS doe::scene
+  LABELS unit)
 doe_add_gtest(sim_motion_test
   SOURCES sim/camera_motion_test.cc sim/mesh_loader_test.cc
   DEPS doe::sim
@@ -39,7 +44,7 @@ doe_add_gtest(sim_assets_test
   DEPS doe::sim opencv_features2d
   LABELS unit)
 doe_add_gtest(sim_render_test
-  SOURCES sim/scene_parser_test.cc sim/embree_renderer_test.cc
+  SOURCES sim/embree_renderer_test.cc
   DEPS doe::sim opencv_features2d
   LABELS unit)
 

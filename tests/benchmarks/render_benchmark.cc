@@ -13,12 +13,12 @@
 #include <benchmark/benchmark.h>
 #include <tbb/global_control.h>
 
-#include "sim/camera_motion.h"
-#include "sim/embree_renderer.h"
-#include "sim/make_renderer.h"
-#include "sim/render_dataset.h"
-#include "sim/scene.h"
-#include "sim/world_builder.h"
+#include "sim/dataset/camera_motion.h"
+#include "sim/render/embree_renderer.h"
+#include "sim/render/make_renderer.h"
+#include "sim/dataset/render_dataset.h"
+#include "sim/scene/scene.h"
+#include "sim/dataset/world_builder.h"
 
 namespace doe::sim {
 namespace {

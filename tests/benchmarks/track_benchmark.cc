@@ -15,8 +15,8 @@
 #include "filter/frame_inputs.h"
 #include "filter/matcher.h"
 #include "filter/orb_extractor.h"
-#include "sim/render_dataset.h"
-#include "sim/scene.h"
+#include "sim/dataset/render_dataset.h"
+#include "sim/scene/scene.h"
 #include "slam/sequence_tracker.h"
 #include "slam/tracker.h"
 

@@ -3,7 +3,7 @@
 #include <cmath>
 
 #include "core/error.h"
-#include "sim/detector.h"
+#include "sim/dataset/detector.h"
 #include "tests/fuzz/fuzz_common.h"
 
 namespace {

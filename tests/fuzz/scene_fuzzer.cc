@@ -2,7 +2,7 @@
 // against a folder that does not exist; the parser records paths and reads no other file. Invariants:
 // an accepted scene has a valid camera, frames and fps in range, and keeps its text.
 #include "core/error.h"
-#include "sim/scene.h"
+#include "sim/scene/scene.h"
 #include "tests/fuzz/fuzz_common.h"
 
 namespace {

@@ -1,4 +1,4 @@
-#include "sim/camera_motion.h"
+#include "sim/dataset/camera_motion.h"
 
 #include <cmath>
 #include <filesystem>

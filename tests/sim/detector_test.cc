@@ -1,4 +1,4 @@
-#include "sim/detector.h"
+#include "sim/dataset/detector.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>

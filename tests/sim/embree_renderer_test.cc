@@ -1,5 +1,5 @@
 // The Embree backend against analytic scenes, multi-view consistency on the office, determinism.
-#include "sim/embree_renderer.h"
+#include "sim/render/embree_renderer.h"
 
 #include <cmath>
 #include <random>
@@ -11,8 +11,8 @@
 
 #include "core/camera.h"
 #include "core/error.h"
-#include "sim/camera_motion.h"
-#include "sim/office.h"
+#include "sim/dataset/camera_motion.h"
+#include "sim/world/office.h"
 
 namespace doe::sim {
 namespace {

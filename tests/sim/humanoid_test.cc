@@ -1,4 +1,4 @@
-#include "sim/humanoid.h"
+#include "sim/people/humanoid.h"
 
 #include <gtest/gtest.h>
 
@@ -14,8 +14,8 @@
 #include <vector>
 
 #include "core/error.h"
-#include "sim/human_motion.h"
-#include "sim/procedural_meshes.h"
+#include "sim/people/human_motion.h"
+#include "sim/world/procedural_meshes.h"
 
 namespace doe::sim {
 namespace {

@@ -1,4 +1,4 @@
-#include "sim/mesh_loader.h"
+#include "sim/world/mesh_loader.h"
 
 #include <cstdint>
 #include <cstring>

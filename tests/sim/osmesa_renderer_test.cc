@@ -1,7 +1,7 @@
 // The OSMesa backend: analytic scenes (pixel-centre convention, exact depth, shading, displacement,
 // silhouettes), agreement with the Embree backend on the default office and on a walking scene
 // (depth, instance ids, colour PSNR, moving masks), determinism and bad input.
-#include "sim/osmesa_renderer.h"
+#include "sim/render/osmesa_renderer.h"
 
 #include <cmath>
 #include <cstdio>
@@ -13,11 +13,11 @@
 
 #include "core/camera.h"
 #include "core/error.h"
-#include "sim/camera_motion.h"
-#include "sim/embree_renderer.h"
-#include "sim/make_renderer.h"
-#include "sim/scene.h"
-#include "sim/world_builder.h"
+#include "sim/dataset/camera_motion.h"
+#include "sim/render/embree_renderer.h"
+#include "sim/render/make_renderer.h"
+#include "sim/scene/scene.h"
+#include "sim/dataset/world_builder.h"
 
 namespace doe::sim {
 namespace {

@@ -15,9 +15,9 @@
 #include <opencv2/features2d.hpp>
 
 #include "core/error.h"
-#include "sim/office.h"
-#include "sim/procedural_meshes.h"
-#include "sim/procedural_textures.h"
+#include "sim/world/office.h"
+#include "sim/world/procedural_meshes.h"
+#include "sim/world/procedural_textures.h"
 
 namespace doe::sim {
 namespace {

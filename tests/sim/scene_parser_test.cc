@@ -2,8 +2,7 @@
 #include <gtest/gtest.h>
 
 #include "core/error.h"
-#include "sim/scene.h"
-#include "sim/world_builder.h"
+#include "sim/scene/scene.h"
 
 namespace doe::sim {
 namespace {

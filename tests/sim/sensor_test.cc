@@ -2,7 +2,7 @@
 // and 3 m, Kinect v1 quantisation levels, dropouts against incidence, colour noise variance, motion
 // blur and rolling shutter against plain renders, lens distortion against OpenCV, seeding, the scene
 // file's sensor section and a small dataset written with a profile.
-#include "sim/sensor.h"
+#include "sim/dataset/sensor.h"
 
 #include <cmath>
 #include <filesystem>
@@ -23,10 +23,10 @@
 #include "core/camera_yaml.h"
 #include "core/error.h"
 #include "core/text.h"
-#include "sim/camera_motion.h"
-#include "sim/embree_renderer.h"
-#include "sim/render_dataset.h"
-#include "sim/scene.h"
+#include "sim/dataset/camera_motion.h"
+#include "sim/render/embree_renderer.h"
+#include "sim/dataset/render_dataset.h"
+#include "sim/scene/scene.h"
 
 namespace doe::sim {
 namespace {

@@ -1,4 +1,4 @@
-#include "sim/skinned_loader.h"
+#include "sim/people/skinned_loader.h"
 
 #include <cmath>
 #include <cstdint>

@@ -1,4 +1,4 @@
-#include "sim/skinning.h"
+#include "sim/people/skinning.h"
 
 #include <gtest/gtest.h>
 

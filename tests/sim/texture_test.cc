@@ -1,4 +1,4 @@
-#include "sim/texture.h"
+#include "sim/world/texture.h"
 
 #include <chrono>
 #include <cmath>

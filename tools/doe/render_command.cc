@@ -9,9 +9,9 @@
 #include <tbb/info.h>
 
 #include "core/error.h"
-#include "sim/render_dataset.h"
-#include "sim/scene.h"
-#include "sim/world_builder.h"
+#include "sim/dataset/render_dataset.h"
+#include "sim/scene/scene.h"
+#include "sim/dataset/world_builder.h"
 #include "tools/doe/command.h"
 #include "tools/doe/flags.h"
 #include "tools/doe/progress.h"

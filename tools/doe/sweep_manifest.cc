@@ -6,8 +6,8 @@
 #include "core/error.h"
 #include "core/text.h"
 #include "filter/dynamic_filter.h"
-#include "sim/scene.h"
-#include "sim/yaml_reader.h"
+#include "sim/scene/scene.h"
+#include "sim/scene/yaml_reader.h"
 #include "tools/doe/flags.h"
 
 namespace doe::cli {

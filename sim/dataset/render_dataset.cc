@@ -1,0 +1,280 @@
+#include "sim/dataset/render_dataset.h"
+
+#include <tbb/task_group.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <optional>
+#include <system_error>
+
+#include <nlohmann/json.hpp>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "core/camera_yaml.h"
+#include "core/error.h"
+#include "core/image.h"
+#include "core/output_folder.h"
+#include "core/text.h"
+#include "core/tum_dataset.h"
+#include "sim/people/actors.h"
+#include "sim/dataset/detector.h"
+#include "sim/render/make_renderer.h"
+#include "sim/dataset/sensor.h"
+#include "sim/dataset/world_builder.h"
+
+namespace doe::sim {
+
+void RenderDatasetOptions::Check() const {
+  if (output.empty()) throw InputError("render: no output folder given");
+}
+
+namespace {
+
+std::string InstancesJson(const World& world) {
+  nlohmann::json list = nlohmann::json::array();
+  for (const Object& o : world.objects) {
+    list.push_back({{"id", o.instance_id}, {"name", o.name}, {"class", o.class_name}, {"dynamic", o.dynamic}});
+  }
+  return nlohmann::json{{"background_id", 0}, {"instances", list}}.dump(2) + "\n";
+}
+
+// The sensor settings as manifest.json records them.
+nlohmann::json SensorJson(const SensorDesc& s) {
+  nlohmann::json j = {{"profile", s.profile}, {"seed", s.seed}, {"clean", s.IsClean()}};
+  j["depth"] = {{"model", s.depth_model}, {"lateral_jitter_px", s.lateral_jitter_px},
+                {"disparity_sigma", s.disparity_sigma}};
+  j["dropouts"] = nlohmann::json(nullptr);
+  if (s.dropouts)
+    j["dropouts"] = {{"range", {s.min_range, s.max_range}}, {"grazing_start_deg", s.grazing_start_deg},
+                     {"grazing_deg", s.grazing_deg}, {"dark", s.dark_threshold}, {"edge_jump", s.edge_jump},
+                     {"edge_radius", s.edge_radius}};
+  j["color"] = {{"noise", s.color_noise},
+                {"sigma_signal", {s.sigma_signal.x(), s.sigma_signal.y(), s.sigma_signal.z()}},
+                {"sigma_constant", {s.sigma_constant.x(), s.sigma_constant.y(), s.sigma_constant.z()}},
+                {"gain_drift", s.gain_drift}};
+  j["motion_blur"] = {{"samples", s.blur_samples}, {"exposure", s.exposure}};
+  j["rolling_shutter"] = {{"readout", s.readout}, {"band_rows", s.band_rows}};
+  j["distortion"] = nlohmann::json(nullptr);
+  if (s.distortion) {
+    const Distortion& d = s.coefficients;
+    j["distortion"] = {d.k1, d.k2, d.p1, d.p2, d.k3};
+  }
+  return j;
+}
+
+std::string ManifestJson(const SceneDescription& scene, const RenderDatasetOptions& options, const World& world) {
+  const nlohmann::json manifest = {
+      {"program", "doe"},
+      {"version", options.program_version},
+      {"command", "render"},
+      {"complete", true},
+      {"scene", scene.name},
+      {"scene_file", scene.file.filename().string()},
+      {"seed", scene.seed},
+      {"frames", scene.frames},
+      {"fps", scene.fps},
+      {"start_time", scene.output.start_time},
+      {"width", scene.camera.width},
+      {"height", scene.camera.height},
+      {"backend", scene.render.backend},
+      {"supersample", scene.render.supersample},
+      {"shadows", scene.render.shadows},
+      {"motion", scene.motion.type},
+      {"objects", world.objects.size()},
+      {"triangles", world.triangle_count()},
+      {"depth_scale", kTumDepthScale},
+      {"sensor", SensorJson(scene.sensor)},
+  };
+  return manifest.dump(2) + "\n";
+}
+
+// 255 where the surface seen moved more than `threshold` metres since the previous frame.
+cv::Mat MovingMask(const cv::Mat3f& displacement, float threshold) {
+  cv::Mat mask(displacement.size(), CV_8UC1);
+  const float squared = threshold * threshold;
+  for (int y = 0; y < displacement.rows; ++y) {
+    const cv::Vec3f* d = displacement.ptr<cv::Vec3f>(y);
+    uint8_t* out = mask.ptr<uint8_t>(y);
+    for (int x = 0; x < displacement.cols; ++x) out[x] = d[x].dot(d[x]) > squared ? 255 : 0;
+  }
+  return mask;
+}
+
+// Ground-truth boxes of the dynamic objects: the tight box and count of their visible pixels from the
+// instance mask, the full box and the visible fraction from their unoccluded silhouette.
+std::vector<GroundTruthBox> DynamicBoxes(const World& world, const std::vector<std::unique_ptr<Actor>>& actors,
+                                         Renderer& renderer, const PinholeCamera& camera, const Pose& world_from_camera,
+                                         const cv::Mat_<uint16_t>& instance) {
+  std::vector<GroundTruthBox> boxes;
+  if (actors.empty()) return boxes;
+  struct Extent {
+    int count = 0, x0 = INT32_MAX, y0 = INT32_MAX, x1 = -1, y1 = -1;
+  };
+  std::vector<int> slot_of(65536, -1);
+  std::vector<Extent> extents(actors.size());
+  for (size_t a = 0; a < actors.size(); ++a) slot_of[world.objects[actors[a]->object()].instance_id] = static_cast<int>(a);
+  for (int y = 0; y < instance.rows; ++y) {
+    const uint16_t* row = instance[y];
+    for (int x = 0; x < instance.cols; ++x) {
+      const int slot = slot_of[row[x]];
+      if (slot < 0) continue;
+      Extent& e = extents[static_cast<size_t>(slot)];
+      ++e.count, e.x0 = std::min(e.x0, x), e.y0 = std::min(e.y0, y), e.x1 = std::max(e.x1, x), e.y1 = std::max(e.y1, y);
+    }
+  }
+  // Pixel (u, v) covers [u - 0.5, u + 0.5): a box of whole pixels starts half a pixel before its first.
+  auto pixel_box = [](int x0, int y0, int x1, int y1) {
+    return cv::Rect2d(x0 - 0.5, y0 - 0.5, x1 - x0 + 1, y1 - y0 + 1);
+  };
+  for (size_t a = 0; a < actors.size(); ++a) {
+    const Object& object = world.objects[actors[a]->object()];
+    const Silhouette silhouette = renderer.ObjectSilhouette(actors[a]->object(), camera, world_from_camera);
+    const Extent& e = extents[a];
+    if (silhouette.pixels == 0 && e.count == 0) continue;
+    GroundTruthBox box;
+    box.instance_id = object.instance_id;
+    box.class_name = object.class_name;
+    const cv::Rect& f = silhouette.full_box;
+    if (silhouette.pixels > 0) box.full_box = pixel_box(f.x, f.y, f.x + f.width - 1, f.y + f.height - 1);
+    if (e.count > 0) box.visible_box = pixel_box(e.x0, e.y0, e.x1, e.y1);
+    box.visible_pixels = e.count;
+    box.visible_fraction =
+        silhouette.pixels > 0 ? std::min(1.0, static_cast<double>(e.count) / silhouette.pixels) : 0.0;
+    boxes.push_back(box);
+  }
+  return boxes;
+}
+
+}  // namespace
+
+RenderDatasetReport RenderDataset(const SceneDescription& scene, const RenderDatasetOptions& options,
+                                  const std::function<void(int)>& progress, const std::atomic<bool>* cancel) {
+  options.Check();
+  const auto start = std::chrono::steady_clock::now();
+  std::error_code ec;
+  const std::filesystem::path output = std::filesystem::absolute(options.output, ec);
+  std::filesystem::create_directories(output.parent_path(), ec);
+  OutputFolder folder(output, options.force);  // refuses an existing output before the slow set-up
+  const std::filesystem::path& partial = folder.path();
+  CheckRendererBackend(scene.render.backend);
+
+  // Build everything that can fail on bad input before touching the disk.
+  std::vector<std::unique_ptr<Actor>> actors;
+  const World world = BuildWorld(scene, &actors);
+  const std::unique_ptr<CameraMotion> motion = BuildCameraMotion(scene);
+  SensorCapture capture(scene.sensor, scene.camera, scene.fps);  // the output camera: capture.camera()
+  RenderOptions render_options;
+  render_options.supersample = scene.render.supersample;
+  render_options.shadows = scene.render.shadows;
+  render_options.normals = capture.NeedsNormals();  // the incidence angle of the depth models
+  const std::unique_ptr<Renderer> renderer = MakeRenderer(scene.render.backend, world, render_options);
+
+  const double setup_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  TumDatasetWriter writer(partial);
+  folder.Subfolder("mask");
+  folder.Subfolder("depth_gt");
+  std::vector<TumListEntry> depth_gt_list;
+
+  const std::vector<int> png_params = {cv::IMWRITE_PNG_COMPRESSION, scene.output.png_compression};
+  folder.Subfolder("moving");
+  // Everything that moves is staged for a time, then made current; frame 0's "previous" state is the
+  // state one frame period earlier, so its moving mask is as meaningful as every other frame's. The
+  // sensor asks for (previous, current) pairs: a previous state already current is not staged again.
+  auto stage_one = [&](double t) {
+    for (const auto& actor : actors) actor->Stage(t, renderer.get());
+    renderer->AdvanceFrame();
+  };
+  std::optional<double> state_time;
+  const SensorCapture::StageFn stage = [&](double previous, double current) {
+    if (actors.empty()) return;
+    if (!std::isnan(previous) && !(state_time && *state_time == previous)) stage_one(previous);
+    stage_one(current);
+    state_time = current;
+  };
+  const SensorCapture::PoseFn pose_at = [&](double t) { return motion->WorldFromCamera(t); };
+  DetectorProfile profile = DetectorProfile::FromName(scene.detector.profile);
+  profile.one_frame_latency = scene.detector.latency;
+  SimulatedDetector detector(profile, scene.detector.seed, cv::Size(scene.camera.width, scene.camera.height));
+  nlohmann::json boxes_frames = nlohmann::json::array(), detection_frames = nlohmann::json::array();
+  const float threshold = static_cast<float>(scene.ground_truth.moving_threshold);
+  Trajectory groundtruth;
+  // A ring of frames in flight: frame k is rendered into slot k % kSlots while the PNGs of the
+  // previous frames are encoded as separate tasks on the same TBB pool.
+  constexpr int kSlots = 3;
+  SensorFrame frames[kSlots];
+  tbb::task_group encoders[kSlots];
+  auto wait_all = [&] {
+    for (auto& e : encoders) e.wait();
+  };
+  double render_seconds = 0;
+  try {
+    for (int k = 0; k < scene.frames; ++k) {
+      if (cancel && cancel->load()) throw InputError("interrupted: " + output.string() + " was not written");
+      const int slot = k % kSlots;
+      encoders[slot].wait();  // the slot's previous frame is on disk; its buffers may be reused
+      const double t = k / scene.fps, t_previous = (k - 1) / scene.fps;
+      const double stamp = scene.output.start_time + t;
+      const Pose world_from_camera = motion->WorldFromCamera(t);  // mid-exposure pose: the ground truth
+      SensorFrame& frame = frames[slot];
+      const auto render_start = std::chrono::steady_clock::now();
+      capture.Capture(*renderer, static_cast<uint64_t>(k), t, t_previous, pose_at, stage, &frame);
+      render_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - render_start).count();
+      groundtruth.Add(stamp, world_from_camera);
+      writer.ListFrame(stamp);
+      const std::string name = TumDatasetWriter::FileName(stamp);
+      depth_gt_list.push_back({stamp, "depth_gt/" + name});
+      const std::vector<GroundTruthBox> truth = DynamicBoxes(world, actors, *renderer, capture.camera(),
+                                                             world_from_camera, frame.truth.instance);
+      boxes_frames.push_back(BoxesToJson(FormatStamp(stamp), truth));
+      detection_frames.push_back(DetectionsToJson(FormatStamp(stamp), detector.Detect(k, truth)));
+      encoders[slot].run([&, name, slot] {
+        WriteImage(partial / "moving" / name, MovingMask(frames[slot].truth.displacement, threshold), png_params);
+      });
+      encoders[slot].run([&, name, slot] { WriteImage(partial / "rgb" / name, frames[slot].color, png_params); });
+      encoders[slot].run([&, name, slot] {
+        WriteDepthImage(partial / "depth" / name, frames[slot].depth, kTumDepthScale, png_params);
+      });
+      encoders[slot].run([&, name, slot] {
+        WriteDepthImage(partial / "depth_gt" / name, frames[slot].truth.depth, kTumDepthScale, png_params);
+      });
+      encoders[slot].run(
+          [&, name, slot] { WriteImage(partial / "mask" / name, frames[slot].truth.instance, png_params); });
+      if (progress) progress(k + 1);
+    }
+    wait_all();
+  } catch (...) {
+    wait_all();  // no task may outlive the buffers and folders it writes
+    throw;
+  }
+
+  WriteTextFileAtomic(partial / "instances.json", InstancesJson(world));
+  WriteTextFileAtomic(partial / "boxes.json", nlohmann::json{{"frames", boxes_frames}}.dump(1) + "\n");
+  WriteTextFileAtomic(partial / "detections.json",
+                      nlohmann::json{{"profile", scene.detector.profile}, {"seed", scene.detector.seed},
+                                     {"frames", detection_frames}}
+                              .dump(1) +
+                          "\n");
+  CameraSettings settings;
+  settings.camera = capture.camera();  // with the sensor's lens distortion, if any
+  settings.fps = scene.fps;
+  WriteCameraYaml(partial / "camera.yaml", settings);
+  WriteTextFileAtomic(partial / "scene.yaml", scene.text);
+  WriteTextFileAtomic(partial / "depth_gt.txt",
+                      FormatTumList(depth_gt_list, "doe render " + scene.name + ": clean depth (ground truth)"));
+  writer.Finish(groundtruth, "doe render " + scene.name);
+  WriteTextFileAtomic(partial / "manifest.json", ManifestJson(scene, options, world));
+
+  folder.Commit();
+
+  RenderDatasetReport report;
+  report.frames = scene.frames;
+  report.triangles = world.triangle_count();
+  report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  report.setup_seconds = setup_seconds;
+  report.render_seconds = render_seconds;
+  return report;
+}
+
+}  // namespace doe::sim
