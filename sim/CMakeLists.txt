@@ -35,6 +35,7 @@ doe_add_library(sim
     people/humanoid.cc
     people/skinned_loader.cc
     people/skinning.cc
+    render/dynamic_geometry.cc
     render/embree_renderer.cc
     render/make_renderer.cc
     world/mesh.cc

@@ -44,7 +44,7 @@ doe_add_gtest(sim_assets_test
   DEPS doe::sim opencv_features2d
   LABELS unit)
 doe_add_gtest(sim_render_test
-  SOURCES sim/embree_renderer_test.cc
+  SOURCES sim/renderer_test.cc sim/embree_renderer_test.cc
   DEPS doe::sim opencv_features2d
   LABELS unit)
 

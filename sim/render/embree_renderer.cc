@@ -7,10 +7,12 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "core/error.h"
+#include "sim/render/dynamic_geometry.h"
 
 namespace doe::sim {
 
@@ -28,24 +30,20 @@ void OnEmbreeError(void*, RTCError code, const char* message) {
   DOE_CHECK(code == RTC_ERROR_NONE, std::string("Embree error: ") + (message ? message : "unknown"));
 }
 
-// One Embree geometry: a surface of an object, with what shading needs per vertex and triangle.
+// One Embree geometry: a surface of an object, with what shading needs per triangle. Its vertices, pose
+// and staging are the DynamicGeometry entry of the same index.
 struct Geometry {
-  size_t object = 0, surface = 0;
   uint16_t instance_id = 0;
-  bool dynamic = false;
   std::shared_ptr<const Texture> texture;
-  const TriangleMesh* mesh = nullptr;          // object-frame data (owned by the renderer's world copy)
-  std::vector<Eigen::Vector3f> deformed_positions, deformed_normals;  // object frame; empty = the mesh's
-  bool staged = false;                         // new vertices or pose waiting for AdvanceFrame
-  std::vector<Eigen::Vector3f> world_normals;  // current state
-  std::vector<Eigen::Vector3f> world_positions, previous_world_positions;  // dynamic geometry only
+  std::vector<Eigen::Vector3f> previous_world_positions;  // dynamic geometry only: the state before
   std::vector<float> uv_per_metre;             // per triangle: sqrt(uv area / world area)
   RTCGeometry handle = nullptr;
 };
 
 class EmbreeRenderer final : public Renderer {
  public:
-  EmbreeRenderer(const World& world, const RenderOptions& options) : world_(world), options_(options) {
+  EmbreeRenderer(const World& world, const RenderOptions& options)
+      : world_(world), options_(options), staging_(&world_) {
     options_.Check();
     if (world_.objects.empty()) throw InputError("render: the world has no objects");
     const std::string config = options_.threads > 0 ? "threads=" + std::to_string(options_.threads) : "";
@@ -82,15 +80,15 @@ class EmbreeRenderer final : public Renderer {
     rtcCommitScene(scene_);
     // Each dynamic object also sits alone in a scene of its own, for its unoccluded silhouette.
     object_scenes_.assign(world_.objects.size(), nullptr);
-    for (Geometry& g : geometries_) {
-      if (!g.dynamic) continue;
-      RTCScene& alone = object_scenes_[g.object];
+    for (size_t i = 0; i < geometries_.size(); ++i) {
+      if (!staging_[i].dynamic) continue;
+      RTCScene& alone = object_scenes_[staging_[i].object];
       if (!alone) {
         alone = rtcNewScene(device_);
         rtcSetSceneFlags(alone, RTC_SCENE_FLAG_DYNAMIC | RTC_SCENE_FLAG_ROBUST);
         rtcSetSceneBuildQuality(alone, RTC_BUILD_QUALITY_LOW);
       }
-      rtcAttachGeometry(alone, g.handle);
+      rtcAttachGeometry(alone, geometries_[i].handle);
     }
     for (RTCScene alone : object_scenes_)
       if (alone) rtcCommitScene(alone);
@@ -110,37 +108,25 @@ class EmbreeRenderer final : public Renderer {
   std::string name() const override { return "embree"; }
 
   void SetObjectPose(size_t object, const Pose& world_from_object) override {
-    DOE_CHECK(object < world_.objects.size(), "object index out of range");
-    DOE_CHECK(world_.objects[object].dynamic, "only dynamic objects move: " + world_.objects[object].name);
-    world_.objects[object].world_from_object = world_from_object;
-    for (Geometry& g : geometries_)
-      if (g.object == object) g.staged = true;
+    staging_.SetObjectPose(object, world_from_object);
   }
 
   void SetSurfaceVertices(size_t object, size_t surface, const std::vector<Eigen::Vector3f>& positions,
                           const std::vector<Eigen::Vector3f>& normals) override {
-    DOE_CHECK(object < world_.objects.size(), "object index out of range");
-    DOE_CHECK(world_.objects[object].dynamic, "only dynamic objects deform: " + world_.objects[object].name);
-    for (Geometry& g : geometries_) {
-      if (g.object != object || g.surface != surface) continue;
-      DOE_CHECK(positions.size() == g.mesh->positions.size(), "deformed vertex count differs from the mesh's");
-      DOE_CHECK(normals.empty() || normals.size() == positions.size(), "one normal per deformed vertex");
-      g.deformed_positions = positions;
-      g.deformed_normals = normals;
-      g.staged = true;
-    }
+    staging_.SetSurfaceVertices(object, surface, positions, normals);
   }
 
   void AdvanceFrame() override {
     bool changed = false;
-    for (Geometry& g : geometries_) {
-      if (!g.dynamic) continue;
-      g.previous_world_positions = g.world_positions;
-      if (!g.staged) continue;
-      UploadVertices(&g);
+    for (size_t i = 0; i < geometries_.size(); ++i) {
+      if (!staging_[i].dynamic) continue;
+      Geometry& g = geometries_[i];
+      g.previous_world_positions = staging_[i].world_positions;
+      if (!staging_[i].staged) continue;
+      staging_.UpdateWorldVertices(i);
+      UploadVertices(i);
       rtcUpdateGeometryBuffer(g.handle, RTC_BUFFER_TYPE_VERTEX, 0);
       rtcCommitGeometry(g.handle);
-      g.staged = false;
       changed = true;
     }
     if (!changed) return;
@@ -154,34 +140,10 @@ class EmbreeRenderer final : public Renderer {
     DOE_CHECK(object_scenes_[object] != nullptr, "silhouettes are kept for dynamic objects only");
     camera.Check();
     PrepareRays(camera);
-    // Candidate region: the projection of the object's vertices; any vertex behind the camera means
-    // the silhouette may reach the image border, so the whole image is searched.
-    const Pose camera_from_world = world_from_camera.inverse();
-    double u0 = 1e18, v0 = 1e18, u1 = -1e18, v1 = -1e18;
-    bool behind = false, any = false;
-    for (const Geometry& g : geometries_) {
-      if (g.object != object) continue;
-      for (const Eigen::Vector3f& p : g.world_positions) {
-        const Eigen::Vector3d c = camera_from_world * p.cast<double>();
-        if (c.z() <= 1e-3) {
-          behind = true;
-          continue;
-        }
-        const Eigen::Vector2d px = camera.Project(c);
-        u0 = std::min(u0, px.x()), v0 = std::min(v0, px.y()), u1 = std::max(u1, px.x()), v1 = std::max(v1, px.y());
-        any = true;
-      }
-    }
     Silhouette out;
-    if (!any) return out;
-    cv::Rect region(0, 0, camera.width, camera.height);
-    if (!behind) {
-      const int x0 = std::max(0, static_cast<int>(std::floor(u0)) - 1), y0 = std::max(0, static_cast<int>(std::floor(v0)) - 1);
-      const int x1 = std::min(camera.width, static_cast<int>(std::ceil(u1)) + 2);
-      const int y1 = std::min(camera.height, static_cast<int>(std::ceil(v1)) + 2);
-      if (x1 <= x0 || y1 <= y0) return out;
-      region = cv::Rect(x0, y0, x1 - x0, y1 - y0);
-    }
+    const std::optional<cv::Rect> searched = staging_.SilhouetteRegion(object, camera, world_from_camera);
+    if (!searched) return out;
+    const cv::Rect region = *searched;
     int min_x = camera.width, min_y = camera.height, max_x = -1, max_y = -1;
     alignas(64) int valid[16];
     Eigen::Vector2f dirs[16];
@@ -245,13 +207,10 @@ class EmbreeRenderer final : public Renderer {
 
  private:
   void AddGeometry(size_t object_index, const Object& o, const Surface& s) {
+    const size_t index = staging_.Add(object_index, static_cast<size_t>(&s - o.surfaces.data()));
     Geometry g;
-    g.object = object_index;
-    g.surface = static_cast<size_t>(&s - o.surfaces.data());
-    g.dynamic = o.dynamic;
     g.instance_id = o.instance_id;
     g.texture = s.texture;
-    g.mesh = &s.mesh;
     g.handle = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_TRIANGLE);
     rtcSetGeometryBuildQuality(g.handle, o.dynamic ? RTC_BUILD_QUALITY_REFIT : RTC_BUILD_QUALITY_HIGH);
     rtcSetNewGeometryBuffer(g.handle, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float),
@@ -279,33 +238,23 @@ class EmbreeRenderer final : public Renderer {
         g.uv_per_metre[t] = world_area > 0 ? std::sqrt(uv_area / world_area) : 0.0f;
       }
     }
-    UploadVertices(&g);
-    if (g.dynamic) g.previous_world_positions = g.world_positions;
-    rtcCommitGeometry(g.handle);
-    const unsigned id = rtcAttachGeometry(scene_, g.handle);
-    DOE_CHECK(id == geometries_.size(), "Embree geometry ids are expected in attach order");
-    rtcReleaseGeometry(g.handle);  // the scene keeps its reference
     geometries_.push_back(std::move(g));
+    UploadVertices(index);
+    StagedSurface& staged = staging_[index];
+    if (staged.dynamic) geometries_[index].previous_world_positions = staged.world_positions;
+    else staged.world_positions = {};  // static geometry needs no CPU copy of its positions
+    rtcCommitGeometry(geometries_[index].handle);
+    const unsigned id = rtcAttachGeometry(scene_, geometries_[index].handle);
+    DOE_CHECK(id == index, "Embree geometry ids are expected in attach order");
+    rtcReleaseGeometry(geometries_[index].handle);  // the scene keeps its reference
   }
 
-  // Writes the current world-space positions (the pose applied to the deformed or rest vertices) into
-  // the Embree buffer, and updates the normals (and, for dynamic geometry, the kept positions).
-  void UploadVertices(Geometry* g) {
-    const Object& o = world_.objects[g->object];
-    const Eigen::Matrix3f r = o.world_from_object.linear().cast<float>();
-    const Eigen::Vector3f t = o.world_from_object.translation().cast<float>();
-    auto* vertices = static_cast<float*>(rtcGetGeometryBufferData(g->handle, RTC_BUFFER_TYPE_VERTEX, 0));
-    const std::vector<Eigen::Vector3f>& positions =
-        g->deformed_positions.empty() ? g->mesh->positions : g->deformed_positions;
-    const std::vector<Eigen::Vector3f>& normals = g->deformed_normals.empty() ? g->mesh->normals : g->deformed_normals;
-    if (g->dynamic) g->world_positions.resize(positions.size());
-    for (size_t v = 0; v < positions.size(); ++v) {
-      const Eigen::Vector3f p = r * positions[v] + t;
-      vertices[3 * v] = p.x(), vertices[3 * v + 1] = p.y(), vertices[3 * v + 2] = p.z();
-      if (g->dynamic) g->world_positions[v] = p;
-    }
-    g->world_normals.resize(normals.size());
-    for (size_t v = 0; v < normals.size(); ++v) g->world_normals[v] = r * normals[v];
+  // Copies geometry i's current world-space positions (DynamicGeometry) into its Embree vertex buffer.
+  void UploadVertices(size_t i) {
+    const std::vector<Eigen::Vector3f>& positions = staging_[i].world_positions;
+    auto* vertices = static_cast<float*>(rtcGetGeometryBufferData(geometries_[i].handle, RTC_BUFFER_TYPE_VERTEX, 0));
+    for (size_t v = 0; v < positions.size(); ++v)
+      vertices[3 * v] = positions[v].x(), vertices[3 * v + 1] = positions[v].y(), vertices[3 * v + 2] = positions[v].z();
   }
 
   static bool SameCamera(const PinholeCamera& a, const PinholeCamera& b) {
@@ -384,11 +333,14 @@ class EmbreeRenderer final : public Renderer {
   Eigen::Vector3f Shade(const Hit& hit, const Eigen::Vector3f& origin, const Eigen::Vector3f& dir, float fx,
                         Eigen::Vector3f* normal_out) const {
     const Geometry& g = geometries_[hit.geometry];
-    const Eigen::Vector3i& tri = g.mesh->triangles[hit.primitive];
+    const StagedSurface& staged = staging_[hit.geometry];
+    const TriangleMesh& mesh = *staged.mesh;
+    const Eigen::Vector3i& tri = mesh.triangles[hit.primitive];
     const float w0 = 1.0f - hit.u - hit.v;
     Eigen::Vector3f n;
-    if (g.world_normals.size() == g.mesh->positions.size()) {
-      n = w0 * g.world_normals[tri[0]] + hit.u * g.world_normals[tri[1]] + hit.v * g.world_normals[tri[2]];
+    const std::vector<Eigen::Vector3f>& normals = staged.world_normals;
+    if (normals.size() == mesh.positions.size()) {
+      n = w0 * normals[tri[0]] + hit.u * normals[tri[1]] + hit.v * normals[tri[2]];
     } else {
       n = hit.ng;
     }
@@ -397,8 +349,8 @@ class EmbreeRenderer final : public Renderer {
     *normal_out = n;
 
     Eigen::Vector2f uv = Eigen::Vector2f::Zero();
-    if (g.mesh->uvs.size() == g.mesh->positions.size())
-      uv = w0 * g.mesh->uvs[tri[0]] + hit.u * g.mesh->uvs[tri[1]] + hit.v * g.mesh->uvs[tri[2]];
+    if (mesh.uvs.size() == mesh.positions.size())
+      uv = w0 * mesh.uvs[tri[0]] + hit.u * mesh.uvs[tri[1]] + hit.v * mesh.uvs[tri[2]];
     const float dir_norm = dir.norm();
     const float cosine = std::max(0.1f, std::abs(n.dot(dir)) / dir_norm);
     // One pixel spans about z / fx metres at depth z (t is z because dir has unit camera z).
@@ -430,14 +382,15 @@ class EmbreeRenderer final : public Renderer {
 
   // World motion of the hit point since the previous state: the vertex displacements interpolated.
   Eigen::Vector3f Displacement(const Hit& hit) const {
-    const Geometry& g = geometries_[hit.geometry];
-    if (!g.dynamic) return Eigen::Vector3f::Zero();
-    const Eigen::Vector3i& tri = g.mesh->triangles[hit.primitive];
+    const StagedSurface& staged = staging_[hit.geometry];
+    if (!staged.dynamic) return Eigen::Vector3f::Zero();
+    const std::vector<Eigen::Vector3f>& previous = geometries_[hit.geometry].previous_world_positions;
+    const Eigen::Vector3i& tri = staged.mesh->triangles[hit.primitive];
     const float w0 = 1.0f - hit.u - hit.v;
     const float w[3] = {w0, hit.u, hit.v};
     Eigen::Vector3f d = Eigen::Vector3f::Zero();
     for (int k = 0; k < 3; ++k)
-      d += w[k] * (g.world_positions[tri[k]] - g.previous_world_positions[tri[k]]);
+      d += w[k] * (staged.world_positions[tri[k]] - previous[tri[k]]);
     return d;
   }
 
@@ -540,6 +493,7 @@ class EmbreeRenderer final : public Renderer {
   RenderOptions options_;
   RTCDevice device_ = nullptr;
   RTCScene scene_ = nullptr;
+  DynamicGeometry staging_;     // per geometry, in Embree's geometry-id order
   std::vector<Geometry> geometries_;
   std::vector<RTCScene> object_scenes_;  // per object: its geometry alone (dynamic objects only)
   PinholeCamera ray_camera_, spare_camera_;

@@ -20,19 +20,23 @@
 #include <cmath>
 #include <cstdlib>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include <Eigen/Geometry>
 
 #include "core/error.h"
+#include "sim/render/dynamic_geometry.h"
 
 namespace doe::sim {
 namespace {
 
 constexpr int kGlMajor = 4, kGlMinor = 5;
 constexpr int kMaxLights = 32;
-constexpr float kNear = 1e-3f;  // metres: the near clipping plane (Embree's rays start at the centre)
+// Metres: the near clipping plane (Embree's rays start at the centre). The silhouette search uses
+// kSilhouetteNearZ (dynamic_geometry.h), the same value in double precision.
+constexpr float kNear = 1e-3f;
 
 // Attribute locations shared by both programs.
 enum Attribute : GLuint { kPosition = 0, kNormal = 1, kUv = 2, kPrevious = 3 };
@@ -172,19 +176,14 @@ void CheckGl(const char* where) {
   DOE_CHECK(error == GL_NO_ERROR, std::string("osmesa: OpenGL error ") + std::to_string(error) + " in " + where);
 }
 
-// One drawable: a surface of an object, in GPU buffers.
+// One drawable: a surface of an object, in GPU buffers. Its vertices, pose and staging are the
+// DynamicGeometry entry of the same index (CPU copies of the world positions for dynamic surfaces only).
 struct DrawSurface {
-  size_t object = 0, surface = 0;
   uint16_t instance_id = 0;
-  bool dynamic = false, has_normals = false;
-  const TriangleMesh* mesh = nullptr;      // object-frame data (owned by the renderer's world copy)
+  bool has_normals = false;
   GLuint texture = 0;
   float log2_size = 0;
-  std::vector<Eigen::Vector3f> deformed_positions, deformed_normals;  // object frame; empty = the mesh's
-  bool staged = false;                     // new vertices or pose waiting for AdvanceFrame
   bool moved = false;                      // previous and current positions differ on the GPU
-  std::vector<Eigen::Vector3f> world_positions, world_normals;  // current state (CPU copy)
-  Eigen::AlignedBox3f bounds;              // of the current world positions
   GLuint vao = 0, position_buffer = 0, normal_buffer = 0, uv_buffer = 0, previous_buffer = 0, index_buffer = 0;
   GLsizei index_count = 0;
 };
@@ -198,7 +197,8 @@ struct FrameTargets {
 
 class OsmesaRenderer final : public Renderer {
  public:
-  OsmesaRenderer(const World& world, const RenderOptions& options) : world_(world), options_(options) {
+  OsmesaRenderer(const World& world, const RenderOptions& options)
+      : world_(world), options_(options), staging_(&world_) {
     options_.Check();
     if (world_.objects.empty()) throw InputError("render: the world has no objects");
     if (options_.shadows)
@@ -253,48 +253,36 @@ class OsmesaRenderer final : public Renderer {
   std::string name() const override { return "osmesa"; }
 
   void SetObjectPose(size_t object, const Pose& world_from_object) override {
-    DOE_CHECK(object < world_.objects.size(), "object index out of range");
-    DOE_CHECK(world_.objects[object].dynamic, "only dynamic objects move: " + world_.objects[object].name);
-    world_.objects[object].world_from_object = world_from_object;
-    for (DrawSurface& d : surfaces_)
-      if (d.object == object) d.staged = true;
+    staging_.SetObjectPose(object, world_from_object);
   }
 
   void SetSurfaceVertices(size_t object, size_t surface, const std::vector<Eigen::Vector3f>& positions,
                           const std::vector<Eigen::Vector3f>& normals) override {
-    DOE_CHECK(object < world_.objects.size(), "object index out of range");
-    DOE_CHECK(world_.objects[object].dynamic, "only dynamic objects deform: " + world_.objects[object].name);
-    for (DrawSurface& d : surfaces_) {
-      if (d.object != object || d.surface != surface) continue;
-      DOE_CHECK(positions.size() == d.mesh->positions.size(), "deformed vertex count differs from the mesh's");
-      DOE_CHECK(normals.empty() || normals.size() == positions.size(), "one normal per deformed vertex");
-      d.deformed_positions = positions;
-      d.deformed_normals = normals;
-      d.staged = true;
-    }
+    staging_.SetSurfaceVertices(object, surface, positions, normals);
   }
 
   void AdvanceFrame() override {
     MakeCurrent();
-    for (DrawSurface& d : surfaces_) {
-      if (!d.dynamic) continue;
+    for (size_t i = 0; i < surfaces_.size(); ++i) {
+      StagedSurface& staged = staging_[i];
+      if (!staged.dynamic) continue;
+      DrawSurface& d = surfaces_[i];
       // The current state becomes the previous one (a GPU-side copy); unmoved surfaces already match.
-      const GLsizeiptr bytes = static_cast<GLsizeiptr>(d.world_positions.size() * sizeof(Eigen::Vector3f));
-      if (d.moved || d.staged) {
+      const GLsizeiptr bytes = static_cast<GLsizeiptr>(staged.world_positions.size() * sizeof(Eigen::Vector3f));
+      if (d.moved || staged.staged) {
         glBindBuffer(GL_COPY_READ_BUFFER, d.position_buffer);
         glBindBuffer(GL_COPY_WRITE_BUFFER, d.previous_buffer);
         glCopyBufferSubData(GL_COPY_READ_BUFFER, GL_COPY_WRITE_BUFFER, 0, 0, bytes);
       }
-      d.moved = d.staged;
-      if (!d.staged) continue;
-      ComputeWorldVertices(&d);
+      d.moved = staged.staged;
+      if (!staged.staged) continue;
+      staging_.UpdateWorldVertices(i);
       glBindBuffer(GL_ARRAY_BUFFER, d.position_buffer);
-      glBufferSubData(GL_ARRAY_BUFFER, 0, bytes, d.world_positions.data());
+      glBufferSubData(GL_ARRAY_BUFFER, 0, bytes, staged.world_positions.data());
       if (d.has_normals) {
         glBindBuffer(GL_ARRAY_BUFFER, d.normal_buffer);
-        glBufferSubData(GL_ARRAY_BUFFER, 0, bytes, d.world_normals.data());
+        glBufferSubData(GL_ARRAY_BUFFER, 0, bytes, staged.world_normals.data());
       }
-      d.staged = false;
     }
     glBindBuffer(GL_ARRAY_BUFFER, 0);
     CheckGl("AdvanceFrame");
@@ -305,34 +293,10 @@ class OsmesaRenderer final : public Renderer {
     DOE_CHECK(world_.objects[object].dynamic, "silhouettes are kept for dynamic objects only");
     CheckCamera(camera);
     MakeCurrent();
-    // Candidate region: the projection of the object's vertices; any vertex behind the camera means
-    // the silhouette may reach the image border, so the whole image is searched.
-    const Pose camera_from_world = world_from_camera.inverse();
-    double u0 = 1e18, v0 = 1e18, u1 = -1e18, v1 = -1e18;
-    bool behind = false, any = false;
-    for (const DrawSurface& d : surfaces_) {
-      if (d.object != object) continue;
-      for (const Eigen::Vector3f& p : d.world_positions) {
-        const Eigen::Vector3d c = camera_from_world * p.cast<double>();
-        if (c.z() <= kNear) {
-          behind = true;
-          continue;
-        }
-        const Eigen::Vector2d px = camera.Project(c);
-        u0 = std::min(u0, px.x()), v0 = std::min(v0, px.y()), u1 = std::max(u1, px.x()), v1 = std::max(v1, px.y());
-        any = true;
-      }
-    }
     Silhouette out;
-    if (!any) return out;
-    cv::Rect region(0, 0, camera.width, camera.height);
-    if (!behind) {
-      const int x0 = std::max(0, static_cast<int>(std::floor(u0)) - 1), y0 = std::max(0, static_cast<int>(std::floor(v0)) - 1);
-      const int x1 = std::min(camera.width, static_cast<int>(std::ceil(u1)) + 2);
-      const int y1 = std::min(camera.height, static_cast<int>(std::ceil(v1)) + 2);
-      if (x1 <= x0 || y1 <= y0) return out;
-      region = cv::Rect(x0, y0, x1 - x0, y1 - y0);
-    }
+    const std::optional<cv::Rect> searched = staging_.SilhouetteRegion(object, camera, world_from_camera);
+    if (!searched) return out;
+    const cv::Rect region = *searched;
     EnsureTargets(&main_, camera.width, camera.height, true);
     glBindFramebuffer(GL_FRAMEBUFFER, main_.fbo);
     const GLenum buffers[] = {GL_NONE, GL_NONE, GL_COLOR_ATTACHMENT0 + kInstance};
@@ -345,8 +309,9 @@ class OsmesaRenderer final : public Renderer {
     glDisable(GL_DEPTH_TEST);
     glUseProgram(silhouette_program_);
     SetCameraUniforms(silhouette_uniforms_, camera, world_from_camera);
-    for (const DrawSurface& d : surfaces_) {
-      if (d.object != object) continue;
+    for (size_t i = 0; i < surfaces_.size(); ++i) {
+      if (staging_[i].object != object) continue;
+      const DrawSurface& d = surfaces_[i];
       glBindVertexArray(d.vao);
       glDrawElements(GL_TRIANGLES, d.index_count, GL_UNSIGNED_INT, nullptr);
     }
@@ -527,35 +492,12 @@ class OsmesaRenderer final : public Renderer {
     return name;
   }
 
-  // The surface's vertices in the world frame: the pose applied to the deformed or rest vertices.
-  void ComputeWorldVertices(DrawSurface* d) {
-    const Object& o = world_.objects[d->object];
-    const Eigen::Matrix3f r = o.world_from_object.linear().cast<float>();
-    const Eigen::Vector3f t = o.world_from_object.translation().cast<float>();
-    const std::vector<Eigen::Vector3f>& positions =
-        d->deformed_positions.empty() ? d->mesh->positions : d->deformed_positions;
-    const std::vector<Eigen::Vector3f>& normals = d->deformed_normals.empty() ? d->mesh->normals : d->deformed_normals;
-    d->world_positions.resize(positions.size());
-    d->bounds.setEmpty();
-    for (size_t v = 0; v < positions.size(); ++v) {
-      d->world_positions[v] = r * positions[v] + t;
-      d->bounds.extend(d->world_positions[v]);
-    }
-    if (d->has_normals) {
-      d->world_normals.resize(normals.size());
-      for (size_t v = 0; v < normals.size(); ++v) d->world_normals[v] = r * normals[v];
-    }
-  }
-
   void AddSurface(size_t object, size_t surface) {
     const Object& o = world_.objects[object];
     const Surface& s = o.surfaces[surface];
+    StagedSurface& staged = staging_[staging_.Add(object, surface)];
     DrawSurface d;
-    d.object = object;
-    d.surface = surface;
     d.instance_id = o.instance_id;
-    d.dynamic = o.dynamic;
-    d.mesh = &s.mesh;
     d.has_normals = s.mesh.normals.size() == s.mesh.positions.size();
     d.texture = TextureName(s.texture);
     d.log2_size = std::log2(static_cast<float>(std::max(s.texture->width(), s.texture->height())));
@@ -568,10 +510,9 @@ class OsmesaRenderer final : public Renderer {
         indices[3 * t + static_cast<size_t>(k)] = static_cast<uint32_t>(index);
       }
     d.index_count = static_cast<GLsizei>(indices.size());
-    ComputeWorldVertices(&d);
 
-    const GLenum usage = d.dynamic ? GL_DYNAMIC_DRAW : GL_STATIC_DRAW;
-    const GLsizeiptr bytes = static_cast<GLsizeiptr>(d.world_positions.size() * sizeof(Eigen::Vector3f));
+    const GLenum usage = staged.dynamic ? GL_DYNAMIC_DRAW : GL_STATIC_DRAW;
+    const GLsizeiptr bytes = static_cast<GLsizeiptr>(staged.world_positions.size() * sizeof(Eigen::Vector3f));
     glGenVertexArrays(1, &d.vao);
     glBindVertexArray(d.vao);
     auto attribute = [](GLuint location, GLuint buffer, GLint components) {
@@ -581,12 +522,12 @@ class OsmesaRenderer final : public Renderer {
     };
     glGenBuffers(1, &d.position_buffer);
     glBindBuffer(GL_ARRAY_BUFFER, d.position_buffer);
-    glBufferData(GL_ARRAY_BUFFER, bytes, d.world_positions.data(), usage);
+    glBufferData(GL_ARRAY_BUFFER, bytes, staged.world_positions.data(), usage);
     attribute(kPosition, d.position_buffer, 3);
-    if (d.dynamic) {
+    if (staged.dynamic) {
       glGenBuffers(1, &d.previous_buffer);
       glBindBuffer(GL_ARRAY_BUFFER, d.previous_buffer);
-      glBufferData(GL_ARRAY_BUFFER, bytes, d.world_positions.data(), usage);
+      glBufferData(GL_ARRAY_BUFFER, bytes, staged.world_positions.data(), usage);
       attribute(kPrevious, d.previous_buffer, 3);
     } else {
       attribute(kPrevious, d.position_buffer, 3);  // static: previous = current, displacement exactly 0
@@ -594,7 +535,7 @@ class OsmesaRenderer final : public Renderer {
     if (d.has_normals) {
       glGenBuffers(1, &d.normal_buffer);
       glBindBuffer(GL_ARRAY_BUFFER, d.normal_buffer);
-      glBufferData(GL_ARRAY_BUFFER, bytes, d.world_normals.data(), usage);
+      glBufferData(GL_ARRAY_BUFFER, bytes, staged.world_normals.data(), usage);
       attribute(kNormal, d.normal_buffer, 3);
     }
     if (s.mesh.uvs.size() == s.mesh.positions.size()) {
@@ -610,9 +551,9 @@ class OsmesaRenderer final : public Renderer {
                  GL_STATIC_DRAW);
     glBindVertexArray(0);
     glBindBuffer(GL_ARRAY_BUFFER, 0);
-    if (!d.dynamic) {  // static surfaces need no CPU copy
-      d.world_positions = {};
-      d.world_normals = {};
+    if (!staged.dynamic) {  // static surfaces need no CPU copy (their bounds stay, for culling)
+      staged.world_positions = {};
+      staged.world_normals = {};
     }
     surfaces_.push_back(std::move(d));
   }
@@ -682,7 +623,7 @@ class OsmesaRenderer final : public Renderer {
     // The surfaces in view, nearest first: the early depth test then skips most hidden fragments.
     draw_order_.clear();
     for (size_t i = 0; i < surfaces_.size(); ++i) {
-      const Eigen::AlignedBox3f& box = surfaces_[i].bounds;
+      const Eigen::AlignedBox3f& box = staging_[i].bounds;
       if (OutsideFrustum(box, r, t, p)) continue;
       draw_order_.push_back({box.squaredExteriorDistance(eye), i});
     }
@@ -745,6 +686,7 @@ class OsmesaRenderer final : public Renderer {
   GLuint program_ = 0, silhouette_program_ = 0;
   Uniforms uniforms_, silhouette_uniforms_;
   std::map<const Texture*, GLuint> textures_;
+  DynamicGeometry staging_;  // per surface, in the order of surfaces_
   std::vector<DrawSurface> surfaces_;
   bool any_dynamic_ = false;
   FrameTargets main_, super_;

@@ -1,5 +1,5 @@
-// The OSMesa backend: analytic scenes (pixel-centre convention, exact depth, shading, displacement,
-// silhouettes), agreement with the Embree backend on the default office and on a walking scene
+// The OSMesa backend: the pixel-centre convention, displacement and silhouettes against Embree's on an
+// analytic scene, agreement with the Embree backend on the default office and on a walking scene
 // (depth, instance ids, colour PSNR, moving masks), determinism and bad input.
 #include "sim/render/osmesa_renderer.h"
 
@@ -18,30 +18,13 @@
 #include "sim/render/make_renderer.h"
 #include "sim/scene/scene.h"
 #include "sim/dataset/world_builder.h"
+#include "tests/sim/test_worlds.h"
 
 namespace doe::sim {
 namespace {
 
-// Two triangles spanning origin, origin + a, origin + a + b, origin + b.
-Surface Quad(const Eigen::Vector3f& origin, const Eigen::Vector3f& a, const Eigen::Vector3f& b) {
-  Surface s;
-  s.mesh.positions = {origin, origin + a, origin + a + b, origin + b};
-  const Eigen::Vector3f n = a.cross(b).normalized();
-  s.mesh.normals = {n, n, n, n};
-  s.mesh.uvs = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
-  s.mesh.triangles = {{0, 1, 2}, {0, 2, 3}};
-  s.texture = Texture::Constant({0.5f, 0.5f, 0.5f});
-  return s;
-}
-
-Object Single(const std::string& name, uint16_t id, std::vector<Surface> surfaces) {
-  Object o;
-  o.name = name;
-  o.class_name = name;
-  o.instance_id = id;
-  o.surfaces = std::move(surfaces);
-  return o;
-}
+using test_worlds::Quad;
+using test_worlds::Single;
 
 TEST(OsmesaRenderer, FactoryListsBothBackendsAndRejectsUnknownOnes) {
   const std::vector<std::string> available = AvailableRendererBackends();
@@ -56,24 +39,6 @@ TEST(OsmesaRenderer, FactoryListsBothBackendsAndRejectsUnknownOnes) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("known: embree, osmesa"), std::string::npos) << e.what();
   }
-}
-
-TEST(OsmesaRenderer, PlaneAtKnownDistanceHasExactDepthEverywhere) {
-  World world;
-  world.objects.push_back(Single("plane", 7, {Quad({-50, 2.5f, -50}, {100, 0, 0}, {0, 0, 100})}));
-  const auto renderer = MakeOsmesaRenderer(world);
-  RenderedFrame frame;
-  renderer->Render(PinholeCamera::TumFr3(), LookAt({0.3, 0.0, 1.2}, {0.3, 1.0, 1.2}), &frame);
-  ASSERT_EQ(frame.depth.rows, 480);
-  ASSERT_EQ(frame.depth.cols, 640);
-  double worst = 0;
-  for (int y = 0; y < frame.depth.rows; ++y)
-    for (int x = 0; x < frame.depth.cols; ++x) {
-      worst = std::max(worst, std::abs(frame.depth(y, x) - 2.5));
-      ASSERT_EQ(frame.instance(y, x), 7);
-    }
-  EXPECT_LT(worst, 1e-4);
-  EXPECT_EQ(cv::norm(frame.displacement, cv::NORM_INF), 0.0);
 }
 
 // A wall edge seen at a known pixel column: the plane x >= 0.5 at y = 2 m covers exactly the pixel
@@ -95,29 +60,8 @@ TEST(OsmesaRenderer, PixelCentresAreAtIntegerCoordinates) {
   EXPECT_EQ(frame.instance(117, 100), 0);
 }
 
-TEST(OsmesaRenderer, LambertShadingOfAPlaneFacingTheLight) {
-  World world;
-  world.objects.push_back(Single("plane", 1, {Quad({-50, 2, -50}, {100, 0, 0}, {0, 0, 100})}));
-  world.ambient = {0.2f, 0.2f, 0.2f};
-  Light light;
-  light.direction = {0, 1, 0};
-  light.color = {0.6f, 0.6f, 0.6f};
-  world.lights = {light};
-  RenderedFrame frame;
-  MakeOsmesaRenderer(world)->Render(PinholeCamera::TumFr3(), LookAt({0, 0, 1}, {0, 1, 1}), &frame);
-  // albedo 0.5 x (0.2 + 0.6 x 1) = 0.4 -> 102 of 255.
-  const cv::Vec3b c = frame.color.at<cv::Vec3b>(240, 320);
-  EXPECT_NEAR(c[0], 102, 1);
-  EXPECT_NEAR(c[2], 102, 1);
-}
-
 TEST(OsmesaRenderer, DisplacementAndSilhouetteMatchEmbreeOnAnAnalyticScene) {
-  World world;
-  world.objects.push_back(Single("wall", 1, {Quad({-50, 4, -50}, {100, 0, 0}, {0, 0, 100})}));
-  Object square = Single("square", 2, {Quad({-0.5f, 2, 0.5f}, {1, 0, 0}, {0, 0, 1})});
-  square.dynamic = true;
-  world.objects.push_back(square);
-  world.objects.push_back(Single("pillar", 3, {Quad({-0.5f, 1, -10}, {0.5f, 0, 0}, {0, 0, 20})}));
+  const World world = test_worlds::SquareBehindPillar();
   const auto gl = MakeOsmesaRenderer(world);
   const auto rt = MakeEmbreeRenderer(world);
   const PinholeCamera camera = PinholeCamera::TumFr3();
@@ -350,8 +294,8 @@ TEST(OsmesaRenderer, RendersAreByteIdentical) {
   }
 }
 
-TEST(OsmesaRenderer, BadInputIsAnInputError) {
-  EXPECT_THROW(MakeOsmesaRenderer(World{}), InputError);
+// Refused by this backend only (the input errors of every backend are in renderer_test.cc).
+TEST(OsmesaRenderer, ShadowsAndLensDistortionAreInputErrors) {
   World world;
   world.objects.push_back(Single("plane", 1, {Quad({-5, 2, -5}, {10, 0, 0}, {0, 0, 10})}));
   RenderOptions shadows;
@@ -362,14 +306,9 @@ TEST(OsmesaRenderer, BadInputIsAnInputError) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("shadows"), std::string::npos) << e.what();
   }
-  RenderOptions bad;
-  bad.supersample = 0;
-  EXPECT_THROW(MakeOsmesaRenderer(world, bad), InputError);
   const auto renderer = MakeOsmesaRenderer(world);
   RenderedFrame frame;
   EXPECT_THROW(renderer->Render(PinholeCamera::TumFr1(), LookAt({0, 0, 1}, {0, 1, 1}), &frame), InputError);
-  world.objects[0].surfaces[0].texture.reset();
-  EXPECT_THROW(MakeOsmesaRenderer(world), InputError);
 }
 
 }  // namespace

@@ -27,33 +27,19 @@
 #include "sim/render/embree_renderer.h"
 #include "sim/dataset/render_dataset.h"
 #include "sim/scene/scene.h"
+#include "tests/sim/test_worlds.h"
 
 namespace doe::sim {
 namespace {
 
 using ::testing::HasSubstr;
 
-// Two triangles spanning origin, origin + a, origin + a + b, origin + b.
+// Quads tile their texture 4 times along each side, so blur and shifts show.
 Surface Quad(const Eigen::Vector3f& origin, const Eigen::Vector3f& a, const Eigen::Vector3f& b,
              std::shared_ptr<const Texture> texture = Texture::Constant({0.5f, 0.5f, 0.5f})) {
-  Surface s;
-  s.mesh.positions = {origin, origin + a, origin + a + b, origin + b};
-  const Eigen::Vector3f n = a.cross(b).normalized();
-  s.mesh.normals = {n, n, n, n};
-  s.mesh.uvs = {{0, 0}, {4, 0}, {4, 4}, {0, 4}};
-  s.mesh.triangles = {{0, 1, 2}, {0, 2, 3}};
-  s.texture = std::move(texture);
-  return s;
+  return test_worlds::Quad(origin, a, b, std::move(texture), 4.0f);
 }
-
-Object Single(const std::string& name, uint16_t id, std::vector<Surface> surfaces) {
-  Object o;
-  o.name = name;
-  o.class_name = name;
-  o.instance_id = id;
-  o.surfaces = std::move(surfaces);
-  return o;
-}
+using test_worlds::Single;
 
 // A textured random pattern (seeded), so blur and shifts show.
 std::shared_ptr<const Texture> Pattern() {
