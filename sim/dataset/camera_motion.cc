@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "core/error.h"
+#include "core/random.h"
 
 namespace doe::sim {
 namespace {
@@ -53,23 +54,6 @@ void CheckRigid(const std::string& what, const char* field, const Pose& pose) {
     Fail(what, std::string(field) + " is not a rigid pose (rotation off orthonormal by " +
                    Num(orthonormality) + ", determinant " + Num(r.determinant()) + ")");
 }
-
-// Deterministic on every platform (unlike the <random> distributions): splitmix64.
-class SplitMix64 {
- public:
-  explicit SplitMix64(uint64_t seed) : state_(seed) {}
-  uint64_t Next() {
-    uint64_t z = (state_ += 0x9E3779B97F4A7C15ULL);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-    return z ^ (z >> 31);
-  }
-  // Uniform in [0, 1).
-  double Uniform() { return static_cast<double>(Next() >> 11) * 0x1.0p-53; }
-
- private:
-  uint64_t state_;
-};
 
 Eigen::Matrix3d Hat(const Eigen::Vector3d& v) {
   Eigen::Matrix3d m;

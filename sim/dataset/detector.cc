@@ -9,20 +9,14 @@
 
 #include "core/error.h"
 #include "core/json_reader.h"
+#include "core/random.h"
 #include "core/text.h"
 
 namespace doe::sim {
 
 namespace {
 
-// splitmix64's finaliser: a bijective 64-bit mix.
-uint64_t Mix64(uint64_t z) {
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  return z ^ (z >> 31);
-}
-
-constexpr uint64_t kGamma = 0x9E3779B97F4A7C15ull;
+constexpr uint64_t kGamma = kSplitMix64Gamma;
 
 uint64_t HashStream(uint64_t seed, uint64_t frame, uint64_t stream) {
   uint64_t h = Mix64(seed + kGamma);
@@ -30,34 +24,8 @@ uint64_t HashStream(uint64_t seed, uint64_t frame, uint64_t stream) {
   return Mix64(h ^ (stream + 3 * kGamma));
 }
 
-// A splitmix64 generator with the samplers the detector needs (no std distributions, whose output
-// differs between standard libraries).
-class Rng {
- public:
-  explicit Rng(uint64_t state) : state_(state) {}
-  uint64_t Next() { return Mix64(state_ += kGamma); }
-  // Uniform in [0, 1).
-  double Uniform() { return static_cast<double>(Next() >> 11) * 0x1.0p-53; }
-  // Uniform in (0, 1).
-  double OpenUniform() { return (static_cast<double>(Next() >> 11) + 0.5) * 0x1.0p-53; }
-  double Uniform(double lo, double hi) { return lo + (hi - lo) * Uniform(); }
-  // Standard normal (Box-Muller, one of the pair).
-  double Normal() {
-    const double r = std::sqrt(-2.0 * std::log(OpenUniform()));
-    return r * std::cos(2.0 * std::numbers::pi * Uniform());
-  }
-  // Poisson by multiplying uniforms (Knuth); fine for the small rates allowed here.
-  int Poisson(double rate) {
-    if (rate <= 0) return 0;
-    const double limit = std::exp(-rate);
-    int k = 0;
-    for (double p = OpenUniform(); p > limit; p *= OpenUniform()) ++k;
-    return k;
-  }
-
- private:
-  uint64_t state_;
-};
+// The detector's draws (uniform, normal, Poisson) come from splitmix64 (core/random.h).
+using Rng = SplitMix64;
 
 double Logistic(double x, double centre, double width) {
   if (width <= 0) return x >= centre ? 1.0 : 0.0;

@@ -14,18 +14,13 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/error.h"
+#include "core/random.h"
 
 namespace doe::sim {
 
 namespace {
 
 // ---- Seeded streams ----
-
-uint64_t Mix(uint64_t z) {  // the SplitMix64 finaliser
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-  return z ^ (z >> 31);
-}
 
 enum Stream : uint64_t { kDepthStream = 1, kColorStream = 2, kGainStream = 3 };
 
@@ -60,16 +55,14 @@ const std::array<float, kGaussianSize>& GaussianTable() {
   return table;
 }
 
-// A counter-based stream (SplitMix64) for one (seed, frame, stream, row).
+// A counter-based stream (splitmix64, core/random.h) for one (seed, frame, stream, row), drawn 16 bits
+// at a time.
 class Rng {
  public:
   Rng(uint64_t seed, uint64_t frame, uint64_t stream, uint64_t row)
-      : state_(Mix(Mix(Mix(seed + 0x243f6a8885a308d3ULL) ^ frame) ^ (stream << 32)) ^ row),
+      : bits_source_(Mix64(Mix64(Mix64(seed + 0x243f6a8885a308d3ULL) ^ frame) ^ (stream << 32)) ^ row),
         table_(GaussianTable().data()) {}
-  uint64_t Next() {
-    state_ += 0x9e3779b97f4a7c15ULL;
-    return Mix(state_);
-  }
+  uint64_t Next() { return bits_source_.Next(); }
   float Gaussian() { return table_[Chunk() >> (16 - kGaussianBits)]; }
   float Uniform() { return (static_cast<float>(Chunk()) + 0.5f) / 65536.0f; }
   uint32_t Uniform16() { return Chunk(); }  // uniform in [0, 65536)
@@ -82,7 +75,7 @@ class Rng {
     --left_;
     return c;
   }
-  uint64_t state_;
+  SplitMix64 bits_source_;
   const float* table_;
   uint64_t bits_ = 0;
   int left_ = 0;

@@ -347,7 +347,7 @@ class Stand : public Animation {
  public:
   Stand(const Skeleton& sk, const StandOptions& o) : r_(MakeRig(sk)), o_(o) {
     o.Check();
-    Rng rng(Mix64(o.seed ^ 0x7374616e64ull));
+    Rng rng(Hash64(o.seed ^ 0x7374616e64ull));
     for (auto& w : w_) w = Wobble(rng, 0.12);
     breath_phase_ = static_cast<float>(rng.Uniform(0, 2 * M_PI));
   }
@@ -391,7 +391,7 @@ class Sit : public Animation {
  public:
   Sit(const Skeleton& sk, const SitOptions& o) : r_(MakeRig(sk)), o_(o) {
     o.Check();
-    Rng rng(Mix64(o.seed ^ 0x736974ull));
+    Rng rng(Hash64(o.seed ^ 0x736974ull));
     for (auto& w : gesture_) w = Wobble(rng, o.talk_rate_hz);
     for (auto& w : head_) w = Wobble(rng, o.talk_rate_hz);
     envelope_ = Wobble(rng, 0.1);

@@ -232,7 +232,7 @@ Eigen::Vector3f Pick(Rng& rng, std::initializer_list<Eigen::Vector3f> palette) {
 }
 
 Outfit MakeOutfit(uint64_t seed, float scale) {
-  Rng rng(Mix64(seed ^ 0x68756d616eull));
+  Rng rng(Hash64(seed ^ 0x68756d616eull));
   Outfit o;
   const cv::Size size(kTile, kTile);
   o.shirt_style = rng.Int(0, 3);
@@ -585,7 +585,7 @@ SkinnedMesh MakeProceduralHumanoid(const HumanoidOptions& options) {
   for (auto& uv : m.bind.uvs) uv.y() /= static_cast<float>(atlas_height);
 
   // Details drawn over the materials: chest print, belt buckle, face, laces.
-  Rng rng(Mix64(options.seed ^ 0x64657461696cull));
+  Rng rng(Hash64(options.seed ^ 0x64657461696cull));
   {
     const Region& r = regions[0];
     const auto& rs = rings[0];

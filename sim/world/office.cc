@@ -92,7 +92,7 @@ enum class Wall { kNorth, kSouth, kEast, kWest };
 // Everything the builders share: options, random numbers, tessellation, shared materials, output.
 class Office {
  public:
-  explicit Office(const OfficeOptions& o) : o_(o), plan_(MakePlan(o)), rng_(Mix64(o.seed ^ 0x0ff1ceULL)) {
+  explicit Office(const OfficeOptions& o) : o_(o), plan_(MakePlan(o)), rng_(Hash64(o.seed ^ 0x0ff1ceULL)) {
     room_edge_ = static_cast<float>(0.075 / o.detail);
     edge_ = static_cast<float>(0.05 / o.detail);
     small_edge_ = static_cast<float>(0.1 / o.detail);

@@ -163,31 +163,8 @@ Rgb Ink(Rng& rng) { return kInks[static_cast<size_t>(rng.Int(0, static_cast<int>
 
 // ---- Building blocks ----------------------------------------------------------------------------
 
-uint64_t Mix64(uint64_t x) {
-  x += 0x9e3779b97f4a7c15ULL;
-  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
-  return x ^ (x >> 31);
-}
-
 uint64_t HashCell(int64_t x, int64_t y, uint64_t seed) {
-  return Mix64(seed ^ Mix64(static_cast<uint64_t>(x) ^ Mix64(static_cast<uint64_t>(y) + 0x51ed27ULL)));
-}
-
-uint64_t Rng::Next() {
-  const uint64_t out = Mix64(state_);
-  state_ += 0x9e3779b97f4a7c15ULL;
-  return out;
-}
-
-double Rng::Uniform() { return static_cast<double>(Next() >> 11) * (1.0 / 9007199254740992.0); }
-
-double Rng::Uniform(double lo, double hi) { return lo + (hi - lo) * Uniform(); }
-
-int Rng::Int(int lo, int hi) {
-  DOE_CHECK(hi >= lo, "Rng::Int needs lo <= hi");
-  const uint64_t span = static_cast<uint64_t>(static_cast<int64_t>(hi) - lo) + 1;
-  return static_cast<int>(lo + static_cast<int64_t>(Next() % span));
+  return Hash64(seed ^ Hash64(static_cast<uint64_t>(x) ^ Hash64(static_cast<uint64_t>(y) + 0x51ed27ULL)));
 }
 
 float ValueNoise(float x, float y, uint64_t seed, int period_x, int period_y) {
@@ -221,7 +198,7 @@ float GradientNoise(float x, float y, uint64_t seed, int period_x, int period_y)
 float Fbm(float x, float y, uint64_t seed, int octaves, float gain, int period_x, int period_y) {
   float sum = 0.0f, norm = 0.0f, amplitude = 1.0f, frequency = 1.0f;
   for (int o = 0; o < octaves; ++o) {
-    sum += amplitude * GradientNoise(x * frequency, y * frequency, Mix64(seed + static_cast<uint64_t>(o)),
+    sum += amplitude * GradientNoise(x * frequency, y * frequency, Hash64(seed + static_cast<uint64_t>(o)),
                                      period_x << o, period_y << o);
     norm += amplitude;
     amplitude *= gain;
@@ -299,8 +276,8 @@ cv::Mat WoodTexture(cv::Size size, uint64_t seed, const WoodOptions& o) {
       }
     }
   }
-  const uint64_t grain_seed = Mix64(seed ^ 0x9a41ULL), warp_seed = Mix64(seed ^ 0x77ULL);
-  const uint64_t pore_seed = Mix64(seed ^ 0x313ULL);
+  const uint64_t grain_seed = Hash64(seed ^ 0x9a41ULL), warp_seed = Hash64(seed ^ 0x77ULL);
+  const uint64_t pore_seed = Hash64(seed ^ 0x313ULL);
   const int pore_cells = std::max(1, w / 9);
   const float pore_len = static_cast<float>(w) / pore_cells;
   const float c = o.contrast;
@@ -311,7 +288,7 @@ cv::Mat WoodTexture(cv::Size size, uint64_t seed, const WoodOptions& o) {
     const float yl = ((py + 0.5f) - b * board_px) / board_px;  // 0..1 across the board
     const float along = Frac(x - board.joint);                 // 0..1 from the first joint
     const int piece = o.planks > 1 && along >= 0.5f ? 1 : 0;
-    const uint64_t piece_seed = Mix64(seed + static_cast<uint64_t>(b * 2 + piece) * 7919ULL);
+    const uint64_t piece_seed = Hash64(seed + static_cast<uint64_t>(b * 2 + piece) * 7919ULL);
     // Ring coordinate: across the board, bent by low-frequency noise and a cathedral-like arch.
     const float arch = std::sin(2.0f * kPi * (x + board.curve_phase + 0.5f * piece));
     float t = yl + 0.04f * Fbm(x * 2.0f, yl * 1.5f, warp_seed + piece_seed, 3, 0.5f, 2, 0) +
@@ -373,8 +350,8 @@ cv::Mat FabricTexture(cv::Size size, uint64_t seed, const FabricOptions& o) {
   CheckSize(size, 1, "fabric");
   const int tp = o.thread_px;
   const int threads_x = std::max(1, size.width / tp), threads_y = std::max(1, size.height / tp);
-  const uint64_t slub_seed = Mix64(seed ^ 0x5105ULL), fuzz_seed = Mix64(seed ^ 0xf022ULL);
-  const uint64_t pill_seed = Mix64(seed ^ 0x9111ULL);
+  const uint64_t slub_seed = Hash64(seed ^ 0x5105ULL), fuzz_seed = Hash64(seed ^ 0xf022ULL);
+  const uint64_t pill_seed = Hash64(seed ^ 0x9111ULL);
   // Slubs (thicker stretches of a thread) about five threads long, periodic over the image.
   const int slubs_x = std::max(1, size.width / (5 * tp)), slubs_y = std::max(1, size.height / (5 * tp));
   auto thread_colour = [&](int index, bool warp) {
@@ -407,8 +384,8 @@ cv::Mat FabricTexture(cv::Size size, uint64_t seed, const FabricOptions& o) {
     const int bx = px / (3 * tp), by = py / (3 * tp);
     const uint64_t ph = HashCell(bx, by, pill_seed);
     if (Unit(ph) < 0.06f) {
-      const float ox = (bx + 0.2f + 0.6f * Unit(Mix64(ph))) * 3 * tp,
-                  oy = (by + 0.2f + 0.6f * Unit(Mix64(ph + 1))) * 3 * tp;
+      const float ox = (bx + 0.2f + 0.6f * Unit(Hash64(ph))) * 3 * tp,
+                  oy = (by + 0.2f + 0.6f * Unit(Hash64(ph + 1))) * 3 * tp;
       const float r = 0.5f * tp + 1.0f;
       const float d2 = (px + 0.5f - ox) * (px + 0.5f - ox) + (py + 0.5f - oy) * (py + 0.5f - oy);
       if (d2 < r * r) shade *= (ph & 1u) ? 1.3f : 0.6f;
@@ -429,7 +406,7 @@ cv::Mat CarpetTexture(cv::Size size, uint64_t seed, const CarpetOptions& o) {
   CheckSize(size, 1, "carpet");
   const float tile_w = static_cast<float>(size.width) / o.tiles,
               tile_h = static_cast<float>(size.height) / o.tiles;
-  const uint64_t loop_seed = Mix64(seed ^ 0x100bULL), fleck_seed = Mix64(seed ^ 0xf1ecULL);
+  const uint64_t loop_seed = Hash64(seed ^ 0x100bULL), fleck_seed = Hash64(seed ^ 0xf1ecULL);
   const Rgb accent = Clamp01(Rgb(o.rgb.z(), o.rgb.x(), o.rgb.y()) * 1.6f + Rgb::Constant(0.08f));
   constexpr int kLoop = 3;  // loop pitch, pixels
   return ShadePixels(size, [&](int px, int py) {
@@ -487,7 +464,7 @@ cv::Mat PlasterTexture(cv::Size size, uint64_t seed, const PlasterOptions& o) {
         {static_cast<float>(rng.Uniform(0, w)), static_cast<float>(rng.Uniform(0, h)),
          static_cast<float>(rng.Uniform(15, 70)) * px_scale, static_cast<float>(rng.Uniform(0.02, 0.06)),
          Rgb(1.0f, static_cast<float>(rng.Uniform(0.96, 1.0)), static_cast<float>(rng.Uniform(0.85, 0.97)))});
-  const uint64_t speck_seed = Mix64(seed ^ 0x5bec4ULL), stipple_seed = Mix64(seed ^ 0x571ULL);
+  const uint64_t speck_seed = Hash64(seed ^ 0x5bec4ULL), stipple_seed = Hash64(seed ^ 0x571ULL);
   constexpr int kSpeckCell = 7;
   const int speck_cells_x = std::max(1, w / kSpeckCell), speck_cells_y = std::max(1, h / kSpeckCell);
   const float speck_w = static_cast<float>(w) / speck_cells_x,
@@ -516,10 +493,10 @@ cv::Mat PlasterTexture(cv::Size size, uint64_t seed, const PlasterOptions& o) {
       for (int i = sx - 1; i <= sx + 1; ++i) {
         const uint64_t hh = HashCell(Wrap(i, speck_cells_x), Wrap(j, speck_cells_y), speck_seed);
         if (Unit(hh) >= 0.09f * o.speckles) continue;
-        const float cx = (i + Unit(Mix64(hh))) * speck_w, cy = (j + Unit(Mix64(hh + 1))) * speck_h;
-        const float r = (0.7f + 1.6f * Unit(Mix64(hh + 2))) * std::max(1.0f, px_scale * 0.7f);
+        const float cx = (i + Unit(Hash64(hh))) * speck_w, cy = (j + Unit(Hash64(hh + 1))) * speck_h;
+        const float r = (0.7f + 1.6f * Unit(Hash64(hh + 2))) * std::max(1.0f, px_scale * 0.7f);
         const float d2 = (px + 0.5f - cx) * (px + 0.5f - cx) + (py + 0.5f - cy) * (py + 0.5f - cy);
-        if (d2 < r * r) shade *= (hh & 3u) == 0 ? 1.07f : 0.72f + 0.12f * Unit(Mix64(hh + 3));
+        if (d2 < r * r) shade *= (hh & 3u) == 0 ? 1.07f : 0.72f + 0.12f * Unit(Hash64(hh + 3));
       }
     auto seam = [](float pos, int count, float extent) {
       if (count == 0) return 1.0f;
@@ -547,7 +524,7 @@ cv::Mat MetalTexture(cv::Size size, uint64_t seed, const MetalOptions& o) {
   o.Check();
   CheckSize(size, 1, "metal");
   const int w = size.width, h = size.height;
-  const uint64_t streak_seed = Mix64(seed ^ 0x57ULL), grain_seed = Mix64(seed ^ 0x6aULL);
+  const uint64_t streak_seed = Hash64(seed ^ 0x57ULL), grain_seed = Hash64(seed ^ 0x6aULL);
   const int grain_x = std::max(1, w / 2), grain_y = std::max(1, h / 2);
   cv::Mat image = ShadePixels(size, [&](int px, int py) {
     const float x = (px + 0.5f) / w, y = (py + 0.5f) / h;
@@ -592,7 +569,7 @@ cv::Mat CardboardTexture(cv::Size size, uint64_t seed) {
   CheckSize(size, 16, "cardboard");
   const int w = size.width, h = size.height;
   const Rgb kraft(0.68f, 0.52f, 0.34f);
-  const uint64_t fibre_seed = Mix64(seed ^ 0xf1bULL);
+  const uint64_t fibre_seed = Hash64(seed ^ 0xf1bULL);
   const int flutes = std::max(1, h / 9), fibres_x = std::max(1, w / 40);
   cv::Mat image = ShadePixels(size, [&](int px, int py) {
     const float x = (px + 0.5f) / w, y = (py + 0.5f) / h;

@@ -15,37 +15,17 @@
 #include <Eigen/Core>
 #include <opencv2/core/mat.hpp>
 
+#include "core/random.h"
+
 namespace doe::sim {
 
 // ---- Building blocks ----------------------------------------------------------------------------
 
-// splitmix64's output function: a 64-bit integer hash with good avalanche.
-uint64_t Mix64(uint64_t x);
-
 // Hash of an integer lattice point and a seed.
 uint64_t HashCell(int64_t x, int64_t y, uint64_t seed);
 
-// A small deterministic generator (splitmix64). Unlike <random>'s distributions, its outputs are
-// the same with every standard library.
-class Rng {
- public:
-  explicit Rng(uint64_t seed) : state_(seed) {}
-  // Next 64 random bits.
-  uint64_t Next();
-  // Uniform in [0, 1).
-  double Uniform();
-  // Uniform in [lo, hi).
-  double Uniform(double lo, double hi);
-  // Uniform integer in [lo, hi] (inclusive).
-  int Int(int lo, int hi);
-  // True with probability p.
-  bool Chance(double p) { return Uniform() < p; }
-  // A new generator for a sub-task, independent of the numbers this one draws next.
-  Rng Fork() { return Rng(Mix64(Next())); }
-
- private:
-  uint64_t state_;
-};
+// The generator of the procedural content (core/random.h). Seeds are derived with Hash64.
+using Rng = SplitMix64;
 
 // Value noise in [0, 1]: random values on the integer lattice, quintic interpolation. `period_x`,
 // `period_y` > 0 make it periodic (lattice indices wrap), 0 = not periodic.
