@@ -10,6 +10,7 @@
 #include "core/error.h"
 #include "core/json_reader.h"
 #include "core/random.h"
+#include "sim/scene/scene.h"
 #include "core/text.h"
 
 namespace doe::sim {
@@ -142,7 +143,7 @@ double DetectorProfile::ReportedFalsePositiveRate() const {
   return false_positive_rate * pass;
 }
 
-std::vector<std::string> DetectorProfile::KnownNames() { return {"yolo-tiny", "perfect"}; }
+std::vector<std::string> DetectorProfile::KnownNames() { return kDetectorProfiles; }
 
 DetectorProfile DetectorProfile::FromName(const std::string& name) {
   DetectorProfile p;

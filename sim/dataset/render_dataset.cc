@@ -43,7 +43,7 @@ std::string InstancesJson(const World& world) {
 // The sensor settings as manifest.json records them.
 nlohmann::json SensorJson(const SensorDesc& s) {
   nlohmann::json j = {{"profile", s.profile}, {"seed", s.seed}, {"clean", s.IsClean()}};
-  j["depth"] = {{"model", s.depth_model}, {"lateral_jitter_px", s.lateral_jitter_px},
+  j["depth"] = {{"model", DepthModelName(s.depth_model)}, {"lateral_jitter_px", s.lateral_jitter_px},
                 {"disparity_sigma", s.disparity_sigma}};
   j["dropouts"] = nlohmann::json(nullptr);
   if (s.dropouts)

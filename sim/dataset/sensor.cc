@@ -185,9 +185,7 @@ double GrazingDropProbability(const SensorDesc& desc, double theta) {
 // ---- Depth ----
 
 DepthNoise::DepthNoise(const SensorDesc& desc, const PinholeCamera& camera) : desc_(desc), camera_(camera) {
-  active_ = desc.depth_model != "none" || desc.dropouts;
-  if (desc.depth_model != "none" && desc.depth_model != "kinect_v1" && desc.depth_model != "nguyen")
-    throw InputError("sensor: unknown depth model '" + desc.depth_model + "' (known: none, kinect_v1, nguyen)");
+  active_ = desc.depth_model != DepthModel::kNone || desc.dropouts;
   if (NeedsNormals()) {
     drop_.resize(kAngleSteps);
     lateral_.resize(kAngleSteps);
@@ -209,7 +207,7 @@ DepthNoise::DepthNoise(const SensorDesc& desc, const PinholeCamera& camera) : de
 }
 
 bool DepthNoise::NeedsNormals() const {
-  return desc_.depth_model == "nguyen" || (desc_.dropouts && desc_.grazing_start_deg < 90.0);
+  return desc_.depth_model == DepthModel::kNguyen || (desc_.dropouts && desc_.grazing_start_deg < 90.0);
 }
 
 void DepthNoise::Apply(uint64_t frame, const cv::Mat1f& depth, const cv::Mat3f& normal, const cv::Mat& color,
@@ -246,7 +244,7 @@ void DepthNoise::Apply(uint64_t frame, const cv::Mat1f& depth, const cv::Mat3f& 
       cv::dilate(holes, holes, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(k, k)));
     }
   }
-  const bool kinect = desc_.depth_model == "kinect_v1", nguyen = desc_.depth_model == "nguyen";
+  const bool kinect = desc_.depth_model == DepthModel::kKinectV1, nguyen = desc_.depth_model == DepthModel::kNguyen;
   const float jitter = static_cast<float>(desc_.lateral_jitter_px);
   const float disparity_sigma = static_cast<float>(desc_.disparity_sigma);
   const float* disparities = KinectDisparityTable().data();  // built before the threads start

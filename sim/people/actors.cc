@@ -38,7 +38,7 @@ class PersonActor final : public Actor {
               std::unique_ptr<Animation> animation, const Pose& person_from_model)
       : desc_(desc), mesh_(std::move(mesh)), animation_(std::move(animation)), person_from_model_(person_from_model) {
     object_ = object;
-    if (desc_.action == "walk") path_ = std::make_unique<FloorPath>(desc_.path);
+    if (desc_.action == PersonAction::kWalk) path_ = std::make_unique<FloorPath>(desc_.path);
   }
 
   void Stage(double t, Renderer* renderer) override {
@@ -83,18 +83,18 @@ std::unique_ptr<Actor> MakePerson(const PersonDesc& desc, World* world) {
   std::shared_ptr<const SkinnedMesh> mesh;
   std::unique_ptr<Animation> animation;
   Pose person_from_model = Pose::Identity();
-  if (desc.model == "procedural") {
+  if (desc.procedural()) {
     HumanoidOptions options;
     options.height = desc.height;
     options.build = desc.build;
     options.seed = desc.seed;
     mesh = std::make_shared<const SkinnedMesh>(MakeProceduralHumanoid(options));
-    if (desc.action == "walk") {
+    if (desc.action == PersonAction::kWalk) {
       WalkOptions walk;
       walk.speed = desc.path.speed;
       walk.stride = desc.stride;
       animation = MakeWalkAnimation(mesh->skeleton, walk);
-    } else if (desc.action == "stand") {
+    } else if (desc.action == PersonAction::kStand) {
       StandOptions stand;
       stand.turn_deg_per_s = desc.turn_deg_per_s;
       stand.seed = desc.seed;
@@ -107,7 +107,7 @@ std::unique_ptr<Actor> MakePerson(const PersonDesc& desc, World* world) {
       animation = MakeSitAnimation(mesh->skeleton, sit);
     }
   } else {
-    auto model = std::make_shared<const SkinnedModel>(LoadSkinnedModel(desc.model, static_cast<float>(desc.scale)));
+    auto model = std::make_shared<const SkinnedModel>(LoadSkinnedModel(desc.model_file, static_cast<float>(desc.scale)));
     animation = MakeClipAnimation(model, desc.clip, true, desc.time_scale);
     mesh = std::shared_ptr<const SkinnedMesh>(model, &model->mesh);
     person_from_model.linear() = RollPitchYaw(desc.rotation_deg);

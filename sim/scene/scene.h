@@ -15,6 +15,23 @@
 
 namespace doe::sim {
 
+// The named choices of a scene file are parsed once into enums; each has its list of names (in enum
+// order, the values the parser accepts) and a name function for messages and manifests.
+
+// Sensor depth noise (SensorDesc::depth_model).
+enum class DepthModel { kNone, kKinectV1, kNguyen };
+inline const std::vector<std::string> kDepthModels = {"none", "kinect_v1", "nguyen"};
+inline const std::string& DepthModelName(DepthModel m) { return kDepthModels[static_cast<size_t>(m)]; }
+
+// What a person does (PersonDesc::action).
+enum class PersonAction { kWalk, kStand, kSit };
+inline const std::vector<std::string> kPersonActions = {"walk", "stand", "sit"};
+inline const std::string& PersonActionName(PersonAction a) { return kPersonActions[static_cast<size_t>(a)]; }
+
+// The simulated detector's profiles (DetectorDesc::profile, sim/dataset/detector.h's
+// DetectorProfile::FromName, `doe run --detector-profile`).
+inline const std::vector<std::string> kDetectorProfiles = {"yolo-tiny", "perfect"};
+
 // Where in the scene file an entity was written, for messages at build time ("file:line:col").
 struct SourceLocation {
   std::string where;
@@ -95,7 +112,9 @@ struct FloorPathDesc {
 
 struct PersonDesc {
   std::string name;
-  std::string model = "procedural";     // "procedural" or a model file (glTF, Collada, FBX, X)
+  // The model: a file (glTF, Collada, FBX, X) or, when empty (`model: procedural`), the built-in humanoid.
+  std::filesystem::path model_file;
+  bool procedural() const { return model_file.empty(); }
   // Procedural humanoid.
   double height = 1.75;
   double build = 1.0;
@@ -107,7 +126,7 @@ struct PersonDesc {
   double scale = 1.0;
   Eigen::Vector3d rotation_deg{0, 0, 0};
   // What the person does: walk along `path`, or stand / sit at `position` facing `yaw_deg`.
-  std::string action = "walk";          // walk, stand, sit
+  PersonAction action = PersonAction::kWalk;
   FloorPathDesc path;
   double stride = 1.4;                  // walk: metres per full gait cycle
   Eigen::Vector2d position{0, 0};       // stand, sit: floor position (sit: of the pelvis' projection)
@@ -129,7 +148,7 @@ struct GroundTruthDesc {
 };
 
 struct DetectorDesc {
-  std::string profile = "yolo-tiny";    // yolo-tiny, perfect
+  std::string profile = "yolo-tiny";    // one of kDetectorProfiles
   uint64_t seed = 1;                    // defaults to the scene seed
   bool latency = false;                 // report each frame's detections one frame late
 };
@@ -147,7 +166,7 @@ struct SensorDesc {
   std::string profile = "clean";        // see kSensorProfiles
   uint64_t seed = 1;                    // defaults to the scene seed
   // Depth noise: none, kinect_v1 (ICL-NUIM / Handa et al. 2014), nguyen (Nguyen et al. 2012).
-  std::string depth_model = "none";
+  DepthModel depth_model = DepthModel::kNone;
   double lateral_jitter_px = 0.5;       // kinect_v1: sigma of the lateral jitter (pixels)
   double disparity_sigma = 1.0 / 6.0;   // kinect_v1: sigma of the disparity noise (1/8-pixel units)
   // Dropouts (depth 0): outside the working range, at grazing incidence, on very dark surfaces, and

@@ -15,6 +15,13 @@ namespace {
 const std::vector<std::string> kProceduralTextures = {"wood",  "fabric",    "carpet",  "plaster", "poster", "screen",
                                                       "books", "cardboard", "checker", "metal",   "noise"};
 
+// One of `names` (message as YamlMap::Choice) as the enum whose values are in the names' order.
+template <typename Enum>
+Enum ChoiceOf(YamlMap& m, const std::string& key, Enum fallback, const std::vector<std::string>& names) {
+  const std::string name = m.Choice(key, names[static_cast<size_t>(fallback)], names);
+  return static_cast<Enum>(std::find(names.begin(), names.end(), name) - names.begin());
+}
+
 std::filesystem::path Resolve(const std::filesystem::path& base, const std::string& path) {
   const std::filesystem::path p(path);
   return p.is_absolute() ? p : base / p;
@@ -174,8 +181,8 @@ PersonDesc ParsePerson(YamlMap m, const std::filesystem::path& base, uint64_t sc
   p.location.where = m.Where();
   p.name = m.String("name", "person_" + std::to_string(index + 1));
   const std::string model = m.String("model", "procedural");
-  p.model = model == "procedural" ? model : Resolve(base, model).string();
-  if (model == "procedural") {
+  if (model != "procedural") p.model_file = Resolve(base, model);
+  if (p.procedural()) {
     p.height = m.Double("height", p.height, 0.5, 2.5);
     p.build = m.Double("build", p.build, 0.7, 1.5);
     p.seed = static_cast<uint64_t>(m.Int("seed", static_cast<int64_t>(scene_seed * 1000 + index + 1), 0, INT64_MAX));
@@ -185,16 +192,17 @@ PersonDesc ParsePerson(YamlMap m, const std::filesystem::path& base, uint64_t sc
     p.scale = m.Double("scale", 1.0, 1e-6, 1e6);
     p.rotation_deg = m.Vector3("rotation_deg", p.rotation_deg);
   }
-  p.action = m.Choice("action", "walk", {"walk", "stand", "sit"});
-  if (p.action == "walk") {
+  p.action = ChoiceOf(m, "action", PersonAction::kWalk, kPersonActions);
+  if (p.action == PersonAction::kWalk) {
     p.path = ParsePath(m, "people[" + std::to_string(index) + "]");
-    if (model == "procedural") p.stride = m.Double("stride", p.stride, 0.2, 3.0);
+    if (p.procedural()) p.stride = m.Double("stride", p.stride, 0.2, 3.0);
   } else {
     const Eigen::Vector3d at = m.RequireVector3("position");
     p.position = at.head<2>();
     p.yaw_deg = m.Double("yaw_deg", 0.0, -3600, 3600);
-    if (p.action == "stand" && model == "procedural") p.turn_deg_per_s = m.Double("turn_deg_per_s", 0.0, -360, 360);
-    if (p.action == "sit" && model == "procedural") p.gesture = m.Double("gesture", 1.0, 0.0, 3.0);
+    if (p.action == PersonAction::kStand && p.procedural())
+      p.turn_deg_per_s = m.Double("turn_deg_per_s", 0.0, -360, 360);
+    if (p.action == PersonAction::kSit && p.procedural()) p.gesture = m.Double("gesture", 1.0, 0.0, 3.0);
   }
   m.Finish();
   return p;
@@ -327,7 +335,7 @@ void ParseSensor(const YAML::Node& node, const std::string& file, SensorDesc* se
   s.seed = static_cast<uint64_t>(m.Int("seed", static_cast<int64_t>(scene_seed), 0, INT64_MAX));
   if (m.Has("depth")) {
     YamlMap d = m.Map("depth");
-    s.depth_model = d.Choice("model", s.depth_model, {"none", "kinect_v1", "nguyen"});
+    s.depth_model = ChoiceOf(d, "model", s.depth_model, kDepthModels);
     s.lateral_jitter_px = d.Double("lateral_jitter", s.lateral_jitter_px, 0.0, 10.0);
     s.disparity_sigma = d.Double("disparity_sigma", s.disparity_sigma, 0.0, 10.0);
     d.Finish();
@@ -456,7 +464,7 @@ SceneDescription ParseSceneText(const std::string& text, const std::string& file
   scene.detector.seed = scene.seed;
   if (m.Has("detector")) {
     YamlMap d = m.Map("detector");
-    scene.detector.profile = d.Choice("profile", "yolo-tiny", {"yolo-tiny", "perfect"});
+    scene.detector.profile = d.Choice("profile", "yolo-tiny", kDetectorProfiles);
     scene.detector.seed = static_cast<uint64_t>(d.Int("seed", static_cast<int64_t>(scene.seed), 0, INT64_MAX));
     scene.detector.latency = d.Bool("latency", false);
     d.Finish();

@@ -22,7 +22,7 @@ std::vector<std::string> SceneWarnings(const SceneDescription& scene) {
     return std::string(buffer);
   };
   for (const PersonDesc& p : scene.people) {
-    const std::vector<Eigen::Vector2d> points = p.action == "walk" ? p.path.points : std::vector<Eigen::Vector2d>{p.position};
+    const std::vector<Eigen::Vector2d> points = p.action == PersonAction::kWalk ? p.path.points : std::vector<Eigen::Vector2d>{p.position};
     for (const auto& point : points) {
       if (!outside(point)) continue;
       warnings.push_back(p.location.where + ": person '" + p.name + "' at " + describe(point) +

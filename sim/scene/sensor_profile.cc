@@ -8,7 +8,7 @@
 namespace doe::sim {
 
 bool SensorDesc::IsClean() const {
-  return depth_model == "none" && !dropouts && !color_noise && gain_drift == 0 && blur_samples <= 1 &&
+  return depth_model == DepthModel::kNone && !dropouts && !color_noise && gain_drift == 0 && blur_samples <= 1 &&
          readout == 0 && !distortion;
 }
 
@@ -16,7 +16,7 @@ SensorDesc SensorProfile(const std::string& name, uint64_t seed) {
   SensorDesc d;
   d.profile = name;
   d.seed = seed;
-  auto kinect_depth = [&] { d.depth_model = "kinect_v1"; };
+  auto kinect_depth = [&] { d.depth_model = DepthModel::kKinectV1; };
   auto blur = [&] {
     d.blur_samples = 5;
     d.exposure = 0.02;  // 20 ms: a dim indoor exposure at 30 Hz
@@ -35,7 +35,7 @@ SensorDesc SensorProfile(const std::string& name, uint64_t seed) {
     d.dropouts = true;
     d.color_noise = true;
   } else if (name == "nguyen") {
-    d.depth_model = "nguyen";
+    d.depth_model = DepthModel::kNguyen;
     d.dropouts = true;
     d.color_noise = true;
   } else if (name == "depth_noise") {

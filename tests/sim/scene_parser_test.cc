@@ -159,10 +159,13 @@ detector: {profile: perfect, seed: 4}
   EXPECT_EQ(s.people[0].path.points.size(), 3u);
   EXPECT_DOUBLE_EQ(s.people[0].path.speed, 1.1);
   EXPECT_DOUBLE_EQ(s.people[0].stride, 1.3);
-  EXPECT_EQ(s.people[1].action, "sit");
+  EXPECT_EQ(s.people[1].action, PersonAction::kSit);
+  EXPECT_EQ(PersonActionName(s.people[1].action), "sit");
+  EXPECT_TRUE(s.people[0].procedural());
   EXPECT_DOUBLE_EQ(s.people[1].position.y(), 1.2);
   EXPECT_DOUBLE_EQ(s.people[1].gesture, 0.5);
-  EXPECT_EQ(s.people[2].model, "/base/CesiumMan.glb");
+  EXPECT_EQ(s.people[2].model_file, "/base/CesiumMan.glb");
+  EXPECT_FALSE(s.people[2].procedural());
   EXPECT_FALSE(s.people[2].path.loop);
   ASSERT_EQ(s.movers.size(), 1u);
   EXPECT_EQ(s.movers[0].object.name, "mover_1");

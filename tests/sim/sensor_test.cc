@@ -610,7 +610,7 @@ TEST(SensorScene, ProfilesAndOverridesFromTheSceneFile) {
   EXPECT_TRUE(ParseSceneText("name: x\n", "scene.yaml", "/base").sensor.IsClean());
   const SceneDescription shorthand = ParseSceneText("seed: 5\nsensor: kinect_v1\n", "scene.yaml", "/base");
   EXPECT_EQ(shorthand.sensor.profile, "kinect_v1");
-  EXPECT_EQ(shorthand.sensor.depth_model, "kinect_v1");
+  EXPECT_EQ(shorthand.sensor.depth_model, DepthModel::kKinectV1);
   EXPECT_EQ(shorthand.sensor.seed, 5u);
   EXPECT_TRUE(shorthand.sensor.dropouts);
   const SceneDescription s = ParseSceneText(R"(
@@ -627,7 +627,7 @@ sensor:
                                             "scene.yaml", "/base");
   const SensorDesc& d = s.sensor;
   EXPECT_EQ(d.seed, 11u);
-  EXPECT_EQ(d.depth_model, "nguyen");
+  EXPECT_EQ(DepthModelName(d.depth_model), "nguyen");
   EXPECT_DOUBLE_EQ(d.min_range, 0.4);
   EXPECT_DOUBLE_EQ(d.max_range, 6.0);
   EXPECT_DOUBLE_EQ(d.grazing_deg, 85.0);

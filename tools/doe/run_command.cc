@@ -1,6 +1,7 @@
 // doe run SCENE|DATASET -o OUT: the validation run in one command - render the scene (or take a
 // dataset), run filter and tracker for every variant over one pass of the frames, evaluate, and
 // write summary.json, summary.md and report.html. OUT appears only when complete.
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <csignal>
@@ -81,9 +82,12 @@ int RunRun(const RunFlags& flags) {
       scene->camera = scene->camera.Resized(size.width, size.height);
     }
     if (!flags.detector_profile.empty()) {
-      if (flags.detector_profile != "yolo-tiny" && flags.detector_profile != "perfect")
-        throw InputError("--detector-profile: unknown profile '" + flags.detector_profile +
-                         "' (known: yolo-tiny, perfect)");
+      const std::vector<std::string>& known = sim::kDetectorProfiles;
+      if (std::find(known.begin(), known.end(), flags.detector_profile) == known.end()) {
+        std::string list;
+        for (const std::string& name : known) list += (list.empty() ? "" : ", ") + name;
+        throw InputError("--detector-profile: unknown profile '" + flags.detector_profile + "' (known: " + list + ")");
+      }
       scene->detector.profile = flags.detector_profile;
     }
     if (!flags.sensor.empty()) scene->sensor = sim::SensorProfile(flags.sensor, scene->sensor.seed);

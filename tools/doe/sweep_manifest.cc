@@ -102,7 +102,9 @@ SweepManifest ParseSweepManifest(const std::string& text, const std::filesystem:
         if (!std::isalnum(static_cast<unsigned char>(c)) && c != '-' && c != '_' && c != '.')
           throw InputError(item.Where() + ": overrides: name '" + set.name + "' may hold letters, digits, - _ . only");
       if (!names.insert(set.name).second) throw InputError(item.Where() + ": overrides: name '" + set.name + "' given twice");
-      set.detector_profile = item.Choice("detector_profile", "", {"", "yolo-tiny", "perfect"});
+      std::vector<std::string> profiles = {""};  // "": the scene's own
+      profiles.insert(profiles.end(), sim::kDetectorProfiles.begin(), sim::kDetectorProfiles.end());
+      set.detector_profile = item.Choice("detector_profile", "", profiles);
       if (item.Has("theta")) set.theta = item.Double("theta", 1.0, 1e-6, 1e6);
       set.sensor = item.String("sensor", "");
       item.Finish();
