@@ -147,6 +147,159 @@ std::vector<GroundTruthBox> DynamicBoxes(const World& world, const std::vector<s
   return boxes;
 }
 
+// What a render needs, built from the scene before anything is written (everything that can fail
+// on bad input): the world with the actors that move it, the camera motion, the sensor and the renderer.
+struct RenderSetup {
+  explicit RenderSetup(const SceneDescription& scene)
+      : world(BuildWorld(scene, &actors)),
+        motion(BuildCameraMotion(scene)),
+        capture(scene.sensor, scene.camera, scene.fps) {  // the output camera: capture.camera()
+    RenderOptions render_options;
+    render_options.supersample = scene.render.supersample;
+    render_options.shadows = scene.render.shadows;
+    render_options.normals = capture.NeedsNormals();  // the incidence angle of the depth models
+    renderer = MakeRenderer(scene.render.backend, world, render_options);
+  }
+
+  // Everything that moves is staged for a time, then made current; frame 0's "previous" state is the
+  // state one frame period earlier, so its moving mask is as meaningful as every other frame's. The
+  // sensor asks for (previous, current) pairs: a previous state already current is not staged again.
+  void Stage(double previous, double current) {
+    if (actors.empty()) return;
+    if (!std::isnan(previous) && !(state_time && *state_time == previous)) StageOne(previous);
+    StageOne(current);
+    state_time = current;
+  }
+
+  std::vector<std::unique_ptr<Actor>> actors;
+  const World world;
+  const std::unique_ptr<CameraMotion> motion;
+  SensorCapture capture;
+  std::unique_ptr<Renderer> renderer;
+
+ private:
+  void StageOne(double t) {
+    for (const auto& actor : actors) actor->Stage(t, renderer.get());
+    renderer->AdvanceFrame();
+  }
+
+  std::optional<double> state_time;  // the time of the renderer's current state, once staged
+};
+
+// What the frames add up to besides their images: the ground-truth trajectory, the clean depth's list,
+// and the boxes and detections per frame.
+struct FrameRecords {
+  Trajectory groundtruth;
+  std::vector<TumListEntry> depth_gt_list;
+  nlohmann::json boxes_frames = nlohmann::json::array(), detection_frames = nlohmann::json::array();
+};
+
+// A ring of frames in flight: frame k is rendered into slot k % kSlots while the PNGs of the previous
+// frames are encoded as separate tasks on the same TBB pool.
+class FrameRing {
+ public:
+  FrameRing(const std::filesystem::path& folder, float moving_threshold, int png_compression)
+      : folder_(folder), threshold_(moving_threshold), png_params_{cv::IMWRITE_PNG_COMPRESSION, png_compression} {}
+
+  // Frame k's slot, once the frame that used it before is on disk (its buffers may be reused).
+  SensorFrame& Slot(int k) {
+    encoders_[k % kSlots].wait();
+    return frames_[k % kSlots];
+  }
+
+  // Encodes frame k's images as `name` in rgb/, depth/, depth_gt/, mask/ and moving/.
+  void Encode(int k, const std::string& name) {
+    const int slot = k % kSlots;
+    tbb::task_group& encoder = encoders_[slot];
+    encoder.run([this, name, slot] {
+      WriteImage(folder_ / "moving" / name, MovingMask(frames_[slot].truth.displacement, threshold_), png_params_);
+    });
+    encoder.run([this, name, slot] { WriteImage(folder_ / "rgb" / name, frames_[slot].color, png_params_); });
+    encoder.run([this, name, slot] {
+      WriteDepthImage(folder_ / "depth" / name, frames_[slot].depth, kTumDepthScale, png_params_);
+    });
+    encoder.run([this, name, slot] {
+      WriteDepthImage(folder_ / "depth_gt" / name, frames_[slot].truth.depth, kTumDepthScale, png_params_);
+    });
+    encoder.run([this, name, slot] { WriteImage(folder_ / "mask" / name, frames_[slot].truth.instance, png_params_); });
+  }
+
+  void WaitAll() {
+    for (auto& e : encoders_) e.wait();
+  }
+
+ private:
+  static constexpr int kSlots = 3;
+  std::filesystem::path folder_;
+  float threshold_;
+  std::vector<int> png_params_;
+  SensorFrame frames_[kSlots];
+  tbb::task_group encoders_[kSlots];
+};
+
+// Captures every frame, records its ground truth, boxes and detections and has its images encoded
+// (`cancel` polled between frames). Returns the seconds spent capturing.
+double RenderFrames(const SceneDescription& scene, RenderSetup& setup, TumDatasetWriter& writer, FrameRing& ring,
+                    FrameRecords* records, const std::function<void(int)>& progress, const std::atomic<bool>* cancel,
+                    const std::filesystem::path& output) {
+  const SensorCapture::StageFn stage = [&](double previous, double current) { setup.Stage(previous, current); };
+  const SensorCapture::PoseFn pose_at = [&](double t) { return setup.motion->WorldFromCamera(t); };
+  DetectorProfile profile = DetectorProfile::FromName(scene.detector.profile);
+  profile.one_frame_latency = scene.detector.latency;
+  SimulatedDetector detector(profile, scene.detector.seed, cv::Size(scene.camera.width, scene.camera.height));
+  double render_seconds = 0;
+  try {
+    for (int k = 0; k < scene.frames; ++k) {
+      if (cancel && cancel->load()) throw InputError("interrupted: " + output.string() + " was not written");
+      SensorFrame& frame = ring.Slot(k);
+      const double t = k / scene.fps, t_previous = (k - 1) / scene.fps;
+      const double stamp = scene.output.start_time + t;
+      const Pose world_from_camera = setup.motion->WorldFromCamera(t);  // mid-exposure pose: the ground truth
+      const auto render_start = std::chrono::steady_clock::now();
+      setup.capture.Capture(*setup.renderer, static_cast<uint64_t>(k), t, t_previous, pose_at, stage, &frame);
+      render_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - render_start).count();
+      records->groundtruth.Add(stamp, world_from_camera);
+      writer.ListFrame(stamp);
+      const std::string name = TumDatasetWriter::FileName(stamp);
+      records->depth_gt_list.push_back({stamp, "depth_gt/" + name});
+      const std::vector<GroundTruthBox> truth = DynamicBoxes(setup.world, setup.actors, *setup.renderer,
+                                                             setup.capture.camera(), world_from_camera,
+                                                             frame.truth.instance);
+      records->boxes_frames.push_back(BoxesToJson(FormatStamp(stamp), truth));
+      records->detection_frames.push_back(DetectionsToJson(FormatStamp(stamp), detector.Detect(k, truth)));
+      ring.Encode(k, name);
+      if (progress) progress(k + 1);
+    }
+    ring.WaitAll();
+  } catch (...) {
+    ring.WaitAll();  // no task may outlive the buffers and folders it writes
+    throw;
+  }
+  return render_seconds;
+}
+
+// Everything but the images: instances, boxes, detections, camera.yaml, scene.yaml, the lists, the
+// ground truth and manifest.json.
+void WriteDatasetFiles(const SceneDescription& scene, const RenderDatasetOptions& options, const RenderSetup& setup,
+                       const FrameRecords& records, TumDatasetWriter& writer, const std::filesystem::path& partial) {
+  WriteTextFileAtomic(partial / "instances.json", InstancesJson(setup.world));
+  WriteTextFileAtomic(partial / "boxes.json", nlohmann::json{{"frames", records.boxes_frames}}.dump(1) + "\n");
+  WriteTextFileAtomic(partial / "detections.json",
+                      nlohmann::json{{"profile", scene.detector.profile}, {"seed", scene.detector.seed},
+                                     {"frames", records.detection_frames}}
+                              .dump(1) +
+                          "\n");
+  CameraSettings settings;
+  settings.camera = setup.capture.camera();  // with the sensor's lens distortion, if any
+  settings.fps = scene.fps;
+  WriteCameraYaml(partial / "camera.yaml", settings);
+  WriteTextFileAtomic(partial / "scene.yaml", scene.text);
+  WriteTextFileAtomic(partial / "depth_gt.txt",
+                      FormatTumList(records.depth_gt_list, "doe render " + scene.name + ": clean depth (ground truth)"));
+  writer.Finish(records.groundtruth, "doe render " + scene.name);
+  WriteTextFileAtomic(partial / "manifest.json", ManifestJson(scene, options, setup.world));
+}
+
 }  // namespace
 
 RenderDatasetReport RenderDataset(const SceneDescription& scene, const RenderDatasetOptions& options,
@@ -160,117 +313,21 @@ RenderDatasetReport RenderDataset(const SceneDescription& scene, const RenderDat
   const std::filesystem::path& partial = folder.path();
   CheckRendererBackend(scene.render.backend);
 
-  // Build everything that can fail on bad input before touching the disk.
-  std::vector<std::unique_ptr<Actor>> actors;
-  const World world = BuildWorld(scene, &actors);
-  const std::unique_ptr<CameraMotion> motion = BuildCameraMotion(scene);
-  SensorCapture capture(scene.sensor, scene.camera, scene.fps);  // the output camera: capture.camera()
-  RenderOptions render_options;
-  render_options.supersample = scene.render.supersample;
-  render_options.shadows = scene.render.shadows;
-  render_options.normals = capture.NeedsNormals();  // the incidence angle of the depth models
-  const std::unique_ptr<Renderer> renderer = MakeRenderer(scene.render.backend, world, render_options);
-
+  RenderSetup setup(scene);
   const double setup_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   TumDatasetWriter writer(partial);
   folder.Subfolder("mask");
   folder.Subfolder("depth_gt");
-  std::vector<TumListEntry> depth_gt_list;
-
-  const std::vector<int> png_params = {cv::IMWRITE_PNG_COMPRESSION, scene.output.png_compression};
   folder.Subfolder("moving");
-  // Everything that moves is staged for a time, then made current; frame 0's "previous" state is the
-  // state one frame period earlier, so its moving mask is as meaningful as every other frame's. The
-  // sensor asks for (previous, current) pairs: a previous state already current is not staged again.
-  auto stage_one = [&](double t) {
-    for (const auto& actor : actors) actor->Stage(t, renderer.get());
-    renderer->AdvanceFrame();
-  };
-  std::optional<double> state_time;
-  const SensorCapture::StageFn stage = [&](double previous, double current) {
-    if (actors.empty()) return;
-    if (!std::isnan(previous) && !(state_time && *state_time == previous)) stage_one(previous);
-    stage_one(current);
-    state_time = current;
-  };
-  const SensorCapture::PoseFn pose_at = [&](double t) { return motion->WorldFromCamera(t); };
-  DetectorProfile profile = DetectorProfile::FromName(scene.detector.profile);
-  profile.one_frame_latency = scene.detector.latency;
-  SimulatedDetector detector(profile, scene.detector.seed, cv::Size(scene.camera.width, scene.camera.height));
-  nlohmann::json boxes_frames = nlohmann::json::array(), detection_frames = nlohmann::json::array();
-  const float threshold = static_cast<float>(scene.ground_truth.moving_threshold);
-  Trajectory groundtruth;
-  // A ring of frames in flight: frame k is rendered into slot k % kSlots while the PNGs of the
-  // previous frames are encoded as separate tasks on the same TBB pool.
-  constexpr int kSlots = 3;
-  SensorFrame frames[kSlots];
-  tbb::task_group encoders[kSlots];
-  auto wait_all = [&] {
-    for (auto& e : encoders) e.wait();
-  };
-  double render_seconds = 0;
-  try {
-    for (int k = 0; k < scene.frames; ++k) {
-      if (cancel && cancel->load()) throw InputError("interrupted: " + output.string() + " was not written");
-      const int slot = k % kSlots;
-      encoders[slot].wait();  // the slot's previous frame is on disk; its buffers may be reused
-      const double t = k / scene.fps, t_previous = (k - 1) / scene.fps;
-      const double stamp = scene.output.start_time + t;
-      const Pose world_from_camera = motion->WorldFromCamera(t);  // mid-exposure pose: the ground truth
-      SensorFrame& frame = frames[slot];
-      const auto render_start = std::chrono::steady_clock::now();
-      capture.Capture(*renderer, static_cast<uint64_t>(k), t, t_previous, pose_at, stage, &frame);
-      render_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - render_start).count();
-      groundtruth.Add(stamp, world_from_camera);
-      writer.ListFrame(stamp);
-      const std::string name = TumDatasetWriter::FileName(stamp);
-      depth_gt_list.push_back({stamp, "depth_gt/" + name});
-      const std::vector<GroundTruthBox> truth = DynamicBoxes(world, actors, *renderer, capture.camera(),
-                                                             world_from_camera, frame.truth.instance);
-      boxes_frames.push_back(BoxesToJson(FormatStamp(stamp), truth));
-      detection_frames.push_back(DetectionsToJson(FormatStamp(stamp), detector.Detect(k, truth)));
-      encoders[slot].run([&, name, slot] {
-        WriteImage(partial / "moving" / name, MovingMask(frames[slot].truth.displacement, threshold), png_params);
-      });
-      encoders[slot].run([&, name, slot] { WriteImage(partial / "rgb" / name, frames[slot].color, png_params); });
-      encoders[slot].run([&, name, slot] {
-        WriteDepthImage(partial / "depth" / name, frames[slot].depth, kTumDepthScale, png_params);
-      });
-      encoders[slot].run([&, name, slot] {
-        WriteDepthImage(partial / "depth_gt" / name, frames[slot].truth.depth, kTumDepthScale, png_params);
-      });
-      encoders[slot].run(
-          [&, name, slot] { WriteImage(partial / "mask" / name, frames[slot].truth.instance, png_params); });
-      if (progress) progress(k + 1);
-    }
-    wait_all();
-  } catch (...) {
-    wait_all();  // no task may outlive the buffers and folders it writes
-    throw;
-  }
-
-  WriteTextFileAtomic(partial / "instances.json", InstancesJson(world));
-  WriteTextFileAtomic(partial / "boxes.json", nlohmann::json{{"frames", boxes_frames}}.dump(1) + "\n");
-  WriteTextFileAtomic(partial / "detections.json",
-                      nlohmann::json{{"profile", scene.detector.profile}, {"seed", scene.detector.seed},
-                                     {"frames", detection_frames}}
-                              .dump(1) +
-                          "\n");
-  CameraSettings settings;
-  settings.camera = capture.camera();  // with the sensor's lens distortion, if any
-  settings.fps = scene.fps;
-  WriteCameraYaml(partial / "camera.yaml", settings);
-  WriteTextFileAtomic(partial / "scene.yaml", scene.text);
-  WriteTextFileAtomic(partial / "depth_gt.txt",
-                      FormatTumList(depth_gt_list, "doe render " + scene.name + ": clean depth (ground truth)"));
-  writer.Finish(groundtruth, "doe render " + scene.name);
-  WriteTextFileAtomic(partial / "manifest.json", ManifestJson(scene, options, world));
-
+  FrameRing ring(partial, static_cast<float>(scene.ground_truth.moving_threshold), scene.output.png_compression);
+  FrameRecords records;
+  const double render_seconds = RenderFrames(scene, setup, writer, ring, &records, progress, cancel, output);
+  WriteDatasetFiles(scene, options, setup, records, writer, partial);
   folder.Commit();
 
   RenderDatasetReport report;
   report.frames = scene.frames;
-  report.triangles = world.triangle_count();
+  report.triangles = setup.world.triangle_count();
   report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   report.setup_seconds = setup_seconds;
   report.render_seconds = render_seconds;

@@ -338,6 +338,344 @@ cv::Point RegionPixel(const std::vector<Ring>& rings, const Region& reg, float d
           reg.y + static_cast<int>(arc / rings.back().arc * static_cast<float>(reg.h))};
 }
 
+// The body's parts, in the order their sweeps are appended to the mesh (and so to its vertices).
+enum Part : size_t { kTorso, kHead, kArmLeft, kArmRight, kLegLeft, kLegRight, kShoeLeft, kShoeRight, kParts };
+using Parts = std::array<Sweep, kParts>;
+
+// The humanoid's scale factors: lengths, girths, the build itself, and the tessellation level.
+struct Proportions {
+  float s, g, b;
+  int q;
+};
+
+// The skeleton's joints: indices into Skeleton::names (sides 0 = left, 1 = right) and their rest
+// positions in the model frame.
+struct Joints {
+  int pelvis = 0, spine = 0, chest = 0, neck = 0, head = 0;
+  std::array<int, 2> upper{}, fore{}, hand{}, thigh{}, shin{}, foot{}, toe{};
+  std::vector<V3> at;
+};
+
+Joints BuildSkeleton(const Proportions& pr, Skeleton* sk) {
+  const float s = pr.s, g = pr.g, b = pr.b;
+  Joints j;
+  auto joint = [&](const std::string& name, int parent, const V3& p) {
+    sk->names.push_back(name);
+    sk->parents.push_back(parent);
+    j.at.push_back(p);
+    return static_cast<int>(sk->names.size()) - 1;
+  };
+  j.pelvis = joint("pelvis", -1, s * V3(0, 0, 0.97f));
+  j.spine = joint("spine", j.pelvis, s * V3(-0.01f, 0, 1.05f));
+  j.chest = joint("chest", j.spine, s * V3(-0.01f, 0, 1.22f));
+  j.neck = joint("neck", j.chest, s * V3(-0.01f, 0, 1.475f));
+  j.head = joint("head", j.neck, s * V3(0, 0, 1.55f));
+  const float shoulder_y = s * (0.19f * b - 0.005f), hip_y = 0.095f * g - 0.01f * s;
+  for (int side = 0; side < 2; ++side) {
+    const float sy = side == 0 ? 1.0f : -1.0f;
+    const std::string x = side == 0 ? "_l" : "_r";
+    const V3 dir(0, sy * std::sin(kArmAngle), -std::cos(kArmAngle));
+    const V3 shoulder(-0.005f * s, sy * shoulder_y, 1.415f * s);
+    const int clav = joint("clavicle" + x, j.chest, V3(0, sy * 0.03f * s, 1.40f * s));
+    j.upper[side] = joint("upper_arm" + x, clav, shoulder);
+    j.fore[side] = joint("forearm" + x, j.upper[side], shoulder + 0.30f * s * dir);
+    j.hand[side] = joint("hand" + x, j.fore[side], shoulder + 0.56f * s * dir);
+  }
+  for (int side = 0; side < 2; ++side) {
+    const float sy = side == 0 ? 1.0f : -1.0f;
+    const std::string x = side == 0 ? "_l" : "_r";
+    j.thigh[side] = joint("thigh" + x, j.pelvis, V3(0, sy * hip_y, 0.91f * s));
+    j.shin[side] = joint("shin" + x, j.thigh[side], V3(0, sy * hip_y, 0.50f * s));
+    j.foot[side] = joint("foot" + x, j.shin[side], V3(0, sy * hip_y, 0.08f * s));
+    j.toe[side] = joint("toe" + x, j.foot[side], V3(0.13f * s, sy * hip_y, 0));
+  }
+  for (size_t i = 0; i < j.at.size(); ++i) {
+    const int p = sk->parents[i];
+    Affine local = Affine::Identity(), inverse = Affine::Identity();
+    local.translation() = p < 0 ? j.at[i] : V3(j.at[i] - j.at[static_cast<size_t>(p)]);
+    inverse.translation() = -j.at[i];
+    sk->rest_local.push_back(local);
+    sk->joint_from_model.push_back(inverse);
+  }
+  return j;
+}
+
+const V3 kBack(-1, 0, 0), kUp(0, 0, 1);
+
+// Torso with neck.
+Sweep TorsoSweep(const Joints& j, const Proportions& pr) {
+  const float s = pr.s, g = pr.g;
+  const int q = pr.q;
+  Sweep t;
+  t.origin = V3(0, 0, 0.90f * s);
+  t.axis = kUp;
+  t.e1 = kBack;
+  const std::array<std::array<float, 4>, 10> k = {{{0.90f, 0.115f, 0.175f, -0.015f},
+                                                   {0.98f, 0.11f, 0.168f, -0.01f},
+                                                   {1.06f, 0.097f, 0.148f, 0.0f},
+                                                   {1.18f, 0.105f, 0.16f, 0.01f},
+                                                   {1.31f, 0.112f, 0.175f, 0.01f},
+                                                   {1.40f, 0.1f, 0.19f, -0.005f},
+                                                   {1.45f, 0.085f, 0.15f, -0.01f},
+                                                   {1.48f, 0.058f, 0.075f, -0.005f},
+                                                   {1.50f, 0.052f, 0.055f, 0.0f},
+                                                   {1.555f, 0.05f, 0.05f, 0.0f}}};
+  for (const auto& r : k) t.keys.push_back({(r[0] - 0.90f) * s, r[1] * g, r[2] * g, V3(r[3] * s, 0, 0)});
+  t.cap0 = 0.065f * s;
+  t.cap1 = 0.03f * s;
+  t.segments = 24 * q;
+  t.rings = 25 * q;
+  t.cap_rings = 3 * q;
+  t.chain = {j.pelvis, j.spine, j.chest, j.neck, j.head};
+  for (float z : {1.05f, 1.22f, 1.48f, 1.55f}) t.bounds.push_back((z - 0.90f) * s);
+  t.widths = {0.06f * s, 0.07f * s, 0.02f * s, 0.015f * s};
+  t.material = [s](float d, float theta) {
+    const float z = d / s + 0.90f;
+    if (z < 0.995f) return kTrousers;
+    if (z < 1.03f) return kBelt;
+    return z > 1.475f - 0.03f * std::max(0.0f, -std::cos(theta)) ? kSkin : kShirt;
+  };
+  return t;
+}
+
+Sweep HeadSweep(const Joints& j, const Proportions& pr) {
+  const float s = pr.s, b = pr.b;
+  const int q = pr.q;
+  Sweep h;
+  h.origin = V3(0, 0, 1.545f * s);
+  h.axis = kUp;
+  h.e1 = kBack;
+  const std::array<std::array<float, 4>, 5> k = {{{1.545f, 0.06f, 0.05f, 0.03f},
+                                                  {1.58f, 0.085f, 0.068f, 0.015f},
+                                                  {1.63f, 0.098f, 0.077f, 0.01f},
+                                                  {1.68f, 0.1f, 0.08f, 0.0f},
+                                                  {1.72f, 0.085f, 0.07f, -0.005f}}};
+  const float hg = s * (0.85f + 0.15f * b);
+  for (const auto& r : k) h.keys.push_back({(r[0] - 1.545f) * s, r[1] * hg, r[2] * hg, V3(r[3] * s, 0, 0)});
+  h.cap0 = 0.025f * s;
+  h.cap1 = 0.03f * s;
+  h.segments = 20 * q;
+  h.rings = 12 * q;
+  h.cap_rings = 2 * q;
+  h.chain = {j.head};
+  h.material = [s](float d, float theta) {
+    const float f = (d / s + 0.025f) / 0.205f;          // 0 at the chin, 1 at the crown
+    const float front = 0.5f - 0.5f * std::cos(theta);  // 0 back, 1 face
+    return f > 0.32f + 0.5f * front * front ? kHair : kSkin;
+  };
+  return h;
+}
+
+// An arm with its hand; the shirt's sleeve reaches `sleeve` metres down it.
+Sweep ArmSweep(const Joints& j, int side, const Proportions& pr, float sleeve) {
+  const float s = pr.s, g = pr.g, b = pr.b;
+  const int q = pr.q;
+  const float sy = side == 0 ? 1.0f : -1.0f;
+  Sweep a;
+  a.origin = j.at[static_cast<size_t>(j.upper[side])];
+  a.axis = V3(0, sy * std::sin(kArmAngle), -std::cos(kArmAngle));
+  a.e1 = kBack;
+  const std::array<std::array<float, 3>, 12> k = {{{0.0f, 0.05f, 0.05f},
+                                                   {0.05f, 0.048f, 0.05f},
+                                                   {0.15f, 0.042f, 0.04f},
+                                                   {0.28f, 0.036f, 0.036f},
+                                                   {0.30f, 0.036f, 0.037f},
+                                                   {0.36f, 0.038f, 0.04f},
+                                                   {0.50f, 0.03f, 0.025f},
+                                                   {0.555f, 0.026f, 0.022f},
+                                                   {0.60f, 0.045f, 0.018f},
+                                                   {0.66f, 0.047f, 0.016f},
+                                                   {0.70f, 0.04f, 0.013f},
+                                                   {0.72f, 0.035f, 0.011f}}};
+  for (const auto& r : k) {
+    const float girth = r[0] > 0.57f ? s * (0.9f + 0.1f * b) : g;  // hands grow less with build
+    a.keys.push_back({r[0] * s, r[1] * girth, r[2] * girth, V3::Zero()});
+  }
+  a.cap0 = 0.05f * g;
+  a.cap1 = 0.03f * s;
+  a.segments = 10 * q;
+  a.rings = 26 * q;
+  a.cap_rings = 2 * q;
+  a.chain = {j.upper[side], j.fore[side], j.hand[side]};
+  a.bounds = {0.30f * s, 0.56f * s};
+  a.widths = {0.045f * s, 0.025f * s};
+  a.material = [sleeve](float d, float) { return d < sleeve ? kShirt : kSkin; };
+  return a;
+}
+
+Sweep LegSweep(const Joints& j, int side, const Proportions& pr) {
+  const float s = pr.s, g = pr.g;
+  const int q = pr.q;
+  Sweep l;
+  l.origin = j.at[static_cast<size_t>(j.thigh[side])];
+  l.axis = -kUp;
+  l.e1 = kBack;
+  const std::array<std::array<float, 4>, 10> k = {{{0.0f, 0.08f, 0.08f, 0},
+                                                   {0.10f, 0.077f, 0.08f, 0},
+                                                   {0.25f, 0.066f, 0.068f, 0},
+                                                   {0.37f, 0.055f, 0.055f, 0},
+                                                   {0.41f, 0.052f, 0.05f, -0.005f},
+                                                   {0.48f, 0.055f, 0.052f, 0.01f},
+                                                   {0.55f, 0.058f, 0.053f, 0.015f},
+                                                   {0.70f, 0.04f, 0.04f, 0.005f},
+                                                   {0.80f, 0.034f, 0.034f, 0},
+                                                   {0.83f, 0.033f, 0.033f, 0}}};
+  for (const auto& r : k) l.keys.push_back({r[0] * s, r[1] * g, r[2] * g, V3(-r[3] * s, 0, 0)});
+  l.cap0 = 0.08f * g;
+  l.cap1 = 0.035f * s;
+  l.segments = 14 * q;
+  l.rings = 22 * q;
+  l.cap_rings = 2 * q;
+  l.chain = {j.thigh[side], j.shin[side]};
+  l.bounds = {0.41f * s};
+  l.widths = {0.05f * s};
+  l.material = [s](float d, float) { return d < 0.78f * s ? kTrousers : kSock; };
+  return l;
+}
+
+Sweep ShoeSweep(const Joints& j, int side, const Proportions& pr) {
+  const float s = pr.s, b = pr.b;
+  const int q = pr.q;
+  Sweep f;
+  const V3 ankle = j.at[static_cast<size_t>(j.foot[side])];
+  f.origin = V3(ankle.x() - 0.035f * s, ankle.y(), 0);
+  f.axis = V3(1, 0, 0);
+  f.e1 = -kUp;
+  f.exponent = 3.0f;
+  const float w = s * (0.9f + 0.1f * b);
+  const std::array<std::array<float, 3>, 5> k = {{{-0.035f, 0.045f, 0.037f},
+                                                  {0.0f, 0.055f, 0.042f},
+                                                  {0.06f, 0.045f, 0.047f},
+                                                  {0.13f, 0.028f, 0.05f},
+                                                  {0.16f, 0.022f, 0.047f}}};
+  for (const auto& r : k) f.keys.push_back({(r[0] + 0.035f) * s, r[1] * s, r[2] * w, V3(0, 0, r[1] * s)});
+  f.cap0 = 0.03f * s;
+  f.cap1 = 0.035f * s;
+  f.segments = 10 * q;
+  f.rings = 12 * q;
+  f.cap_rings = 2 * q;
+  f.chain = {j.foot[side], j.toe[side]};
+  f.bounds = {0.165f * s};
+  f.widths = {0.02f * s};
+  f.material = [](float, float theta) { return std::cos(theta) > 0.75f ? kSole : kShoe; };
+  return f;
+}
+
+Parts BodyParts(const Joints& j, const Proportions& pr, const Outfit& outfit) {
+  Parts parts;
+  parts[kTorso] = TorsoSweep(j, pr);
+  parts[kHead] = HeadSweep(j, pr);
+  for (int side = 0; side < 2; ++side) {
+    parts[kArmLeft + static_cast<size_t>(side)] = ArmSweep(j, side, pr, outfit.sleeve);
+    parts[kLegLeft + static_cast<size_t>(side)] = LegSweep(j, side, pr);
+    parts[kShoeLeft + static_cast<size_t>(side)] = ShoeSweep(j, side, pr);
+  }
+  return parts;
+}
+
+// The texture atlas: each part's rings and its region.
+struct AtlasLayout {
+  std::array<std::vector<Ring>, kParts> rings;
+  std::array<Region, kParts> regions;
+  int height = 0;
+};
+
+// One region per part, sized by its largest circumference and its profile length, packed on shelves
+// (tallest first).
+AtlasLayout LayOutAtlas(const Parts& parts) {
+  AtlasLayout layout;
+  for (size_t p = 0; p < parts.size(); ++p) {
+    layout.rings[p] = MakeRings(parts[p]);
+    float circumference = 0;
+    for (const Ring& r : layout.rings[p]) {
+      const float h = std::pow((r.r1 - r.r2) / std::max(1e-6f, r.r1 + r.r2), 2.0f);
+      circumference =
+          std::max(circumference, kPi * (r.r1 + r.r2) * (1 + 3 * h / (10 + std::sqrt(4 - 3 * h))));
+    }
+    layout.regions[p].w =
+        std::min(kAtlasWidth - 2 * kPad, static_cast<int>(std::ceil(circumference * kTexelsPerMetre)));
+    layout.regions[p].h = static_cast<int>(std::ceil(layout.rings[p].back().arc * kTexelsPerMetre));
+  }
+  std::vector<size_t> order(parts.size());
+  for (size_t p = 0; p < order.size(); ++p) order[p] = p;
+  std::stable_sort(order.begin(), order.end(),
+                   [&](size_t x, size_t y) { return layout.regions[x].h > layout.regions[y].h; });
+  int cx = 0, cy = 0, shelf = 0;
+  for (size_t p : order) {
+    Region& r = layout.regions[p];
+    if (cx + r.w + 2 * kPad > kAtlasWidth) {
+      cx = 0;
+      cy += shelf;
+      shelf = 0;
+    }
+    r.x = cx + kPad;
+    r.y = cy + kPad;
+    cx += r.w + 2 * kPad;
+    shelf = std::max(shelf, r.h + 2 * kPad);
+  }
+  layout.height = (cy + shelf + 15) / 16 * 16;
+  return layout;
+}
+
+// The torso's details: a chest print (shirt styles 0 and 3) and the belt buckle.
+void DrawTorsoDetails(const AtlasLayout& layout, const Outfit& outfit, float s, Rng& rng, cv::Mat* atlas) {
+  const Region& r = layout.regions[kTorso];
+  const auto& rs = layout.rings[kTorso];
+  if (outfit.shirt_style == 0 || outfit.shirt_style == 3) {
+    const cv::Point a = RegionPixel(rs, r, (1.36f - 0.90f) * s, kPi - 0.55f);
+    const cv::Point c = RegionPixel(rs, r, (1.17f - 0.90f) * s, kPi + 0.55f);
+    const cv::Rect box(a, c);
+    if (box.width >= 16 && box.height >= 16) {
+      cv::Mat print;
+      cv::flip(PosterTexture(box.size(), rng.Next()), print, 0);  // region rows run up the body
+      print.copyTo((*atlas)(box));
+    }
+  }
+  const cv::Point a = RegionPixel(rs, r, (1.025f - 0.90f) * s, kPi - 0.12f);
+  const cv::Point c = RegionPixel(rs, r, (1.0f - 0.90f) * s, kPi + 0.12f);
+  cv::rectangle(*atlas, a, c, cv::Scalar(170, 175, 180), 2);
+}
+
+// Eyes with brows, mouth and nose.
+void DrawFace(const AtlasLayout& layout, float s, cv::Mat* atlas) {
+  const Region& r = layout.regions[kHead];
+  const auto& rs = layout.rings[kHead];
+  const cv::Scalar dark(30, 30, 40), white(235, 235, 235), lips(70, 70, 150);
+  for (float sy : {-1.0f, 1.0f}) {
+    const cv::Point eye = RegionPixel(rs, r, 0.11f * s, kPi + sy * 0.33f);
+    const int ew = std::max(3, static_cast<int>(0.016f * s * kTexelsPerMetre)), eh = std::max(2, ew / 2);
+    cv::ellipse(*atlas, eye, {ew, eh}, 0, 0, 360, white, -1, cv::LINE_AA);
+    cv::circle(*atlas, eye, eh, dark, -1, cv::LINE_AA);
+    cv::line(*atlas, eye + cv::Point(-ew, 2 * eh + 2), eye + cv::Point(ew, 2 * eh + 3), dark, 3, cv::LINE_AA);
+  }
+  const cv::Point mouth = RegionPixel(rs, r, 0.045f * s, kPi);
+  const int mw = static_cast<int>(0.022f * s * kTexelsPerMetre);
+  cv::ellipse(*atlas, mouth, {mw, mw / 3}, 0, 0, 360, lips, -1, cv::LINE_AA);
+  const cv::Point nose = RegionPixel(rs, r, 0.085f * s, kPi);
+  cv::line(*atlas, nose + cv::Point(-3, 0), nose + cv::Point(3, 0), cv::Scalar(60, 70, 110), 2, cv::LINE_AA);
+}
+
+void DrawLaces(const AtlasLayout& layout, float s, cv::Mat* atlas) {
+  for (size_t p : {kShoeLeft, kShoeRight}) {
+    const Region& r = layout.regions[p];
+    for (int k = 0; k < 5; ++k) {
+      const float d = (0.04f + 0.018f * static_cast<float>(k)) * s;
+      cv::line(*atlas, RegionPixel(layout.rings[p], r, d, kPi - 0.5f), RegionPixel(layout.rings[p], r, d, kPi + 0.5f),
+               cv::Scalar(235, 235, 235), 2, cv::LINE_AA);
+    }
+  }
+}
+
+// Padding: regions wrap around horizontally (the seam) and repeat their edge rows vertically.
+void PadRegions(const AtlasLayout& layout, cv::Mat* atlas) {
+  for (const Region& r : layout.regions) {
+    cv::Mat inner = (*atlas)(cv::Rect(r.x, r.y, r.w, r.h)).clone(), padded;
+    cv::copyMakeBorder(inner, padded, 0, 0, kPad, kPad, cv::BORDER_WRAP);
+    cv::copyMakeBorder(padded, padded, kPad, kPad, 0, 0, cv::BORDER_REPLICATE);
+    padded.copyTo((*atlas)(cv::Rect(r.x - kPad, r.y - kPad, r.w + 2 * kPad, r.h + 2 * kPad)));
+  }
+}
+
 }  // namespace
 
 void HumanoidOptions::Check() const {
@@ -350,292 +688,30 @@ void HumanoidOptions::Check() const {
 
 SkinnedMesh MakeProceduralHumanoid(const HumanoidOptions& options) {
   options.Check();
-  const float s = static_cast<float>(options.height / 1.75);  // lengths
-  const float g = s * static_cast<float>(options.build);      // girths
-  const float b = static_cast<float>(options.build);
-  const int q = options.detail;
+  Proportions pr;
+  pr.s = static_cast<float>(options.height / 1.75);  // lengths
+  pr.g = pr.s * static_cast<float>(options.build);   // girths
+  pr.b = static_cast<float>(options.build);
+  pr.q = options.detail;
   SkinnedMesh m;
-  Skeleton& sk = m.skeleton;
-  std::vector<V3> at;  // joint positions in the model frame
-  auto joint = [&](const std::string& name, int parent, const V3& p) {
-    sk.names.push_back(name);
-    sk.parents.push_back(parent);
-    at.push_back(p);
-    return static_cast<int>(sk.names.size()) - 1;
-  };
-  const int pelvis = joint("pelvis", -1, s * V3(0, 0, 0.97f));
-  const int spine = joint("spine", pelvis, s * V3(-0.01f, 0, 1.05f));
-  const int chest = joint("chest", spine, s * V3(-0.01f, 0, 1.22f));
-  const int neck = joint("neck", chest, s * V3(-0.01f, 0, 1.475f));
-  const int head = joint("head", neck, s * V3(0, 0, 1.55f));
-  const float shoulder_y = s * (0.19f * b - 0.005f), hip_y = 0.095f * g - 0.01f * s;
-  std::array<int, 2> upper{}, fore{}, hand{}, thigh{}, shin{}, foot{}, toe{};
-  for (int side = 0; side < 2; ++side) {
-    const float sy = side == 0 ? 1.0f : -1.0f;
-    const std::string x = side == 0 ? "_l" : "_r";
-    const V3 dir(0, sy * std::sin(kArmAngle), -std::cos(kArmAngle));
-    const V3 shoulder(-0.005f * s, sy * shoulder_y, 1.415f * s);
-    const int clav = joint("clavicle" + x, chest, V3(0, sy * 0.03f * s, 1.40f * s));
-    upper[side] = joint("upper_arm" + x, clav, shoulder);
-    fore[side] = joint("forearm" + x, upper[side], shoulder + 0.30f * s * dir);
-    hand[side] = joint("hand" + x, fore[side], shoulder + 0.56f * s * dir);
-  }
-  for (int side = 0; side < 2; ++side) {
-    const float sy = side == 0 ? 1.0f : -1.0f;
-    const std::string x = side == 0 ? "_l" : "_r";
-    thigh[side] = joint("thigh" + x, pelvis, V3(0, sy * hip_y, 0.91f * s));
-    shin[side] = joint("shin" + x, thigh[side], V3(0, sy * hip_y, 0.50f * s));
-    foot[side] = joint("foot" + x, shin[side], V3(0, sy * hip_y, 0.08f * s));
-    toe[side] = joint("toe" + x, foot[side], V3(0.13f * s, sy * hip_y, 0));
-  }
-  for (size_t j = 0; j < at.size(); ++j) {
-    const int p = sk.parents[j];
-    Affine local = Affine::Identity(), inverse = Affine::Identity();
-    local.translation() = p < 0 ? at[j] : V3(at[j] - at[static_cast<size_t>(p)]);
-    inverse.translation() = -at[j];
-    sk.rest_local.push_back(local);
-    sk.joint_from_model.push_back(inverse);
-  }
+  const Joints joints = BuildSkeleton(pr, &m.skeleton);
+  const Outfit outfit = MakeOutfit(options.seed, pr.s);
+  const Parts parts = BodyParts(joints, pr, outfit);
 
-  const Outfit outfit = MakeOutfit(options.seed, s);
-  std::vector<Sweep> parts;
-  const V3 back(-1, 0, 0), up(0, 0, 1);
-  {  // Torso with neck.
-    Sweep t;
-    t.origin = V3(0, 0, 0.90f * s);
-    t.axis = up;
-    t.e1 = back;
-    const std::array<std::array<float, 4>, 10> k = {{{0.90f, 0.115f, 0.175f, -0.015f},
-                                                     {0.98f, 0.11f, 0.168f, -0.01f},
-                                                     {1.06f, 0.097f, 0.148f, 0.0f},
-                                                     {1.18f, 0.105f, 0.16f, 0.01f},
-                                                     {1.31f, 0.112f, 0.175f, 0.01f},
-                                                     {1.40f, 0.1f, 0.19f, -0.005f},
-                                                     {1.45f, 0.085f, 0.15f, -0.01f},
-                                                     {1.48f, 0.058f, 0.075f, -0.005f},
-                                                     {1.50f, 0.052f, 0.055f, 0.0f},
-                                                     {1.555f, 0.05f, 0.05f, 0.0f}}};
-    for (const auto& r : k) t.keys.push_back({(r[0] - 0.90f) * s, r[1] * g, r[2] * g, V3(r[3] * s, 0, 0)});
-    t.cap0 = 0.065f * s;
-    t.cap1 = 0.03f * s;
-    t.segments = 24 * q;
-    t.rings = 25 * q;
-    t.cap_rings = 3 * q;
-    t.chain = {pelvis, spine, chest, neck, head};
-    for (float z : {1.05f, 1.22f, 1.48f, 1.55f}) t.bounds.push_back((z - 0.90f) * s);
-    t.widths = {0.06f * s, 0.07f * s, 0.02f * s, 0.015f * s};
-    t.material = [s](float d, float theta) {
-      const float z = d / s + 0.90f;
-      if (z < 0.995f) return kTrousers;
-      if (z < 1.03f) return kBelt;
-      return z > 1.475f - 0.03f * std::max(0.0f, -std::cos(theta)) ? kSkin : kShirt;
-    };
-    parts.push_back(t);
-  }
-  {  // Head.
-    Sweep h;
-    h.origin = V3(0, 0, 1.545f * s);
-    h.axis = up;
-    h.e1 = back;
-    const std::array<std::array<float, 4>, 5> k = {{{1.545f, 0.06f, 0.05f, 0.03f},
-                                                    {1.58f, 0.085f, 0.068f, 0.015f},
-                                                    {1.63f, 0.098f, 0.077f, 0.01f},
-                                                    {1.68f, 0.1f, 0.08f, 0.0f},
-                                                    {1.72f, 0.085f, 0.07f, -0.005f}}};
-    const float hg = s * (0.85f + 0.15f * b);
-    for (const auto& r : k) h.keys.push_back({(r[0] - 1.545f) * s, r[1] * hg, r[2] * hg, V3(r[3] * s, 0, 0)});
-    h.cap0 = 0.025f * s;
-    h.cap1 = 0.03f * s;
-    h.segments = 20 * q;
-    h.rings = 12 * q;
-    h.cap_rings = 2 * q;
-    h.chain = {head};
-    h.material = [s](float d, float theta) {
-      const float f = (d / s + 0.025f) / 0.205f;          // 0 at the chin, 1 at the crown
-      const float front = 0.5f - 0.5f * std::cos(theta);  // 0 back, 1 face
-      return f > 0.32f + 0.5f * front * front ? kHair : kSkin;
-    };
-    parts.push_back(h);
-  }
-  for (int side = 0; side < 2; ++side) {  // Arms with hands.
-    const float sy = side == 0 ? 1.0f : -1.0f;
-    Sweep a;
-    a.origin = at[static_cast<size_t>(upper[side])];
-    a.axis = V3(0, sy * std::sin(kArmAngle), -std::cos(kArmAngle));
-    a.e1 = back;
-    const std::array<std::array<float, 3>, 12> k = {{{0.0f, 0.05f, 0.05f},
-                                                     {0.05f, 0.048f, 0.05f},
-                                                     {0.15f, 0.042f, 0.04f},
-                                                     {0.28f, 0.036f, 0.036f},
-                                                     {0.30f, 0.036f, 0.037f},
-                                                     {0.36f, 0.038f, 0.04f},
-                                                     {0.50f, 0.03f, 0.025f},
-                                                     {0.555f, 0.026f, 0.022f},
-                                                     {0.60f, 0.045f, 0.018f},
-                                                     {0.66f, 0.047f, 0.016f},
-                                                     {0.70f, 0.04f, 0.013f},
-                                                     {0.72f, 0.035f, 0.011f}}};
-    for (const auto& r : k) {
-      const float girth = r[0] > 0.57f ? s * (0.9f + 0.1f * b) : g;  // hands grow less with build
-      a.keys.push_back({r[0] * s, r[1] * girth, r[2] * girth, V3::Zero()});
-    }
-    a.cap0 = 0.05f * g;
-    a.cap1 = 0.03f * s;
-    a.segments = 10 * q;
-    a.rings = 26 * q;
-    a.cap_rings = 2 * q;
-    a.chain = {upper[side], fore[side], hand[side]};
-    a.bounds = {0.30f * s, 0.56f * s};
-    a.widths = {0.045f * s, 0.025f * s};
-    const float sleeve = outfit.sleeve;
-    a.material = [sleeve](float d, float) { return d < sleeve ? kShirt : kSkin; };
-    parts.push_back(a);
-  }
-  for (int side = 0; side < 2; ++side) {  // Legs.
-    Sweep l;
-    l.origin = at[static_cast<size_t>(thigh[side])];
-    l.axis = -up;
-    l.e1 = back;
-    const std::array<std::array<float, 4>, 10> k = {{{0.0f, 0.08f, 0.08f, 0},
-                                                     {0.10f, 0.077f, 0.08f, 0},
-                                                     {0.25f, 0.066f, 0.068f, 0},
-                                                     {0.37f, 0.055f, 0.055f, 0},
-                                                     {0.41f, 0.052f, 0.05f, -0.005f},
-                                                     {0.48f, 0.055f, 0.052f, 0.01f},
-                                                     {0.55f, 0.058f, 0.053f, 0.015f},
-                                                     {0.70f, 0.04f, 0.04f, 0.005f},
-                                                     {0.80f, 0.034f, 0.034f, 0},
-                                                     {0.83f, 0.033f, 0.033f, 0}}};
-    for (const auto& r : k) l.keys.push_back({r[0] * s, r[1] * g, r[2] * g, V3(-r[3] * s, 0, 0)});
-    l.cap0 = 0.08f * g;
-    l.cap1 = 0.035f * s;
-    l.segments = 14 * q;
-    l.rings = 22 * q;
-    l.cap_rings = 2 * q;
-    l.chain = {thigh[side], shin[side]};
-    l.bounds = {0.41f * s};
-    l.widths = {0.05f * s};
-    l.material = [s](float d, float) { return d < 0.78f * s ? kTrousers : kSock; };
-    parts.push_back(l);
-  }
-  for (int side = 0; side < 2; ++side) {  // Shoes.
-    Sweep f;
-    const V3 ankle = at[static_cast<size_t>(foot[side])];
-    f.origin = V3(ankle.x() - 0.035f * s, ankle.y(), 0);
-    f.axis = V3(1, 0, 0);
-    f.e1 = -up;
-    f.exponent = 3.0f;
-    const float w = s * (0.9f + 0.1f * b);
-    const std::array<std::array<float, 3>, 5> k = {{{-0.035f, 0.045f, 0.037f},
-                                                    {0.0f, 0.055f, 0.042f},
-                                                    {0.06f, 0.045f, 0.047f},
-                                                    {0.13f, 0.028f, 0.05f},
-                                                    {0.16f, 0.022f, 0.047f}}};
-    for (const auto& r : k) f.keys.push_back({(r[0] + 0.035f) * s, r[1] * s, r[2] * w, V3(0, 0, r[1] * s)});
-    f.cap0 = 0.03f * s;
-    f.cap1 = 0.035f * s;
-    f.segments = 10 * q;
-    f.rings = 12 * q;
-    f.cap_rings = 2 * q;
-    f.chain = {foot[side], toe[side]};
-    f.bounds = {0.165f * s};
-    f.widths = {0.02f * s};
-    f.material = [](float, float theta) { return std::cos(theta) > 0.75f ? kSole : kShoe; };
-    parts.push_back(f);
-  }
-
-  // Atlas layout: one region per part, sized by its largest circumference and its profile length.
-  std::vector<std::vector<Ring>> rings;
-  std::vector<Region> regions(parts.size());
+  const AtlasLayout layout = LayOutAtlas(parts);
+  cv::Mat atlas(layout.height, kAtlasWidth, CV_8UC3, cv::Scalar(128, 128, 128));
   for (size_t p = 0; p < parts.size(); ++p) {
-    rings.push_back(MakeRings(parts[p]));
-    float circumference = 0;
-    for (const Ring& r : rings.back()) {
-      const float h = std::pow((r.r1 - r.r2) / std::max(1e-6f, r.r1 + r.r2), 2.0f);
-      circumference =
-          std::max(circumference, kPi * (r.r1 + r.r2) * (1 + 3 * h / (10 + std::sqrt(4 - 3 * h))));
-    }
-    regions[p].w =
-        std::min(kAtlasWidth - 2 * kPad, static_cast<int>(std::ceil(circumference * kTexelsPerMetre)));
-    regions[p].h = static_cast<int>(std::ceil(rings.back().back().arc * kTexelsPerMetre));
+    AppendSweep(parts[p], layout.rings[p], layout.regions[p], &m);
+    PaintRegion(parts[p], layout.rings[p], layout.regions[p], outfit, &atlas);
   }
-  std::vector<size_t> order(parts.size());
-  for (size_t p = 0; p < order.size(); ++p) order[p] = p;
-  std::stable_sort(order.begin(), order.end(),
-                   [&](size_t x, size_t y) { return regions[x].h > regions[y].h; });
-  int cx = 0, cy = 0, shelf = 0;
-  for (size_t p : order) {
-    Region& r = regions[p];
-    if (cx + r.w + 2 * kPad > kAtlasWidth) {
-      cx = 0;
-      cy += shelf;
-      shelf = 0;
-    }
-    r.x = cx + kPad;
-    r.y = cy + kPad;
-    cx += r.w + 2 * kPad;
-    shelf = std::max(shelf, r.h + 2 * kPad);
-  }
-  const int atlas_height = (cy + shelf + 15) / 16 * 16;
-  cv::Mat atlas(atlas_height, kAtlasWidth, CV_8UC3, cv::Scalar(128, 128, 128));
-  for (size_t p = 0; p < parts.size(); ++p) {
-    AppendSweep(parts[p], rings[p], regions[p], &m);
-    PaintRegion(parts[p], rings[p], regions[p], outfit, &atlas);
-  }
-  for (auto& uv : m.bind.uvs) uv.y() /= static_cast<float>(atlas_height);
+  for (auto& uv : m.bind.uvs) uv.y() /= static_cast<float>(layout.height);
 
   // Details drawn over the materials: chest print, belt buckle, face, laces.
   Rng rng(Hash64(options.seed ^ 0x64657461696cull));
-  {
-    const Region& r = regions[0];
-    const auto& rs = rings[0];
-    if (outfit.shirt_style == 0 || outfit.shirt_style == 3) {
-      const cv::Point a = RegionPixel(rs, r, (1.36f - 0.90f) * s, kPi - 0.55f);
-      const cv::Point c = RegionPixel(rs, r, (1.17f - 0.90f) * s, kPi + 0.55f);
-      const cv::Rect box(a, c);
-      if (box.width >= 16 && box.height >= 16) {
-        cv::Mat print;
-        cv::flip(PosterTexture(box.size(), rng.Next()), print, 0);  // region rows run up the body
-        print.copyTo(atlas(box));
-      }
-    }
-    const cv::Point a = RegionPixel(rs, r, (1.025f - 0.90f) * s, kPi - 0.12f);
-    const cv::Point c = RegionPixel(rs, r, (1.0f - 0.90f) * s, kPi + 0.12f);
-    cv::rectangle(atlas, a, c, cv::Scalar(170, 175, 180), 2);
-  }
-  {
-    const Region& r = regions[1];
-    const auto& rs = rings[1];
-    const cv::Scalar dark(30, 30, 40), white(235, 235, 235), lips(70, 70, 150);
-    for (float sy : {-1.0f, 1.0f}) {
-      const cv::Point eye = RegionPixel(rs, r, 0.11f * s, kPi + sy * 0.33f);
-      const int ew = std::max(3, static_cast<int>(0.016f * s * kTexelsPerMetre)), eh = std::max(2, ew / 2);
-      cv::ellipse(atlas, eye, {ew, eh}, 0, 0, 360, white, -1, cv::LINE_AA);
-      cv::circle(atlas, eye, eh, dark, -1, cv::LINE_AA);
-      cv::line(atlas, eye + cv::Point(-ew, 2 * eh + 2), eye + cv::Point(ew, 2 * eh + 3), dark, 3,
-               cv::LINE_AA);
-    }
-    const cv::Point mouth = RegionPixel(rs, r, 0.045f * s, kPi);
-    const int mw = static_cast<int>(0.022f * s * kTexelsPerMetre);
-    cv::ellipse(atlas, mouth, {mw, mw / 3}, 0, 0, 360, lips, -1, cv::LINE_AA);
-    const cv::Point nose = RegionPixel(rs, r, 0.085f * s, kPi);
-    cv::line(atlas, nose + cv::Point(-3, 0), nose + cv::Point(3, 0), cv::Scalar(60, 70, 110), 2, cv::LINE_AA);
-  }
-  for (size_t p = 6; p < 8; ++p) {
-    const Region& r = regions[p];
-    for (int k = 0; k < 5; ++k) {
-      const float d = (0.04f + 0.018f * static_cast<float>(k)) * s;
-      cv::line(atlas, RegionPixel(rings[p], r, d, kPi - 0.5f), RegionPixel(rings[p], r, d, kPi + 0.5f),
-               cv::Scalar(235, 235, 235), 2, cv::LINE_AA);
-    }
-  }
-  // Padding: regions wrap around horizontally (the seam) and repeat their edge rows vertically.
-  for (const Region& r : regions) {
-    cv::Mat inner = atlas(cv::Rect(r.x, r.y, r.w, r.h)).clone(), padded;
-    cv::copyMakeBorder(inner, padded, 0, 0, kPad, kPad, cv::BORDER_WRAP);
-    cv::copyMakeBorder(padded, padded, kPad, kPad, 0, 0, cv::BORDER_REPLICATE);
-    padded.copyTo(atlas(cv::Rect(r.x - kPad, r.y - kPad, r.w + 2 * kPad, r.h + 2 * kPad)));
-  }
+  DrawTorsoDetails(layout, outfit, pr.s, rng, &atlas);
+  DrawFace(layout, pr.s, &atlas);
+  DrawLaces(layout, pr.s, &atlas);
+  PadRegions(layout, &atlas);
   ComputeNormals(&m.bind);
   m.texture = Texture::FromImage(atlas);
   return m;
