@@ -402,14 +402,29 @@ Joints BuildSkeleton(const Proportions& pr, Skeleton* sk) {
 
 const V3 kBack(-1, 0, 0), kUp(0, 0, 1);
 
+// A sweep along `axis` from `origin`, e1 its first cross-section axis.
+Sweep AlongAxis(const V3& origin, const V3& axis, const V3& e1) {
+  Sweep w;
+  w.origin = origin;
+  w.axis = axis;
+  w.e1 = e1;
+  return w;
+}
+
+// A sweep's cap lengths and its tessellation: segments around the axis, rings along the body and on
+// each cap, each times the detail level q.
+void SetCapsAndRings(Sweep* w, float cap0, float cap1, int segments, int rings, int cap_rings, int q) {
+  w->cap0 = cap0;
+  w->cap1 = cap1;
+  w->segments = segments * q;
+  w->rings = rings * q;
+  w->cap_rings = cap_rings * q;
+}
+
 // Torso with neck.
 Sweep TorsoSweep(const Joints& j, const Proportions& pr) {
   const float s = pr.s, g = pr.g;
-  const int q = pr.q;
-  Sweep t;
-  t.origin = V3(0, 0, 0.90f * s);
-  t.axis = kUp;
-  t.e1 = kBack;
+  Sweep t = AlongAxis(V3(0, 0, 0.90f * s), kUp, kBack);
   const std::array<std::array<float, 4>, 10> k = {{{0.90f, 0.115f, 0.175f, -0.015f},
                                                    {0.98f, 0.11f, 0.168f, -0.01f},
                                                    {1.06f, 0.097f, 0.148f, 0.0f},
@@ -421,11 +436,7 @@ Sweep TorsoSweep(const Joints& j, const Proportions& pr) {
                                                    {1.50f, 0.052f, 0.055f, 0.0f},
                                                    {1.555f, 0.05f, 0.05f, 0.0f}}};
   for (const auto& r : k) t.keys.push_back({(r[0] - 0.90f) * s, r[1] * g, r[2] * g, V3(r[3] * s, 0, 0)});
-  t.cap0 = 0.065f * s;
-  t.cap1 = 0.03f * s;
-  t.segments = 24 * q;
-  t.rings = 25 * q;
-  t.cap_rings = 3 * q;
+  SetCapsAndRings(&t, 0.065f * s, 0.03f * s, 24, 25, 3, pr.q);
   t.chain = {j.pelvis, j.spine, j.chest, j.neck, j.head};
   for (float z : {1.05f, 1.22f, 1.48f, 1.55f}) t.bounds.push_back((z - 0.90f) * s);
   t.widths = {0.06f * s, 0.07f * s, 0.02f * s, 0.015f * s};
@@ -440,11 +451,7 @@ Sweep TorsoSweep(const Joints& j, const Proportions& pr) {
 
 Sweep HeadSweep(const Joints& j, const Proportions& pr) {
   const float s = pr.s, b = pr.b;
-  const int q = pr.q;
-  Sweep h;
-  h.origin = V3(0, 0, 1.545f * s);
-  h.axis = kUp;
-  h.e1 = kBack;
+  Sweep h = AlongAxis(V3(0, 0, 1.545f * s), kUp, kBack);
   const std::array<std::array<float, 4>, 5> k = {{{1.545f, 0.06f, 0.05f, 0.03f},
                                                   {1.58f, 0.085f, 0.068f, 0.015f},
                                                   {1.63f, 0.098f, 0.077f, 0.01f},
@@ -452,11 +459,7 @@ Sweep HeadSweep(const Joints& j, const Proportions& pr) {
                                                   {1.72f, 0.085f, 0.07f, -0.005f}}};
   const float hg = s * (0.85f + 0.15f * b);
   for (const auto& r : k) h.keys.push_back({(r[0] - 1.545f) * s, r[1] * hg, r[2] * hg, V3(r[3] * s, 0, 0)});
-  h.cap0 = 0.025f * s;
-  h.cap1 = 0.03f * s;
-  h.segments = 20 * q;
-  h.rings = 12 * q;
-  h.cap_rings = 2 * q;
+  SetCapsAndRings(&h, 0.025f * s, 0.03f * s, 20, 12, 2, pr.q);
   h.chain = {j.head};
   h.material = [s](float d, float theta) {
     const float f = (d / s + 0.025f) / 0.205f;          // 0 at the chin, 1 at the crown
@@ -469,12 +472,8 @@ Sweep HeadSweep(const Joints& j, const Proportions& pr) {
 // An arm with its hand; the shirt's sleeve reaches `sleeve` metres down it.
 Sweep ArmSweep(const Joints& j, int side, const Proportions& pr, float sleeve) {
   const float s = pr.s, g = pr.g, b = pr.b;
-  const int q = pr.q;
   const float sy = side == 0 ? 1.0f : -1.0f;
-  Sweep a;
-  a.origin = j.at[static_cast<size_t>(j.upper[side])];
-  a.axis = V3(0, sy * std::sin(kArmAngle), -std::cos(kArmAngle));
-  a.e1 = kBack;
+  Sweep a = AlongAxis(j.at[static_cast<size_t>(j.upper[side])], V3(0, sy * std::sin(kArmAngle), -std::cos(kArmAngle)), kBack);
   const std::array<std::array<float, 3>, 12> k = {{{0.0f, 0.05f, 0.05f},
                                                    {0.05f, 0.048f, 0.05f},
                                                    {0.15f, 0.042f, 0.04f},
@@ -491,11 +490,7 @@ Sweep ArmSweep(const Joints& j, int side, const Proportions& pr, float sleeve) {
     const float girth = r[0] > 0.57f ? s * (0.9f + 0.1f * b) : g;  // hands grow less with build
     a.keys.push_back({r[0] * s, r[1] * girth, r[2] * girth, V3::Zero()});
   }
-  a.cap0 = 0.05f * g;
-  a.cap1 = 0.03f * s;
-  a.segments = 10 * q;
-  a.rings = 26 * q;
-  a.cap_rings = 2 * q;
+  SetCapsAndRings(&a, 0.05f * g, 0.03f * s, 10, 26, 2, pr.q);
   a.chain = {j.upper[side], j.fore[side], j.hand[side]};
   a.bounds = {0.30f * s, 0.56f * s};
   a.widths = {0.045f * s, 0.025f * s};
@@ -505,11 +500,7 @@ Sweep ArmSweep(const Joints& j, int side, const Proportions& pr, float sleeve) {
 
 Sweep LegSweep(const Joints& j, int side, const Proportions& pr) {
   const float s = pr.s, g = pr.g;
-  const int q = pr.q;
-  Sweep l;
-  l.origin = j.at[static_cast<size_t>(j.thigh[side])];
-  l.axis = -kUp;
-  l.e1 = kBack;
+  Sweep l = AlongAxis(j.at[static_cast<size_t>(j.thigh[side])], -kUp, kBack);
   const std::array<std::array<float, 4>, 10> k = {{{0.0f, 0.08f, 0.08f, 0},
                                                    {0.10f, 0.077f, 0.08f, 0},
                                                    {0.25f, 0.066f, 0.068f, 0},
@@ -521,11 +512,7 @@ Sweep LegSweep(const Joints& j, int side, const Proportions& pr) {
                                                    {0.80f, 0.034f, 0.034f, 0},
                                                    {0.83f, 0.033f, 0.033f, 0}}};
   for (const auto& r : k) l.keys.push_back({r[0] * s, r[1] * g, r[2] * g, V3(-r[3] * s, 0, 0)});
-  l.cap0 = 0.08f * g;
-  l.cap1 = 0.035f * s;
-  l.segments = 14 * q;
-  l.rings = 22 * q;
-  l.cap_rings = 2 * q;
+  SetCapsAndRings(&l, 0.08f * g, 0.035f * s, 14, 22, 2, pr.q);
   l.chain = {j.thigh[side], j.shin[side]};
   l.bounds = {0.41f * s};
   l.widths = {0.05f * s};
@@ -535,12 +522,8 @@ Sweep LegSweep(const Joints& j, int side, const Proportions& pr) {
 
 Sweep ShoeSweep(const Joints& j, int side, const Proportions& pr) {
   const float s = pr.s, b = pr.b;
-  const int q = pr.q;
-  Sweep f;
   const V3 ankle = j.at[static_cast<size_t>(j.foot[side])];
-  f.origin = V3(ankle.x() - 0.035f * s, ankle.y(), 0);
-  f.axis = V3(1, 0, 0);
-  f.e1 = -kUp;
+  Sweep f = AlongAxis(V3(ankle.x() - 0.035f * s, ankle.y(), 0), V3(1, 0, 0), -kUp);
   f.exponent = 3.0f;
   const float w = s * (0.9f + 0.1f * b);
   const std::array<std::array<float, 3>, 5> k = {{{-0.035f, 0.045f, 0.037f},
@@ -549,11 +532,7 @@ Sweep ShoeSweep(const Joints& j, int side, const Proportions& pr) {
                                                   {0.13f, 0.028f, 0.05f},
                                                   {0.16f, 0.022f, 0.047f}}};
   for (const auto& r : k) f.keys.push_back({(r[0] + 0.035f) * s, r[1] * s, r[2] * w, V3(0, 0, r[1] * s)});
-  f.cap0 = 0.03f * s;
-  f.cap1 = 0.035f * s;
-  f.segments = 10 * q;
-  f.rings = 12 * q;
-  f.cap_rings = 2 * q;
+  SetCapsAndRings(&f, 0.03f * s, 0.035f * s, 10, 12, 2, pr.q);
   f.chain = {j.foot[side], j.toe[side]};
   f.bounds = {0.165f * s};
   f.widths = {0.02f * s};
