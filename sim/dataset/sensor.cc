@@ -210,6 +210,34 @@ bool DepthNoise::NeedsNormals() const {
   return desc_.depth_model == DepthModel::kNguyen || (desc_.dropouts && desc_.grazing_start_deg < 90.0);
 }
 
+namespace {
+
+// Holes at depth discontinuities: both pixels of a jump of more than `jump` metres to a 4-neighbour
+// (both with depth), grown to `radius`. Each pixel from its own 4 neighbours (a border pixel compares
+// with itself: no jump), branch-free.
+cv::Mat1b DepthEdgeHoles(const cv::Mat1f& depth, float jump, int radius) {
+  const int rows = depth.rows, cols = depth.cols;
+  cv::Mat1b holes(rows, cols);
+  ParallelRows(rows, [&](int y) {
+    const float* c = depth[y];
+    const float* up = y > 0 ? depth[y - 1] : c;
+    const float* down = y + 1 < rows ? depth[y + 1] : c;
+    uint8_t* h = holes[y];
+    for (int x = 0; x < cols; ++x) {
+      const float z = c[x], left = c[x > 0 ? x - 1 : x], right = c[x + 1 < cols ? x + 1 : x];
+      auto differs = [&](float n) { return (n > 0) & (std::abs(n - z) > jump); };
+      h[x] = static_cast<uint8_t>((z > 0) & (differs(left) | differs(right) | differs(up[x]) | differs(down[x])));
+    }
+  });
+  if (radius > 1) {
+    const int k = 2 * (radius - 1) + 1;
+    cv::dilate(holes, holes, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(k, k)));
+  }
+  return holes;
+}
+
+}  // namespace
+
 void DepthNoise::Apply(uint64_t frame, const cv::Mat1f& depth, const cv::Mat3f& normal, const cv::Mat& color,
                        cv::Mat1f* out) const {
   const int rows = depth.rows, cols = depth.cols;
@@ -220,30 +248,9 @@ void DepthNoise::Apply(uint64_t frame, const cv::Mat1f& depth, const cv::Mat3f& 
             "DepthNoise: the clean colour is needed for dark-surface dropouts");
   if (out->data == depth.data) out->release();
   out->create(rows, cols);
-  // Holes at depth discontinuities: both pixels of a jump to a 4-neighbour (both with depth), grown to
-  // edge_radius.
   const bool edges = desc_.dropouts && desc_.edge_jump > 0;
-  const float jump = static_cast<float>(desc_.edge_jump);
   cv::Mat1b holes;
-  if (edges) {
-    // Each pixel from its own 4 neighbours (a border pixel compares with itself: no jump), branch-free.
-    holes.create(rows, cols);
-    ParallelRows(rows, [&](int y) {
-      const float* c = depth[y];
-      const float* up = y > 0 ? depth[y - 1] : c;
-      const float* down = y + 1 < rows ? depth[y + 1] : c;
-      uint8_t* h = holes[y];
-      for (int x = 0; x < cols; ++x) {
-        const float z = c[x], left = c[x > 0 ? x - 1 : x], right = c[x + 1 < cols ? x + 1 : x];
-        auto differs = [&](float n) { return (n > 0) & (std::abs(n - z) > jump); };
-        h[x] = static_cast<uint8_t>((z > 0) & (differs(left) | differs(right) | differs(up[x]) | differs(down[x])));
-      }
-    });
-    if (desc_.edge_radius > 1) {
-      const int k = 2 * (desc_.edge_radius - 1) + 1;
-      cv::dilate(holes, holes, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(k, k)));
-    }
-  }
+  if (edges) holes = DepthEdgeHoles(depth, static_cast<float>(desc_.edge_jump), desc_.edge_radius);
   const bool kinect = desc_.depth_model == DepthModel::kKinectV1, nguyen = desc_.depth_model == DepthModel::kNguyen;
   const float jitter = static_cast<float>(desc_.lateral_jitter_px);
   const float disparity_sigma = static_cast<float>(desc_.disparity_sigma);

@@ -115,37 +115,33 @@ bool TopFour(std::vector<std::pair<float, int>>* influences, Eigen::Vector4i* jo
   return true;
 }
 
-void AppendInstance(const aiNode& node, const aiMesh& mesh, MergeState* state) {
-  Joints& joints = *state->joints;
-  Skeleton& skeleton = state->model->mesh.skeleton;
-  SkinnedModelReport& report = state->model->report;
-  const int node_joint = joints.index.at(&node);
-  const Affine& mesh_global = joints.global[static_cast<size_t>(node_joint)];
-
-  // The bind frame K of this mesh (see the header).
-  std::vector<int> bone_joints(mesh.mNumBones);
+// The bind frame K of a mesh (see the header) and, in `bone_joints`, the joint of each of its bones.
+Affine BindFrame(const aiMesh& mesh, const Affine& mesh_global, MergeState* state, std::vector<int>* bone_joints) {
+  const Joints& joints = *state->joints;
+  bone_joints->assign(mesh.mNumBones, 0);
   Affine bind_frame = mesh_global;
   bool consistent = mesh.mNumBones > 0;
   for (unsigned b = 0; b < mesh.mNumBones; ++b) {
     const aiBone& bone = *mesh.mBones[b];
     const aiNode* bone_node = state->scene->mRootNode->FindNode(bone.mName);
     DOE_CHECK(bone_node != nullptr && joints.index.count(bone_node) == 1, "bone nodes are joints");
-    bone_joints[b] = joints.index.at(bone_node);
-    const Affine k = joints.global[static_cast<size_t>(bone_joints[b])] * ToAffine(bone.mOffsetMatrix);
+    (*bone_joints)[b] = joints.index.at(bone_node);
+    const Affine k = joints.global[static_cast<size_t>((*bone_joints)[b])] * ToAffine(bone.mOffsetMatrix);
     if (b == 0) bind_frame = k;
     else if (!Near(k, bind_frame, kBindTolerance)) consistent = false;
   }
   if (mesh.mNumBones > 0 && !consistent) {
     bind_frame = mesh_global;
-    report.bind_is_rest = false;
+    state->model->report.bind_is_rest = false;
   }
-  const float det = bind_frame.linear().determinant();
-  if (!(std::abs(det) > 1e-30f)) return;  // a node that flattens its mesh
-  const Affine model_from_mesh = bind_frame;
-  const Affine mesh_from_model = bind_frame.inverse();
-  const Eigen::Matrix3f normal_matrix = model_from_mesh.linear().inverse().transpose();
-  const bool mirrored = det < 0.0f;
+  return bind_frame;
+}
 
+// Each vertex's (weight, joint) influences; sets the bones' joint_from_model (counting the bones whose
+// offset matrices disagree between meshes).
+std::vector<std::vector<std::pair<float, int>>> Influences(const aiMesh& mesh, const std::vector<int>& bone_joints,
+                                                           const Affine& mesh_from_model, MergeState* state) {
+  Skeleton& skeleton = state->model->mesh.skeleton;
   std::vector<std::vector<std::pair<float, int>>> influences(mesh.mNumVertices);
   for (unsigned b = 0; b < mesh.mNumBones; ++b) {
     const aiBone& bone = *mesh.mBones[b];
@@ -155,7 +151,7 @@ void AppendInstance(const aiNode& node, const aiMesh& mesh, MergeState* state) {
       state->is_bone[j] = true;
       skeleton.joint_from_model[j] = joint_from_model;
     } else if (!Near(skeleton.joint_from_model[j], joint_from_model, kBindTolerance)) {
-      ++report.inconsistent_bones;
+      ++state->model->report.inconsistent_bones;
     }
     for (unsigned w = 0; w < bone.mNumWeights; ++w) {
       const aiVertexWeight& vw = bone.mWeights[w];
@@ -163,6 +159,39 @@ void AppendInstance(const aiNode& node, const aiMesh& mesh, MergeState* state) {
         influences[vw.mVertexId].emplace_back(vw.mWeight, bone_joints[b]);
     }
   }
+  return influences;
+}
+
+// Unusable normals of the vertices from `base` on: the area-weighted normal of the adjacent faces.
+void RepairNormals(size_t base, const std::vector<Eigen::Vector3i>& triangles, TriangleMesh* bind) {
+  std::vector<Eigen::Vector3f> face_sums(bind->positions.size() - base, Eigen::Vector3f::Zero());
+  for (const Eigen::Vector3i& t : triangles) {
+    const Eigen::Vector3f& a = bind->positions[static_cast<size_t>(t[0])];
+    const Eigen::Vector3f n = (bind->positions[static_cast<size_t>(t[1])] - a)
+                                  .cross(bind->positions[static_cast<size_t>(t[2])] - a);
+    for (int k = 0; k < 3; ++k) face_sums[static_cast<size_t>(t[k]) - base] += n;
+  }
+  for (size_t i = base; i < bind->positions.size(); ++i) {
+    Eigen::Vector3f& n = bind->normals[i];
+    if (!(n.allFinite() && n.norm() > 1e-20f)) n = face_sums[i - base];
+    n = (n.allFinite() && n.norm() > 1e-30f) ? Eigen::Vector3f(n.normalized()) : Eigen::Vector3f::UnitZ();
+  }
+}
+
+void AppendInstance(const aiNode& node, const aiMesh& mesh, MergeState* state) {
+  SkinnedModelReport& report = state->model->report;
+  const int node_joint = state->joints->index.at(&node);
+  const Affine& mesh_global = state->joints->global[static_cast<size_t>(node_joint)];
+  std::vector<int> bone_joints;
+  const Affine bind_frame = BindFrame(mesh, mesh_global, state, &bone_joints);
+  const float det = bind_frame.linear().determinant();
+  if (!(std::abs(det) > 1e-30f)) return;  // a node that flattens its mesh
+  const Affine model_from_mesh = bind_frame;
+  const Affine mesh_from_model = bind_frame.inverse();
+  const Eigen::Matrix3f normal_matrix = model_from_mesh.linear().inverse().transpose();
+  const bool mirrored = det < 0.0f;
+
+  std::vector<std::vector<std::pair<float, int>>> influences = Influences(mesh, bone_joints, mesh_from_model, state);
 
   SkinnedMesh& out = state->model->mesh;
   const size_t base = out.bind.positions.size();
@@ -209,19 +238,7 @@ void AppendInstance(const aiNode& node, const aiMesh& mesh, MergeState* state) {
   }
   if (triangles.empty()) return;
 
-  // Unusable normals: the area-weighted normal of the adjacent faces.
-  std::vector<Eigen::Vector3f> face_sums(out.bind.positions.size() - base, Eigen::Vector3f::Zero());
-  for (const Eigen::Vector3i& t : triangles) {
-    const Eigen::Vector3f& a = out.bind.positions[static_cast<size_t>(t[0])];
-    const Eigen::Vector3f n = (out.bind.positions[static_cast<size_t>(t[1])] - a)
-                                  .cross(out.bind.positions[static_cast<size_t>(t[2])] - a);
-    for (int k = 0; k < 3; ++k) face_sums[static_cast<size_t>(t[k]) - base] += n;
-  }
-  for (size_t i = base; i < out.bind.positions.size(); ++i) {
-    Eigen::Vector3f& n = out.bind.normals[i];
-    if (!(n.allFinite() && n.norm() > 1e-20f)) n = face_sums[i - base];
-    n = (n.allFinite() && n.norm() > 1e-30f) ? Eigen::Vector3f(n.normalized()) : Eigen::Vector3f::UnitZ();
-  }
+  RepairNormals(base, triangles, &out.bind);
   out.bind.triangles.insert(out.bind.triangles.end(), triangles.begin(), triangles.end());
   ++report.meshes_merged;
   if (mesh.mMaterialIndex < state->used_materials.size()) state->used_materials[mesh.mMaterialIndex] = true;
