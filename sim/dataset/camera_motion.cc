@@ -4,10 +4,10 @@
 #include <array>
 #include <cmath>
 #include <numbers>
-#include <sstream>
 #include <utility>
 
 #include "core/error.h"
+#include "core/text.h"
 #include "core/random.h"
 
 namespace doe::sim {
@@ -16,14 +16,8 @@ namespace {
 constexpr double kPi = std::numbers::pi;
 constexpr double kDegToRad = kPi / 180.0;
 
-std::string Num(double value) {
-  std::ostringstream out;
-  out << value;
-  return out.str();
-}
-
 std::string Vec(const Eigen::Vector3d& v) {
-  return "(" + Num(v.x()) + ", " + Num(v.y()) + ", " + Num(v.z()) + ")";
+  return "(" + FormatNumber(v.x()) + ", " + FormatNumber(v.y()) + ", " + FormatNumber(v.z()) + ")";
 }
 
 [[noreturn]] void Fail(const std::string& what, const std::string& message) {
@@ -31,17 +25,17 @@ std::string Vec(const Eigen::Vector3d& v) {
 }
 
 void CheckFinite(const std::string& what, const char* field, double value) {
-  if (!std::isfinite(value)) Fail(what, std::string(field) + " must be finite, got " + Num(value));
+  if (!std::isfinite(value)) Fail(what, std::string(field) + " must be finite, got " + FormatNumber(value));
 }
 
 void CheckPositive(const std::string& what, const char* field, double value) {
   if (!(std::isfinite(value) && value > 0.0))
-    Fail(what, std::string(field) + " must be > 0, got " + Num(value));
+    Fail(what, std::string(field) + " must be > 0, got " + FormatNumber(value));
 }
 
 void CheckRange(const std::string& what, const char* field, double value, double lo, double hi) {
   if (!(value >= lo && value <= hi))  // also rejects NaN
-    Fail(what, std::string(field) + " must be in [" + Num(lo) + ", " + Num(hi) + "], got " + Num(value));
+    Fail(what, std::string(field) + " must be in [" + FormatNumber(lo) + ", " + FormatNumber(hi) + "], got " + FormatNumber(value));
 }
 
 // A rigid pose: finite, orthonormal rotation with determinant +1, bottom row (0 0 0 1).
@@ -52,7 +46,7 @@ void CheckRigid(const std::string& what, const char* field, const Pose& pose) {
   const double orthonormality = (r.transpose() * r - Eigen::Matrix3d::Identity()).norm();
   if (orthonormality > 1e-6 || r.determinant() < 0.0 || m.row(3) != Eigen::RowVector4d(0, 0, 0, 1))
     Fail(what, std::string(field) + " is not a rigid pose (rotation off orthonormal by " +
-                   Num(orthonormality) + ", determinant " + Num(r.determinant()) + ")");
+                   FormatNumber(orthonormality) + ", determinant " + FormatNumber(r.determinant()) + ")");
 }
 
 Eigen::Matrix3d Hat(const Eigen::Vector3d& v) {
@@ -327,8 +321,8 @@ void JitterOptions::Check() const {
   CheckPositive(what, "min_frequency_hz", min_frequency_hz);
   CheckFinite(what, "max_frequency_hz", max_frequency_hz);
   if (!(max_frequency_hz >= min_frequency_hz))
-    Fail(what, "max_frequency_hz must be >= min_frequency_hz (" + Num(min_frequency_hz) + "), got " +
-                   Num(max_frequency_hz));
+    Fail(what, "max_frequency_hz must be >= min_frequency_hz (" + FormatNumber(min_frequency_hz) + "), got " +
+                   FormatNumber(max_frequency_hz));
   if (sinusoids_per_axis < 1 || sinusoids_per_axis > 16)
     Fail(what, "sinusoids_per_axis must be in [1, 16], got " + std::to_string(sinusoids_per_axis));
 }
@@ -373,8 +367,8 @@ void HalfsphereMotionOptions::Check() const {
   // Every viewing direction then has a horizontal component of at least horizontal - radius_m.
   const double horizontal = (target - centre).head<2>().norm();
   if (!(horizontal > radius_m))
-    Fail(what, "target " + Vec(target) + " must be farther than radius_m (" + Num(radius_m) +
-                   ") from centre " + Vec(centre) + " horizontally, got " + Num(horizontal) +
+    Fail(what, "target " + Vec(target) + " must be farther than radius_m (" + FormatNumber(radius_m) +
+                   ") from centre " + Vec(centre) + " horizontally, got " + FormatNumber(horizontal) +
                    " (the camera would look straight up or down)");
 }
 
@@ -385,8 +379,8 @@ void WaypointMotionOptions::Check() const {
     const std::string field = "keys[" + std::to_string(i) + "]";
     CheckFinite(what, (field + ".time").c_str(), keys[i].time);
     if (i > 0 && !(keys[i].time > keys[i - 1].time))
-      Fail(what, field + ".time must be after the previous key's " + Num(keys[i - 1].time) + ", got " +
-                     Num(keys[i].time));
+      Fail(what, field + ".time must be after the previous key's " + FormatNumber(keys[i - 1].time) + ", got " +
+                     FormatNumber(keys[i].time));
     CheckRigid(what, (field + ".world_from_camera").c_str(), keys[i].world_from_camera);
   }
 }
@@ -403,8 +397,8 @@ void ReplayMotionOptions::Check() const {
     const std::string field = "trajectory pose " + std::to_string(i);
     CheckFinite(what, (field + " stamp").c_str(), trajectory.stamps[i]);
     if (i > 0 && !(trajectory.stamps[i] > trajectory.stamps[i - 1]))
-      Fail(what, field + ": stamp " + Num(trajectory.stamps[i]) + " is not after the previous stamp " +
-                     Num(trajectory.stamps[i - 1]));
+      Fail(what, field + ": stamp " + FormatNumber(trajectory.stamps[i]) + " is not after the previous stamp " +
+                     FormatNumber(trajectory.stamps[i - 1]));
     CheckRigid(what, field.c_str(), trajectory.poses[i]);
   }
 }

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "core/error.h"
+#include "core/text.h"
 #include "sim/world/procedural_textures.h"
 
 namespace doe::sim {
@@ -22,11 +23,9 @@ M3 Rz(float a) { return Eigen::AngleAxisf(a, V3::UnitZ()).toRotationMatrix(); }
 // Foot pitch, toes up for a > 0.
 M3 Pitch(float a) { return Ry(-a); }
 
-std::string Num(double v) { return std::to_string(v); }
-
 void Range(const char* field, double v, double lo, double hi) {
   if (!(v >= lo && v <= hi))
-    throw InputError(std::string(field) + " = " + Num(v) + ": must be in [" + Num(lo) + ", " + Num(hi) + "]");
+    throw InputError(std::string(field) + " = " + FormatNumber(v) + ": must be in [" + FormatNumber(lo) + ", " + FormatNumber(hi) + "]");
 }
 
 // A smooth pseudo-random signal in about [-1, 1]: a sum of four seeded sines around `rate` Hz.
@@ -233,8 +232,8 @@ class Walk : public Animation {
         const float dx = f.x - off.x(), dy = AnkleY(s) - Sway(phi) - off.y();
         const float q = reach * reach - dx * dx - dy * dy;
         if (q <= 0)
-          throw InputError("stride = " + Num(o.stride) + ": too long for legs of " + Num(leg) +
-                           " m at stance_fraction " + Num(o.stance_fraction));
+          throw InputError("stride = " + FormatNumber(o.stride) + ": too long for legs of " + FormatNumber(leg) +
+                           " m at stance_fraction " + FormatNumber(o.stance_fraction));
         limit[i] = std::min(limit[i], f.z - off.z() + std::sqrt(q) - 0.003f);
       }
       height_[i] = limit[i];
@@ -248,7 +247,7 @@ class Walk : public Animation {
     }
     for (int i = 0; i < kTable; ++i) height_[i] = std::min(height_[i], limit[i] + 0.002f);
     if (*std::min_element(height_.begin(), height_.end()) < rest_z - 0.25f * leg)
-      throw InputError("stride = " + Num(o.stride) + ": too long for legs of " + Num(leg) + " m");
+      throw InputError("stride = " + FormatNumber(o.stride) + ": too long for legs of " + FormatNumber(leg) + " m");
   }
 
   double Duration() const override { return period_; }

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "core/error.h"
+#include "core/text.h"
 #include "sim/world/procedural_textures.h"
 
 namespace doe::sim {
@@ -659,9 +660,9 @@ void PadRegions(const AtlasLayout& layout, cv::Mat* atlas) {
 
 void HumanoidOptions::Check() const {
   if (!(height >= 1.0 && height <= 2.2))
-    throw InputError("height = " + std::to_string(height) + ": must be in [1.0, 2.2] m");
+    throw InputError("height = " + FormatNumber(height) + ": must be in [1.0, 2.2] m");
   if (!(build >= 0.7 && build <= 1.5))
-    throw InputError("build = " + std::to_string(build) + ": must be in [0.7, 1.5]");
+    throw InputError("build = " + FormatNumber(build) + ": must be in [0.7, 1.5]");
   if (detail < 1 || detail > 4) throw InputError("detail = " + std::to_string(detail) + ": must be in 1..4");
 }
 

@@ -14,6 +14,7 @@
 #include <assimp/scene.h>
 
 #include "core/error.h"
+#include "core/text.h"
 #include "sim/world/mesh_loader.h"
 
 namespace doe::sim {
@@ -431,7 +432,7 @@ void SampleClip(const SkinnedModel& model, const AnimationClip& clip, double t, 
   double ct = t * time_scale;
   if (!std::isfinite(ct))
     throw InputError(model.source + ": clip '" + clip.name + "' sampled at a time that is not finite (t = " +
-                     std::to_string(t) + ", time scale " + std::to_string(time_scale) + ")");
+                     FormatNumber(t) + ", time scale " + FormatNumber(time_scale) + ")");
   const double duration = std::max(clip.duration_s, 0.0);
   if (loop) {
     ct = duration > 0 ? std::fmod(ct, duration) : 0.0;
@@ -473,8 +474,7 @@ std::unique_ptr<Animation> MakeClipAnimation(std::shared_ptr<const SkinnedModel>
                                              const std::string& clip, bool loop, double time_scale) {
   DOE_CHECK(model != nullptr, "MakeClipAnimation needs a model");
   if (!(std::isfinite(time_scale) && time_scale > 0))
-    throw InputError(model->source + ": time scale must be finite and > 0, got " +
-                     std::to_string(time_scale));
+    throw InputError(model->source + ": time scale must be finite and > 0, got " + FormatNumber(time_scale));
   if (model->clips.empty()) throw InputError(model->source + ": the model has no animation clips");
   size_t index = 0;
   if (!clip.empty()) {

@@ -4,6 +4,7 @@
 #include <set>
 
 #include "core/error.h"
+#include "core/text.h"
 
 namespace doe::sim {
 
@@ -51,7 +52,7 @@ void SkinnedMesh::Check() const {
       sum += weights[v][k];
     }
     if (std::abs(sum - 1.0f) > 1e-3f)
-      throw InputError("skinned mesh: weights of vertex " + std::to_string(v) + " sum to " + std::to_string(sum));
+      throw InputError("skinned mesh: weights of vertex " + std::to_string(v) + " sum to " + FormatNumber(sum));
   }
   if (!texture) throw InputError("skinned mesh: no texture");
 }

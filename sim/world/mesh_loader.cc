@@ -199,7 +199,7 @@ cv::Mat LoadModelTexture(const fs::path& model, const aiScene& scene, const std:
 
 const aiScene* ImportModelFile(Assimp::Importer& importer, const fs::path& path, float scale) {
   if (!(std::isfinite(scale) && scale > 0.0f))
-    Fail(path, "scale must be finite and > 0, got " + std::to_string(scale));
+    Fail(path, "scale must be finite and > 0, got " + FormatNumber(scale));
   std::error_code ec;
   if (!fs::exists(path, ec)) Fail(path, "no such file");
   if (!fs::is_regular_file(path, ec)) Fail(path, "not a regular file");

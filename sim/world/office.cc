@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <cstdio>
 #include <map>
 #include <memory>
 #include <string>
@@ -12,6 +11,7 @@
 #include <opencv2/core.hpp>
 
 #include "core/error.h"
+#include "core/text.h"
 #include "sim/world/procedural_meshes.h"
 #include "sim/world/procedural_textures.h"
 
@@ -30,12 +30,6 @@ constexpr double kSouthClearance = 0.1;  // between the walkway and the south wa
 using TexturePtr = std::shared_ptr<const Texture>;
 using Vec3 = Eigen::Vector3f;
 
-std::string Metres(double v) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%.2f", v);
-  return buffer;
-}
-
 struct Plan {
   int rows = 0, per_row = 0;
   double area_width = 0, area_depth = 0;
@@ -46,8 +40,8 @@ struct Plan {
 Plan MakePlan(const OfficeOptions& o) {
   auto range = [](const char* field, double v, double lo, double hi) {
     if (!(v >= lo && v <= hi))
-      throw InputError(std::string("office ") + field + " = " + std::to_string(v) + ": must be in [" +
-                       Metres(lo) + ", " + Metres(hi) + "]");
+      throw InputError(std::string("office ") + field + " = " + FormatNumber(v) + ": must be in [" +
+                       FormatNumber(lo) + ", " + FormatNumber(hi) + "]");
   };
   range("width", o.width, 4.0, 30.0);
   range("depth", o.depth, 4.0, 30.0);
@@ -66,9 +60,9 @@ Plan MakePlan(const OfficeOptions& o) {
   const double need_depth = plan.area_depth + 2 * kWalkway + kWallZone + kSouthClearance;
   if (o.width < need_width - 1e-9 || o.depth < need_depth - 1e-9)
     throw InputError("office desks = " + std::to_string(o.desks) + " need a room of at least " +
-                     Metres(need_width) + " x " + Metres(need_depth) + " m (width x depth) to keep " +
-                     Metres(kWalkway) + " m walkways around them; got width = " + Metres(o.width) +
-                     ", depth = " + Metres(o.depth));
+                     FormatNumber(need_width) + " x " + FormatNumber(need_depth) + " m (width x depth) to keep " +
+                     FormatNumber(kWalkway) + " m walkways around them; got width = " + FormatNumber(o.width) +
+                     ", depth = " + FormatNumber(o.depth));
   const double y1 = o.depth / 2 - kWallZone - kWalkway, y0 = y1 - plan.area_depth;
   const double x1 = plan.area_width / 2;
   OfficeLayout& l = plan.layout;

@@ -6,6 +6,7 @@
 #include <Eigen/Geometry>
 
 #include "core/error.h"
+#include "core/text.h"
 
 namespace doe::sim {
 namespace {
@@ -13,14 +14,12 @@ namespace {
 constexpr double kTwoPi = 6.283185307179586;
 constexpr long kMaxCells = 4'000'000;
 
-std::string Str(float v) { return std::to_string(v); }
-
 // Grid cells along an edge of `length` metres.
 int Cells(float length, float max_edge) {
   if (max_edge <= 0.0f) return 1;
   const double n = std::ceil(length / max_edge - 1e-4);
   if (n > kMaxCells)
-    throw InputError("max_edge = " + Str(max_edge) + " splits a " + Str(length) +
+    throw InputError("max_edge = " + FormatNumber(max_edge) + " splits a " + FormatNumber(length) +
                      " m edge into too many cells");
   return std::max(1, static_cast<int>(n));
 }
@@ -43,12 +42,12 @@ int AddVertex(TriangleMesh& mesh, const Eigen::Vector3f& p, const Eigen::Vector3
 
 void MeshMapping::Check() const {
   if (!(texture_size.x() > 0.0f && texture_size.y() > 0.0f && texture_size.allFinite()))
-    throw InputError("texture_size = (" + Str(texture_size.x()) + ", " + Str(texture_size.y()) +
+    throw InputError("texture_size = (" + FormatNumber(texture_size.x()) + ", " + FormatNumber(texture_size.y()) +
                      "): both must be > 0");
   if (!uv_offset.allFinite())
-    throw InputError("uv_offset = (" + Str(uv_offset.x()) + ", " + Str(uv_offset.y()) + "): must be finite");
+    throw InputError("uv_offset = (" + FormatNumber(uv_offset.x()) + ", " + FormatNumber(uv_offset.y()) + "): must be finite");
   if (!(max_edge >= 0.0f && std::isfinite(max_edge)))
-    throw InputError("max_edge = " + Str(max_edge) + ": must be >= 0 (0 = no tessellation)");
+    throw InputError("max_edge = " + FormatNumber(max_edge) + ": must be >= 0 (0 = no tessellation)");
 }
 
 MeshMapping TiledMapping(float size, float max_edge) {
@@ -93,7 +92,7 @@ TriangleMesh MakeBox(const Eigen::Vector3f& min, const Eigen::Vector3f& max, con
                      unsigned faces) {
   const Eigen::Vector3f size = max - min;
   if (!(size.minCoeff() > 0.0f) || !size.allFinite())
-    throw InputError("box extents (" + Str(size.x()) + ", " + Str(size.y()) + ", " + Str(size.z()) +
+    throw InputError("box extents (" + FormatNumber(size.x()) + ", " + FormatNumber(size.y()) + ", " + FormatNumber(size.z()) +
                      ") must all be > 0");
   const Eigen::Vector3f x(size.x(), 0, 0), y(0, size.y(), 0), z(0, 0, size.z());
   TriangleMesh mesh;
@@ -110,10 +109,10 @@ RoomMeshes MakeRoom(const Eigen::Vector3f& min, const Eigen::Vector3f& max, cons
                     const MeshMapping& walls, const MeshMapping& ceiling, float overlap) {
   const Eigen::Vector3f size = max - min;
   if (!(size.minCoeff() > 0.0f) || !size.allFinite())
-    throw InputError("room extents (" + Str(size.x()) + ", " + Str(size.y()) + ", " + Str(size.z()) +
+    throw InputError("room extents (" + FormatNumber(size.x()) + ", " + FormatNumber(size.y()) + ", " + FormatNumber(size.z()) +
                      ") must all be > 0");
   if (!(overlap >= 0.0f && overlap < 0.5f * size.minCoeff()))
-    throw InputError("room overlap = " + Str(overlap) + ": must be >= 0 and small against the room");
+    throw InputError("room overlap = " + FormatNumber(overlap) + ": must be >= 0 and small against the room");
   const Eigen::Vector3f x(size.x(), 0, 0), y(0, size.y(), 0), z(0, 0, size.z());
   const float e = overlap;
   const Eigen::Vector3f ex(e, 0, 0), ey(0, e, 0), ez(0, 0, e);
@@ -132,10 +131,10 @@ void CylinderShape::Check() const {
   if (!(radius_bottom >= 0.0f && radius_top >= 0.0f && std::isfinite(radius_bottom) &&
         std::isfinite(radius_top)) ||
       radius_bottom + radius_top <= 0.0f)
-    throw InputError("cylinder radii (" + Str(radius_bottom) + ", " + Str(radius_top) +
+    throw InputError("cylinder radii (" + FormatNumber(radius_bottom) + ", " + FormatNumber(radius_top) +
                      ") must be >= 0 and not both 0");
   if (!(height > 0.0f && std::isfinite(height)))
-    throw InputError("cylinder height = " + Str(height) + ": must be > 0");
+    throw InputError("cylinder height = " + FormatNumber(height) + ": must be > 0");
   if (segments < 3 || segments > 4096)
     throw InputError("cylinder segments = " + std::to_string(segments) + ": must be in 3..4096");
 }
@@ -218,7 +217,7 @@ TriangleMesh MakeCylinder(const CylinderShape& shape, const MeshMapping& mapping
 TriangleMesh MakeSphere(float radius, int segments, int rings, const MeshMapping& mapping) {
   mapping.Check();
   if (!(radius > 0.0f && std::isfinite(radius)))
-    throw InputError("sphere radius = " + Str(radius) + ": must be > 0");
+    throw InputError("sphere radius = " + FormatNumber(radius) + ": must be > 0");
   if (segments < 3 || segments > 4096 || rings < 2 || rings > 4096)
     throw InputError("sphere segments = " + std::to_string(segments) + ", rings = " + std::to_string(rings) +
                      ": need segments in 3..4096 and rings in 2..4096");

@@ -10,6 +10,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/error.h"
+#include "core/text.h"
 
 namespace doe::sim {
 namespace {
@@ -18,7 +19,7 @@ constexpr float kPi = 3.14159265358979f;
 using Rgb = Eigen::Vector3f;
 
 std::string Str(const Rgb& c) {
-  return "(" + std::to_string(c.x()) + ", " + std::to_string(c.y()) + ", " + std::to_string(c.z()) + ")";
+  return "(" + FormatNumber(c.x()) + ", " + FormatNumber(c.y()) + ", " + FormatNumber(c.z()) + ")";
 }
 
 void CheckColour(const char* field, const Rgb& c) {
@@ -232,11 +233,11 @@ void WoodOptions::Check() const {
   if (planks < 1 || planks > 256)
     throw InputError("planks = " + std::to_string(planks) + ": must be in 1..256");
   if (!(rings > 0.0f) || rings > 1000.0f)
-    throw InputError("rings = " + std::to_string(rings) + ": must be in (0, 1000]");
+    throw InputError("rings = " + FormatNumber(rings) + ": must be in (0, 1000]");
   if (!(knots >= 0.0f) || knots > 20.0f)
-    throw InputError("knots = " + std::to_string(knots) + ": must be in [0, 20]");
+    throw InputError("knots = " + FormatNumber(knots) + ": must be in [0, 20]");
   if (!(contrast >= 0.0f) || contrast > 3.0f)
-    throw InputError("contrast = " + std::to_string(contrast) + ": must be in [0, 3]");
+    throw InputError("contrast = " + FormatNumber(contrast) + ": must be in [0, 3]");
 }
 
 cv::Mat WoodTexture(cv::Size size, uint64_t seed, const WoodOptions& o) {
@@ -398,7 +399,7 @@ void CarpetOptions::Check() const {
   CheckColour("rgb", rgb);
   if (tiles < 1 || tiles > 64) throw InputError("tiles = " + std::to_string(tiles) + ": must be in 1..64");
   if (!(flecks >= 0.0f) || flecks > 20.0f)
-    throw InputError("flecks = " + std::to_string(flecks) + ": must be in [0, 20]");
+    throw InputError("flecks = " + FormatNumber(flecks) + ": must be in [0, 20]");
 }
 
 cv::Mat CarpetTexture(cv::Size size, uint64_t seed, const CarpetOptions& o) {
@@ -442,9 +443,9 @@ void PlasterOptions::Check() const {
   if (seams_y < 0 || seams_y > 64)
     throw InputError("seams_y = " + std::to_string(seams_y) + ": must be in 0..64");
   if (!(stains >= 0.0f) || stains > 20.0f)
-    throw InputError("stains = " + std::to_string(stains) + ": must be in [0, 20]");
+    throw InputError("stains = " + FormatNumber(stains) + ": must be in [0, 20]");
   if (!(speckles >= 0.0f) || speckles > 20.0f)
-    throw InputError("speckles = " + std::to_string(speckles) + ": must be in [0, 20]");
+    throw InputError("speckles = " + FormatNumber(speckles) + ": must be in [0, 20]");
 }
 
 cv::Mat PlasterTexture(cv::Size size, uint64_t seed, const PlasterOptions& o) {
@@ -515,9 +516,9 @@ cv::Mat PlasterTexture(cv::Size size, uint64_t seed, const PlasterOptions& o) {
 void MetalOptions::Check() const {
   CheckColour("rgb", rgb);
   if (!(brushed >= 0.0f) || brushed > 1.0f)
-    throw InputError("brushed = " + std::to_string(brushed) + ": must be in [0, 1]");
+    throw InputError("brushed = " + FormatNumber(brushed) + ": must be in [0, 1]");
   if (!(scratches >= 0.0f) || scratches > 20.0f)
-    throw InputError("scratches = " + std::to_string(scratches) + ": must be in [0, 20]");
+    throw InputError("scratches = " + FormatNumber(scratches) + ": must be in [0, 20]");
 }
 
 cv::Mat MetalTexture(cv::Size size, uint64_t seed, const MetalOptions& o) {

@@ -283,8 +283,8 @@ TEST(Humanoid, BadOptionsAreInputErrors) {
       MakeProceduralHumanoid(o);
     };
   };
-  ExpectInputError(make([](HumanoidOptions& o) { o.height = 0.5; }), "height", "0.5");
-  ExpectInputError(make([](HumanoidOptions& o) { o.build = 2.0; }), "build", "2.0");
+  ExpectInputError(make([](HumanoidOptions& o) { o.height = 0.5; }), "height", "height = 0.5:");
+  ExpectInputError(make([](HumanoidOptions& o) { o.build = 2.0; }), "build", "build = 2:");
   ExpectInputError(make([](HumanoidOptions& o) { o.detail = 0; }), "detail", "0");
   const Skeleton& sk = Default().skeleton;
   ExpectInputError(

@@ -88,7 +88,7 @@ TEST(SceneParser, WrongTypesAndRangesSayWhatWasExpected) {
   EXPECT_THAT(ErrorOf("fps: fast\n"), HasSubstr("scene.yaml:1:6: fps: expected a number, got 'fast'"));
   EXPECT_THAT(ErrorOf("frames: 0\n"), HasSubstr("scene.yaml:1:9: frames: expected a whole number in [1, 1000000]"));
   EXPECT_THAT(ErrorOf("frames: 1000000000\n"), HasSubstr("frames: expected a whole number in [1, 1000000]"));
-  EXPECT_THAT(ErrorOf("camera: {fx: -5}\n"), HasSubstr("camera.fx: expected a number in [1, 100000], got -5"));
+  EXPECT_THAT(ErrorOf("camera: {fx: -5}\n"), HasSubstr("camera.fx: expected a number in [1, 1e+05], got -5"));
   EXPECT_THAT(ErrorOf("camera: {width: 100000}\n"), HasSubstr("camera.width"));
   EXPECT_THAT(ErrorOf("motion: {type: spiral}\n"), HasSubstr("expected one of static, xyz, rpy"));
   EXPECT_THAT(ErrorOf("world: {objects: [{shape: box, size: [1, 2]}]}\n"), HasSubstr("expected a list of 3 numbers"));

@@ -202,7 +202,7 @@ class RenderCliBadInput : public ::testing::Test {
 TEST_F(RenderCliBadInput, MalformedSceneNamesTheLine) {
   ExpectFailure({Scene("name: x\nfsp: 30\n"), "-o", Out()}, "scene.yaml:2:1: unknown key 'fsp' (did you mean 'fps'?)");
   ExpectFailure({Scene("name: [unclosed\n"), "-o", Out()}, "YAML syntax error");
-  ExpectFailure({Scene("camera: {fx: 0}\n"), "-o", Out()}, "camera.fx: expected a number in [1, 100000], got 0");
+  ExpectFailure({Scene("camera: {fx: 0}\n"), "-o", Out()}, "camera.fx: expected a number in [1, 1e+05], got 0");
   ExpectFailure({Scene("frames: 0\n"), "-o", Out()}, "frames: expected a whole number in [1, 1000000]");
 }
 
