@@ -25,3 +25,7 @@ add_executable(doe_bench_sensor sensor_benchmark.cc)
 target_link_libraries(doe_bench_sensor PRIVATE doe::sim benchmark::benchmark)
 target_compile_definitions(doe_bench_sensor PRIVATE DOE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 doe_set_warnings(doe_bench_sensor)
+
+add_executable(doe_bench_assets assets_benchmark.cc)
+target_link_libraries(doe_bench_assets PRIVATE doe::sim benchmark::benchmark)
+doe_set_warnings(doe_bench_assets)

@@ -3,7 +3,6 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <map>
 #include <opencv2/core.hpp>
@@ -346,24 +345,6 @@ TEST(Humanoid, BadOptionsAreInputErrors) {
   Skeleton broken = sk;
   broken.names[static_cast<size_t>(broken.Find("shin_l"))] = "calf_l";
   ExpectInputError([&] { MakeWalkAnimation(broken, {}); }, "skeleton", "shin_l");
-}
-
-TEST(Humanoid, SkinTime) {
-  const SkinnedMesh& m = Default();
-  auto walk = MakeWalkAnimation(m.skeleton, {});
-  AffineVector local;
-  TriangleMesh out;
-  const int frames = 300;
-  const auto start = std::chrono::steady_clock::now();
-  for (int i = 0; i < frames; ++i) {
-    walk->LocalPose(i / 30.0, &local);
-    Skin(m, ForwardKinematics(m.skeleton, local), &out);
-  }
-  const double ms =
-      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count() / frames;
-  RecordProperty("skin_ms_per_frame", std::to_string(ms));
-  std::printf("LocalPose + ForwardKinematics + Skin: %.3f ms per frame (%zu vertices)\n", ms,
-              m.bind.vertex_count());
 }
 
 // ---- Motions ------------------------------------------------------------------------------------

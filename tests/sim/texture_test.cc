@@ -1,9 +1,7 @@
 #include "sim/world/texture.h"
 
-#include <chrono>
 #include <cmath>
 #include <cstdint>
-#include <iostream>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -155,54 +153,6 @@ TEST(Texture, RejectsUnusableImages) {
   EXPECT_THROW(Texture::FromImage(cv::Mat()), InputError);
   EXPECT_THROW(Texture::FromImage(cv::Mat(4, 4, CV_32FC3, cv::Scalar(0))), InputError);
   EXPECT_THROW(Texture::FromImage(cv::Mat(4, 4, CV_8UC2, cv::Scalar(0))), InputError);
-}
-
-// Mean time of one Sample() call over `uvs` (3 passes), and the mean red value read.
-std::pair<double, float> TimeSamples(const Texture& t, const std::vector<Eigen::Vector2f>& uvs,
-                                     const std::vector<float>& footprints) {
-  Eigen::Vector3f sum = Eigen::Vector3f::Zero();
-  const auto start = std::chrono::steady_clock::now();
-  for (int repeat = 0; repeat < 3; ++repeat)
-    for (size_t i = 0; i < uvs.size(); ++i) sum += t.Sample(uvs[i], footprints[i]);
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  return {seconds * 1e9 / (3.0 * static_cast<double>(uvs.size())), sum.x() / (3.0f * uvs.size())};
-}
-
-// Not a timing assertion: measures Sample() and reports it (stdout and the XML report).
-TEST(Texture, SampleSpeed) {
-  cv::Mat image(512, 512, CV_8UC3);
-  cv::randu(image, cv::Scalar::all(0), cv::Scalar::all(255));
-  const auto t = Texture::FromImage(image);
-  uint64_t state = 12345;
-  auto next = [&state] {
-    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
-    return static_cast<float>(state >> 40) / 16777216.0f;
-  };
-  // As a renderer reads: a 640x480 frame of a tilted plane (uv changes smoothly along scanlines,
-  // about 1.3 texels per pixel, footprint growing with the row).
-  std::vector<Eigen::Vector2f> frame_uvs;
-  std::vector<float> frame_footprints;
-  for (int y = 0; y < 480; ++y)
-    for (int x = 0; x < 640; ++x) {
-      const float depth = 1.0f + 2.0f * static_cast<float>(y) / 480.0f;
-      frame_uvs.emplace_back((x - 320) * 0.0025f * depth + 0.2f, y * 0.0025f * depth * depth - 0.7f);
-      frame_footprints.push_back(0.0025f * depth * depth);
-    }
-  // Random uvs over the whole texture: every read a cache miss (the worst case).
-  std::vector<Eigen::Vector2f> random_uvs(frame_uvs.size());
-  std::vector<float> random_footprints(frame_uvs.size());
-  for (size_t i = 0; i < random_uvs.size(); ++i) {
-    random_uvs[i] = Eigen::Vector2f(4 * next() - 2, 4 * next() - 2);
-    random_footprints[i] = next() * next() * 0.02f;  // mostly levels 0..3
-  }
-  const auto [frame_ns, frame_mean] = TimeSamples(*t, frame_uvs, frame_footprints);
-  const auto [random_ns, random_mean] = TimeSamples(*t, random_uvs, random_footprints);
-  std::cout << "Texture::Sample on 512x512: " << frame_ns << " ns per call (frame-coherent uvs), "
-            << random_ns << " ns per call (random uvs)\n";
-  RecordProperty("sample_ns_coherent", std::to_string(frame_ns));
-  RecordProperty("sample_ns_random", std::to_string(random_ns));
-  EXPECT_NEAR(frame_mean, 0.5f, 0.02f);  // uniform random texels
-  EXPECT_NEAR(random_mean, 0.5f, 0.02f);
 }
 
 }  // namespace
