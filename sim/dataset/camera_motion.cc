@@ -7,8 +7,8 @@
 #include <utility>
 
 #include "core/error.h"
-#include "core/text.h"
 #include "core/random.h"
+#include "core/text.h"
 
 namespace doe::sim {
 namespace {

@@ -10,8 +10,8 @@
 #include "core/error.h"
 #include "core/json_reader.h"
 #include "core/random.h"
-#include "sim/scene/scene.h"
 #include "core/text.h"
+#include "sim/scene/scene.h"
 
 namespace doe::sim {
 

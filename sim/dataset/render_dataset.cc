@@ -18,11 +18,11 @@
 #include "core/output_folder.h"
 #include "core/text.h"
 #include "core/tum_dataset.h"
-#include "sim/people/actors.h"
 #include "sim/dataset/detector.h"
-#include "sim/render/make_renderer.h"
 #include "sim/dataset/sensor.h"
 #include "sim/dataset/world_builder.h"
+#include "sim/people/actors.h"
+#include "sim/render/make_renderer.h"
 
 namespace doe::sim {
 
@@ -81,7 +81,7 @@ std::string ManifestJson(const SceneDescription& scene, const RenderDatasetOptio
       {"backend", scene.render.backend},
       {"supersample", scene.render.supersample},
       {"shadows", scene.render.shadows},
-      {"motion", scene.motion.type},
+      {"motion", MotionTypeName(scene.motion.type)},
       {"objects", world.objects.size()},
       {"triangles", world.triangle_count()},
       {"depth_scale", kTumDepthScale},

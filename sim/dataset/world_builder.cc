@@ -172,59 +172,60 @@ World BuildWorld(const SceneDescription& scene, std::vector<std::unique_ptr<Acto
 std::unique_ptr<CameraMotion> BuildCameraMotion(const SceneDescription& scene) {
   const MotionDesc& m = scene.motion;
   return At(m.location, [&]() -> std::unique_ptr<CameraMotion> {
-    const std::string& type = m.type;
-    if (type == "halfsphere") {
-      HalfsphereMotionOptions o;
-      o.centre = m.center;
-      o.radius_m = m.radius;
-      o.target = m.target;
-      o.azimuth_deg = m.azimuth_deg;
-      o.elevation_deg = m.elevation_deg;
-      o.azimuth_period_s = m.period;
-      o.elevation_period_s = m.period * 2.0 / 3.0;
-      return MakeHalfsphereMotion(o);
+    auto anchor = [&] { return LookAt(m.eye, m.look_at); };  // static, xyz, rpy, replay
+    switch (m.type) {
+      case MotionType::kHalfsphere: {
+        HalfsphereMotionOptions o;
+        o.centre = m.center;
+        o.radius_m = m.radius;
+        o.target = m.target;
+        o.azimuth_deg = m.azimuth_deg;
+        o.elevation_deg = m.elevation_deg;
+        o.azimuth_period_s = m.period;
+        o.elevation_period_s = m.period * 2.0 / 3.0;
+        return MakeHalfsphereMotion(o);
+      }
+      case MotionType::kWaypoints: {
+        WaypointMotionOptions o;
+        for (const auto& w : m.waypoints) o.keys.push_back({w.time, LookAt(w.eye, w.look_at)});
+        return MakeWaypointMotion(o);
+      }
+      case MotionType::kStatic: {
+        StaticMotionOptions o;
+        o.anchor = anchor();
+        o.jitter.translation_m = m.jitter_m;
+        o.jitter.rotation_deg = m.jitter_deg;
+        o.jitter.seed = m.seed;
+        return MakeStaticMotion(o);
+      }
+      case MotionType::kXyz: {
+        XyzMotionOptions o;
+        o.anchor = anchor();
+        o.amplitude_m = m.amplitude_m;
+        o.period_s = m.period;
+        o.jitter.seed = m.seed;
+        return MakeXyzMotion(o);
+      }
+      case MotionType::kRpy: {
+        RpyMotionOptions o;
+        o.anchor = anchor();
+        o.roll_deg = m.amplitude_deg.x();
+        o.pitch_deg = m.amplitude_deg.y();
+        o.yaw_deg = m.amplitude_deg.z();
+        o.period_s = m.period;
+        o.jitter.seed = m.seed;
+        return MakeRpyMotion(o);
+      }
+      case MotionType::kReplay: {
+        ReplayMotionOptions o;
+        TrajectoryFile file = ReadTumTrajectory(m.replay_file);
+        o.trajectory = std::move(file.trajectory);
+        o.anchor = anchor();
+        o.source = m.replay_file.string();
+        return MakeReplayMotion(o);
+      }
     }
-    if (type == "waypoints") {
-      WaypointMotionOptions o;
-      for (const auto& w : m.waypoints) o.keys.push_back({w.time, LookAt(w.eye, w.look_at)});
-      return MakeWaypointMotion(o);
-    }
-    const Pose anchor = LookAt(m.eye, m.look_at);
-    if (type == "static") {
-      StaticMotionOptions o;
-      o.anchor = anchor;
-      o.jitter.translation_m = m.jitter_m;
-      o.jitter.rotation_deg = m.jitter_deg;
-      o.jitter.seed = m.seed;
-      return MakeStaticMotion(o);
-    }
-    if (type == "xyz") {
-      XyzMotionOptions o;
-      o.anchor = anchor;
-      o.amplitude_m = m.amplitude_m;
-      o.period_s = m.period;
-      o.jitter.seed = m.seed;
-      return MakeXyzMotion(o);
-    }
-    if (type == "rpy") {
-      RpyMotionOptions o;
-      o.anchor = anchor;
-      o.roll_deg = m.amplitude_deg.x();
-      o.pitch_deg = m.amplitude_deg.y();
-      o.yaw_deg = m.amplitude_deg.z();
-      o.period_s = m.period;
-      o.jitter.seed = m.seed;
-      return MakeRpyMotion(o);
-    }
-    if (type == "replay") {
-      ReplayMotionOptions o;
-      TrajectoryFile file = ReadTumTrajectory(m.replay_file);
-      o.trajectory = std::move(file.trajectory);
-      o.anchor = anchor;
-      o.source = m.replay_file.string();
-      return MakeReplayMotion(o);
-    }
-    throw InputError("unknown motion type '" + type + "'");
+    throw InputError("unknown motion type " + std::to_string(static_cast<int>(m.type)));
   });
 }
 

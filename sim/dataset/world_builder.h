@@ -4,8 +4,8 @@
 
 #include <memory>
 
-#include "sim/people/actors.h"
 #include "sim/dataset/camera_motion.h"
+#include "sim/people/actors.h"
 #include "sim/scene/scene.h"
 #include "sim/world/world.h"
 

@@ -23,6 +23,11 @@ enum class DepthModel { kNone, kKinectV1, kNguyen };
 inline const std::vector<std::string> kDepthModels = {"none", "kinect_v1", "nguyen"};
 inline const std::string& DepthModelName(DepthModel m) { return kDepthModels[static_cast<size_t>(m)]; }
 
+// How the camera moves (MotionDesc::type).
+enum class MotionType { kStatic, kXyz, kRpy, kHalfsphere, kWaypoints, kReplay };
+inline const std::vector<std::string> kMotionTypes = {"static", "xyz", "rpy", "halfsphere", "waypoints", "replay"};
+inline const std::string& MotionTypeName(MotionType t) { return kMotionTypes[static_cast<size_t>(t)]; }
+
 // What a person does (PersonDesc::action).
 enum class PersonAction { kWalk, kStand, kSit };
 inline const std::vector<std::string> kPersonActions = {"walk", "stand", "sit"};
@@ -80,7 +85,7 @@ struct LightDesc {
 };
 
 struct MotionDesc {
-  std::string type = "static";               // static, xyz, rpy, halfsphere, waypoints, replay
+  MotionType type = MotionType::kStatic;
   Eigen::Vector3d eye{0.0, -1.8, 1.3};       // anchor position (static, xyz, rpy, replay)
   Eigen::Vector3d look_at{0.0, 1.0, 0.9};    // anchor viewing target
   double jitter_m = 0.005, jitter_deg = 0.3; // static: hand-held jitter amplitude

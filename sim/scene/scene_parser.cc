@@ -258,29 +258,30 @@ void ParseMotion(YamlMap m, const std::filesystem::path& base, SceneDescription*
   MotionDesc& motion = scene->motion;
   motion.location.where = m.Where();
   motion.seed = scene->seed;
-  motion.type = m.Choice("type", "static", {"static", "xyz", "rpy", "halfsphere", "waypoints", "replay"});
-  const std::string& type = motion.type;
-  if (type == "static" || type == "xyz" || type == "rpy" || type == "replay") {
+  motion.type = ChoiceOf(m, "type", MotionType::kStatic, kMotionTypes);
+  using enum MotionType;
+  const MotionType type = motion.type;
+  if (type == kStatic || type == kXyz || type == kRpy || type == kReplay) {
     motion.eye = m.Vector3("eye", motion.eye);
     motion.look_at = m.Vector3("look_at", motion.look_at);
     if ((motion.eye - motion.look_at).norm() < 1e-6)
       throw InputError(m.Where() + ": motion: eye and look_at must differ");
   }
-  if (type == "static") {
+  if (type == kStatic) {
     motion.jitter_m = m.Double("jitter", motion.jitter_m, 0.0, 1.0);
     motion.jitter_deg = m.Double("jitter_deg", motion.jitter_deg, 0.0, 45.0);
   }
-  if (type == "xyz") motion.amplitude_m = m.Vector3("amplitude", motion.amplitude_m);
-  if (type == "rpy") motion.amplitude_deg = m.Vector3("amplitude_deg", motion.amplitude_deg);
-  if (type == "xyz" || type == "rpy" || type == "halfsphere") motion.period = m.Double("period", motion.period, 0.1, 1e4);
-  if (type == "halfsphere") {
+  if (type == kXyz) motion.amplitude_m = m.Vector3("amplitude", motion.amplitude_m);
+  if (type == kRpy) motion.amplitude_deg = m.Vector3("amplitude_deg", motion.amplitude_deg);
+  if (type == kXyz || type == kRpy || type == kHalfsphere) motion.period = m.Double("period", motion.period, 0.1, 1e4);
+  if (type == kHalfsphere) {
     motion.center = m.Vector3("center", motion.center);
     motion.radius = m.Double("radius", motion.radius, 0.01, 100.0);
     motion.target = m.Vector3("target", motion.target);
     motion.azimuth_deg = m.Double("azimuth_deg", motion.azimuth_deg, 0.0, 90.0);
     motion.elevation_deg = m.Double("elevation_deg", motion.elevation_deg, 0.0, 90.0);
   }
-  if (type == "waypoints") {
+  if (type == kWaypoints) {
     YAML::Node list = m.Node("waypoints");
     if (!list || !list.IsSequence() || list.size() < 2)
       throw InputError(m.Where() + ": motion.waypoints: expected a list of at least 2 waypoints");
@@ -296,7 +297,7 @@ void ParseMotion(YamlMap m, const std::filesystem::path& base, SceneDescription*
       motion.waypoints.push_back(p);
     }
   }
-  if (type == "replay") motion.replay_file = Resolve(base, m.RequireString("file"));
+  if (type == kReplay) motion.replay_file = Resolve(base, m.RequireString("file"));
   motion.seed = static_cast<uint64_t>(m.Int("seed", static_cast<int64_t>(motion.seed), 0, INT64_MAX));
   m.Finish();
 }

@@ -14,11 +14,11 @@
 #include <tbb/global_control.h>
 
 #include "sim/dataset/camera_motion.h"
+#include "sim/dataset/render_dataset.h"
+#include "sim/dataset/world_builder.h"
 #include "sim/render/embree_renderer.h"
 #include "sim/render/make_renderer.h"
-#include "sim/dataset/render_dataset.h"
 #include "sim/scene/scene.h"
-#include "sim/dataset/world_builder.h"
 
 namespace doe::sim {
 namespace {

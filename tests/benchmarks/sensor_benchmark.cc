@@ -11,12 +11,12 @@
 #include <benchmark/benchmark.h>
 #include <tbb/global_control.h>
 
-#include "sim/people/actors.h"
 #include "sim/dataset/camera_motion.h"
-#include "sim/render/embree_renderer.h"
-#include "sim/scene/scene.h"
 #include "sim/dataset/sensor.h"
 #include "sim/dataset/world_builder.h"
+#include "sim/people/actors.h"
+#include "sim/render/embree_renderer.h"
+#include "sim/scene/scene.h"
 
 namespace doe::sim {
 namespace {

@@ -14,10 +14,10 @@
 #include "core/camera.h"
 #include "core/error.h"
 #include "sim/dataset/camera_motion.h"
+#include "sim/dataset/world_builder.h"
 #include "sim/render/embree_renderer.h"
 #include "sim/render/make_renderer.h"
 #include "sim/scene/scene.h"
-#include "sim/dataset/world_builder.h"
 #include "tests/sim/test_worlds.h"
 
 namespace doe::sim {

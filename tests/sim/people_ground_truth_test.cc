@@ -6,9 +6,9 @@
 
 #include <gtest/gtest.h>
 
+#include "sim/dataset/world_builder.h"
 #include "sim/render/embree_renderer.h"
 #include "sim/scene/scene.h"
-#include "sim/dataset/world_builder.h"
 
 namespace doe::sim {
 namespace {

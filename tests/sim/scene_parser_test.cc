@@ -27,7 +27,7 @@ TEST(SceneParser, DefaultsAreTumFr3At30Hz) {
   EXPECT_EQ(s.camera.width, 640);
   EXPECT_DOUBLE_EQ(s.fps, 30.0);
   EXPECT_TRUE(s.office.enabled);
-  EXPECT_EQ(s.motion.type, "static");
+  EXPECT_EQ(s.motion.type, MotionType::kStatic);
   EXPECT_EQ(s.lights.size(), 2u);
 }
 
@@ -70,7 +70,7 @@ output: {start_time: 1000, png_compression: 3}
   ASSERT_EQ(s.lights.size(), 1u);
   EXPECT_EQ(s.lights[0].type, LightDesc::Type::kPoint);
   EXPECT_FLOAT_EQ(s.ambient.x(), 0.2f);
-  EXPECT_EQ(s.motion.type, "xyz");
+  EXPECT_EQ(MotionTypeName(s.motion.type), "xyz");
   EXPECT_DOUBLE_EQ(s.motion.amplitude_m.x(), 0.3);
   EXPECT_EQ(s.render.supersample, 2);
   EXPECT_DOUBLE_EQ(s.output.start_time, 1000.0);

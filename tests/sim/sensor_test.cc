@@ -24,8 +24,8 @@
 #include "core/error.h"
 #include "core/text.h"
 #include "sim/dataset/camera_motion.h"
-#include "sim/render/embree_renderer.h"
 #include "sim/dataset/render_dataset.h"
+#include "sim/render/embree_renderer.h"
 #include "sim/scene/scene.h"
 #include "tests/sim/test_worlds.h"
 
