@@ -1,9 +1,8 @@
-#include "sim/humanoid.h"
+#include "sim/people/humanoid.h"
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <map>
 #include <opencv2/core.hpp>
@@ -14,8 +13,8 @@
 #include <vector>
 
 #include "core/error.h"
-#include "sim/human_motion.h"
-#include "sim/procedural_meshes.h"
+#include "sim/people/human_motion.h"
+#include "sim/world/procedural_meshes.h"
 
 namespace doe::sim {
 namespace {
@@ -283,8 +282,8 @@ TEST(Humanoid, BadOptionsAreInputErrors) {
       MakeProceduralHumanoid(o);
     };
   };
-  ExpectInputError(make([](HumanoidOptions& o) { o.height = 0.5; }), "height", "0.5");
-  ExpectInputError(make([](HumanoidOptions& o) { o.build = 2.0; }), "build", "2.0");
+  ExpectInputError(make([](HumanoidOptions& o) { o.height = 0.5; }), "height", "height = 0.5:");
+  ExpectInputError(make([](HumanoidOptions& o) { o.build = 2.0; }), "build", "build = 2:");
   ExpectInputError(make([](HumanoidOptions& o) { o.detail = 0; }), "detail", "0");
   const Skeleton& sk = Default().skeleton;
   ExpectInputError(
@@ -346,24 +345,6 @@ TEST(Humanoid, BadOptionsAreInputErrors) {
   Skeleton broken = sk;
   broken.names[static_cast<size_t>(broken.Find("shin_l"))] = "calf_l";
   ExpectInputError([&] { MakeWalkAnimation(broken, {}); }, "skeleton", "shin_l");
-}
-
-TEST(Humanoid, SkinTime) {
-  const SkinnedMesh& m = Default();
-  auto walk = MakeWalkAnimation(m.skeleton, {});
-  AffineVector local;
-  TriangleMesh out;
-  const int frames = 300;
-  const auto start = std::chrono::steady_clock::now();
-  for (int i = 0; i < frames; ++i) {
-    walk->LocalPose(i / 30.0, &local);
-    Skin(m, ForwardKinematics(m.skeleton, local), &out);
-  }
-  const double ms =
-      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count() / frames;
-  RecordProperty("skin_ms_per_frame", std::to_string(ms));
-  std::printf("LocalPose + ForwardKinematics + Skin: %.3f ms per frame (%zu vertices)\n", ms,
-              m.bind.vertex_count());
 }
 
 // ---- Motions ------------------------------------------------------------------------------------

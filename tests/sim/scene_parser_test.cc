@@ -2,8 +2,7 @@
 #include <gtest/gtest.h>
 
 #include "core/error.h"
-#include "sim/scene.h"
-#include "sim/world_builder.h"
+#include "sim/scene/scene.h"
 
 namespace doe::sim {
 namespace {
@@ -28,7 +27,7 @@ TEST(SceneParser, DefaultsAreTumFr3At30Hz) {
   EXPECT_EQ(s.camera.width, 640);
   EXPECT_DOUBLE_EQ(s.fps, 30.0);
   EXPECT_TRUE(s.office.enabled);
-  EXPECT_EQ(s.motion.type, "static");
+  EXPECT_EQ(s.motion.type, MotionType::kStatic);
   EXPECT_EQ(s.lights.size(), 2u);
 }
 
@@ -71,7 +70,7 @@ output: {start_time: 1000, png_compression: 3}
   ASSERT_EQ(s.lights.size(), 1u);
   EXPECT_EQ(s.lights[0].type, LightDesc::Type::kPoint);
   EXPECT_FLOAT_EQ(s.ambient.x(), 0.2f);
-  EXPECT_EQ(s.motion.type, "xyz");
+  EXPECT_EQ(MotionTypeName(s.motion.type), "xyz");
   EXPECT_DOUBLE_EQ(s.motion.amplitude_m.x(), 0.3);
   EXPECT_EQ(s.render.supersample, 2);
   EXPECT_DOUBLE_EQ(s.output.start_time, 1000.0);
@@ -89,7 +88,7 @@ TEST(SceneParser, WrongTypesAndRangesSayWhatWasExpected) {
   EXPECT_THAT(ErrorOf("fps: fast\n"), HasSubstr("scene.yaml:1:6: fps: expected a number, got 'fast'"));
   EXPECT_THAT(ErrorOf("frames: 0\n"), HasSubstr("scene.yaml:1:9: frames: expected a whole number in [1, 1000000]"));
   EXPECT_THAT(ErrorOf("frames: 1000000000\n"), HasSubstr("frames: expected a whole number in [1, 1000000]"));
-  EXPECT_THAT(ErrorOf("camera: {fx: -5}\n"), HasSubstr("camera.fx: expected a number in [1, 100000], got -5"));
+  EXPECT_THAT(ErrorOf("camera: {fx: -5}\n"), HasSubstr("camera.fx: expected a number in [1, 1e+05], got -5"));
   EXPECT_THAT(ErrorOf("camera: {width: 100000}\n"), HasSubstr("camera.width"));
   EXPECT_THAT(ErrorOf("motion: {type: spiral}\n"), HasSubstr("expected one of static, xyz, rpy"));
   EXPECT_THAT(ErrorOf("world: {objects: [{shape: box, size: [1, 2]}]}\n"), HasSubstr("expected a list of 3 numbers"));
@@ -160,10 +159,13 @@ detector: {profile: perfect, seed: 4}
   EXPECT_EQ(s.people[0].path.points.size(), 3u);
   EXPECT_DOUBLE_EQ(s.people[0].path.speed, 1.1);
   EXPECT_DOUBLE_EQ(s.people[0].stride, 1.3);
-  EXPECT_EQ(s.people[1].action, "sit");
+  EXPECT_EQ(s.people[1].action, PersonAction::kSit);
+  EXPECT_EQ(PersonActionName(s.people[1].action), "sit");
+  EXPECT_TRUE(s.people[0].procedural());
   EXPECT_DOUBLE_EQ(s.people[1].position.y(), 1.2);
   EXPECT_DOUBLE_EQ(s.people[1].gesture, 0.5);
-  EXPECT_EQ(s.people[2].model, "/base/CesiumMan.glb");
+  EXPECT_EQ(s.people[2].model_file, "/base/CesiumMan.glb");
+  EXPECT_FALSE(s.people[2].procedural());
   EXPECT_FALSE(s.people[2].path.loop);
   ASSERT_EQ(s.movers.size(), 1u);
   EXPECT_EQ(s.movers[0].object.name, "mover_1");

@@ -2,7 +2,7 @@
 // and 3 m, Kinect v1 quantisation levels, dropouts against incidence, colour noise variance, motion
 // blur and rolling shutter against plain renders, lens distortion against OpenCV, seeding, the scene
 // file's sensor section and a small dataset written with a profile.
-#include "sim/sensor.h"
+#include "sim/dataset/sensor.h"
 
 #include <cmath>
 #include <filesystem>
@@ -23,37 +23,23 @@
 #include "core/camera_yaml.h"
 #include "core/error.h"
 #include "core/text.h"
-#include "sim/camera_motion.h"
-#include "sim/embree_renderer.h"
-#include "sim/render_dataset.h"
-#include "sim/scene.h"
+#include "sim/dataset/camera_motion.h"
+#include "sim/dataset/render_dataset.h"
+#include "sim/render/embree_renderer.h"
+#include "sim/scene/scene.h"
+#include "tests/sim/test_worlds.h"
 
 namespace doe::sim {
 namespace {
 
 using ::testing::HasSubstr;
 
-// Two triangles spanning origin, origin + a, origin + a + b, origin + b.
+// Quads tile their texture 4 times along each side, so blur and shifts show.
 Surface Quad(const Eigen::Vector3f& origin, const Eigen::Vector3f& a, const Eigen::Vector3f& b,
              std::shared_ptr<const Texture> texture = Texture::Constant({0.5f, 0.5f, 0.5f})) {
-  Surface s;
-  s.mesh.positions = {origin, origin + a, origin + a + b, origin + b};
-  const Eigen::Vector3f n = a.cross(b).normalized();
-  s.mesh.normals = {n, n, n, n};
-  s.mesh.uvs = {{0, 0}, {4, 0}, {4, 4}, {0, 4}};
-  s.mesh.triangles = {{0, 1, 2}, {0, 2, 3}};
-  s.texture = std::move(texture);
-  return s;
+  return test_worlds::Quad(origin, a, b, std::move(texture), 4.0f);
 }
-
-Object Single(const std::string& name, uint16_t id, std::vector<Surface> surfaces) {
-  Object o;
-  o.name = name;
-  o.class_name = name;
-  o.instance_id = id;
-  o.surfaces = std::move(surfaces);
-  return o;
-}
+using test_worlds::Single;
 
 // A textured random pattern (seeded), so blur and shifts show.
 std::shared_ptr<const Texture> Pattern() {
@@ -624,7 +610,7 @@ TEST(SensorScene, ProfilesAndOverridesFromTheSceneFile) {
   EXPECT_TRUE(ParseSceneText("name: x\n", "scene.yaml", "/base").sensor.IsClean());
   const SceneDescription shorthand = ParseSceneText("seed: 5\nsensor: kinect_v1\n", "scene.yaml", "/base");
   EXPECT_EQ(shorthand.sensor.profile, "kinect_v1");
-  EXPECT_EQ(shorthand.sensor.depth_model, "kinect_v1");
+  EXPECT_EQ(shorthand.sensor.depth_model, DepthModel::kKinectV1);
   EXPECT_EQ(shorthand.sensor.seed, 5u);
   EXPECT_TRUE(shorthand.sensor.dropouts);
   const SceneDescription s = ParseSceneText(R"(
@@ -641,7 +627,7 @@ sensor:
                                             "scene.yaml", "/base");
   const SensorDesc& d = s.sensor;
   EXPECT_EQ(d.seed, 11u);
-  EXPECT_EQ(d.depth_model, "nguyen");
+  EXPECT_EQ(DepthModelName(d.depth_model), "nguyen");
   EXPECT_DOUBLE_EQ(d.min_range, 0.4);
   EXPECT_DOUBLE_EQ(d.max_range, 6.0);
   EXPECT_DOUBLE_EQ(d.grazing_deg, 85.0);
