@@ -21,9 +21,12 @@ std::string StatusKey(TrackStatus status) { return std::string("frames_") + Trac
 namespace {
 constexpr EnumNames<TrackerKind, 3> kTrackers{
     "tracker", {{{TrackerKind::kNone, "none"}, {TrackerKind::kDoe, "doe"}, {TrackerKind::kOpencvRgbd, "opencv-rgbd"}}}};
+// The trackers a user (--tracker) or a metrics.json names; "none" is doe filter's, never given.
+constexpr EnumNames<TrackerKind, 2> kTrackerChoices{
+    "tracker", {{{TrackerKind::kDoe, "doe"}, {TrackerKind::kOpencvRgbd, "opencv-rgbd"}}}};
 }  // namespace
 
-TrackerKind TrackerKindFromName(const std::string& name) { return kTrackers.FromName(name); }
+TrackerKind TrackerKindFromName(const std::string& name) { return kTrackerChoices.FromName(name); }
 const char* TrackerKindName(TrackerKind kind) { return kTrackers.Name(kind); }
 
 namespace {

@@ -21,7 +21,7 @@ namespace doe::slam {
 
 // kNone: the filter alone (`doe filter`); kDoe: slam/tracker.h; kOpencvRgbd: OpenCV's dense odometry.
 enum class TrackerKind { kNone, kDoe, kOpencvRgbd };
-// "none", "doe" or "opencv-rgbd"; InputError listing them otherwise.
+// "doe" or "opencv-rgbd" (kNone is not a name a user gives); InputError listing them otherwise.
 TrackerKind TrackerKindFromName(const std::string& name);
 const char* TrackerKindName(TrackerKind kind);
 

@@ -195,8 +195,9 @@ TEST(FramesCsv, OneLayoutWithAndWithoutTracking) {
 }
 
 TEST(TrackerKind, Names) {
-  for (TrackerKind k : {TrackerKind::kNone, TrackerKind::kDoe, TrackerKind::kOpencvRgbd})
-    EXPECT_EQ(TrackerKindFromName(TrackerKindName(k)), k);
+  for (TrackerKind k : {TrackerKind::kDoe, TrackerKind::kOpencvRgbd}) EXPECT_EQ(TrackerKindFromName(TrackerKindName(k)), k);
+  EXPECT_STREQ(TrackerKindName(TrackerKind::kNone), "none");
+  EXPECT_THROW(TrackerKindFromName("none"), InputError);  // doe filter's, not a tracker a user picks
   EXPECT_THROW(TrackerKindFromName("orb-slam"), InputError);
 }
 

@@ -87,8 +87,6 @@ int RunRun(const RunFlags& flags) {
   slam::SequenceOptions options;
   options.filter.fixed_theta = flags.theta;
   options.kind = slam::TrackerKindFromName(flags.tracker);
-  if (options.kind == slam::TrackerKind::kNone)
-    throw InputError("--tracker none: doe run compares trajectories; doe filter runs the filter alone");
   options.overlay_every = flags.overlays;
   options.threads = std::min<int>(threads, static_cast<int>(variants.size()));
   if (is_dataset && flags.frames) options.pipeline.max_frames = *flags.frames;

@@ -31,8 +31,6 @@ int RunTrack(const TrackFlags& flags) {
   options.filter.variant = filter::VariantFromName(flags.variant);
   options.filter.fixed_theta = flags.theta;
   options.kind = slam::TrackerKindFromName(flags.tracker);
-  if (options.kind == slam::TrackerKind::kNone)
-    throw InputError("--tracker none: doe filter runs the filter without a tracker");
   options.force = flags.force;
   options.pipeline.max_frames = flags.frames;
   options.depth_scale = flags.depth_scale;
