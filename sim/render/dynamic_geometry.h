@@ -13,6 +13,7 @@
 
 #include "core/camera.h"
 #include "core/pose.h"
+#include "sim/render/renderer.h"
 #include "sim/world/world.h"
 
 namespace doe::sim {
@@ -70,6 +71,28 @@ class DynamicGeometry {
 
   World* world_;
   std::vector<StagedSurface> surfaces_;
+};
+
+// The base of both backends: it owns the backend's copy of the world, whose poses and meshes the
+// staging refers to, and implements the staging half of the Renderer interface with DynamicGeometry.
+class StagingRenderer : public Renderer {
+ public:
+  StagingRenderer(const StagingRenderer&) = delete;
+  StagingRenderer& operator=(const StagingRenderer&) = delete;
+
+  void SetObjectPose(size_t object, const Pose& world_from_object) final {
+    staging_.SetObjectPose(object, world_from_object);
+  }
+  void SetSurfaceVertices(size_t object, size_t surface, const std::vector<Eigen::Vector3f>& positions,
+                          const std::vector<Eigen::Vector3f>& normals) final {
+    staging_.SetSurfaceVertices(object, surface, positions, normals);
+  }
+
+ protected:
+  explicit StagingRenderer(const World& world) : world_(world), staging_(&world_) {}
+
+  World world_;              // a copy: the renderer owns the meshes its surfaces point into
+  DynamicGeometry staging_;  // per surface the backend draws, in the order it added them
 };
 
 }  // namespace doe::sim

@@ -40,10 +40,9 @@ struct Geometry {
   RTCGeometry handle = nullptr;
 };
 
-class EmbreeRenderer final : public Renderer {
+class EmbreeRenderer final : public StagingRenderer {
  public:
-  EmbreeRenderer(const World& world, const RenderOptions& options)
-      : world_(world), options_(options), staging_(&world_) {
+  EmbreeRenderer(const World& world, const RenderOptions& options) : StagingRenderer(world), options_(options) {
     options_.Check();
     if (world_.objects.empty()) throw InputError("render: the world has no objects");
     const std::string config = options_.threads > 0 ? "threads=" + std::to_string(options_.threads) : "";
@@ -106,15 +105,6 @@ class EmbreeRenderer final : public Renderer {
 
  public:
   std::string name() const override { return "embree"; }
-
-  void SetObjectPose(size_t object, const Pose& world_from_object) override {
-    staging_.SetObjectPose(object, world_from_object);
-  }
-
-  void SetSurfaceVertices(size_t object, size_t surface, const std::vector<Eigen::Vector3f>& positions,
-                          const std::vector<Eigen::Vector3f>& normals) override {
-    staging_.SetSurfaceVertices(object, surface, positions, normals);
-  }
 
   void AdvanceFrame() override {
     bool changed = false;
@@ -489,11 +479,9 @@ class EmbreeRenderer final : public Renderer {
       if (valid[k]) colour[k] = sum[k] / static_cast<float>(s * s);
   }
 
-  World world_;  // a copy: the renderer owns the meshes its geometries point into
   RenderOptions options_;
   RTCDevice device_ = nullptr;
   RTCScene scene_ = nullptr;
-  DynamicGeometry staging_;     // per geometry, in Embree's geometry-id order
   std::vector<Geometry> geometries_;
   std::vector<RTCScene> object_scenes_;  // per object: its geometry alone (dynamic objects only)
   PinholeCamera ray_camera_, spare_camera_;

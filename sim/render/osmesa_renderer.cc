@@ -195,10 +195,9 @@ struct FrameTargets {
   GLuint color[kTargets] = {0, 0, 0, 0, 0};
 };
 
-class OsmesaRenderer final : public Renderer {
+class OsmesaRenderer final : public StagingRenderer {
  public:
-  OsmesaRenderer(const World& world, const RenderOptions& options)
-      : world_(world), options_(options), staging_(&world_) {
+  OsmesaRenderer(const World& world, const RenderOptions& options) : StagingRenderer(world), options_(options) {
     options_.Check();
     if (world_.objects.empty()) throw InputError("render: the world has no objects");
     if (options_.shadows)
@@ -251,15 +250,6 @@ class OsmesaRenderer final : public Renderer {
   }
 
   std::string name() const override { return "osmesa"; }
-
-  void SetObjectPose(size_t object, const Pose& world_from_object) override {
-    staging_.SetObjectPose(object, world_from_object);
-  }
-
-  void SetSurfaceVertices(size_t object, size_t surface, const std::vector<Eigen::Vector3f>& positions,
-                          const std::vector<Eigen::Vector3f>& normals) override {
-    staging_.SetSurfaceVertices(object, surface, positions, normals);
-  }
 
   void AdvanceFrame() override {
     MakeCurrent();
@@ -679,14 +669,12 @@ class OsmesaRenderer final : public Renderer {
     *f = FrameTargets{};
   }
 
-  World world_;  // a copy: the renderer owns the meshes its surfaces point into
   RenderOptions options_;
   OSMesaContext context_ = nullptr;
   unsigned char placeholder_[4] = {0, 0, 0, 0};
   GLuint program_ = 0, silhouette_program_ = 0;
   Uniforms uniforms_, silhouette_uniforms_;
   std::map<const Texture*, GLuint> textures_;
-  DynamicGeometry staging_;  // per surface, in the order of surfaces_
   std::vector<DrawSurface> surfaces_;
   bool any_dynamic_ = false;
   FrameTargets main_, super_;
