@@ -1,5 +1,5 @@
 // A scene file parsed into plain data (see scenes/README.md for the format). Nothing here touches a
-// renderer: the world builder (world_builder.h) turns a SceneDescription into a World, so the
+// renderer: the world builder (sim/dataset/world_builder.h) turns a SceneDescription into a World, so the
 // parser is testable on its own. Paths are resolved relative to the scene file.
 #pragma once
 

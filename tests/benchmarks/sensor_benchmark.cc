@@ -1,4 +1,4 @@
-// Cost of the sensor effects (sim/sensor.h) at 640x480 on the office: the noise models per frame
+// Cost of the sensor effects (sim/dataset/sensor.h) at 640x480 on the office: the noise models per frame
 // (depth kinect_v1 / nguyen with dropouts, colour noise, lens remap; what they add to a frame), and
 // the capture with motion blur (k samples) and rolling shutter on the walking scene, where each
 // render also re-stages two skinned people. Threads: the /threads arg.

@@ -1,4 +1,4 @@
-// Sensor realism (sim/sensor.h) against its models: depth noise on fronto-parallel planes at 1, 2
+// Sensor realism (sim/dataset/sensor.h) against its models: depth noise on fronto-parallel planes at 1, 2
 // and 3 m, Kinect v1 quantisation levels, dropouts against incidence, colour noise variance, motion
 // blur and rolling shutter against plain renders, lens distortion against OpenCV, seeding, the scene
 // file's sensor section and a small dataset written with a profile.
