@@ -101,6 +101,13 @@ std::string FormatNumber(double value) {
   return ec == std::errc() ? std::string(buf, end) : std::string("?");
 }
 
+std::string FormatNumber(float value) {
+  if (std::isnan(value) || std::isinf(value)) return FormatNumber(static_cast<double>(value));
+  char buf[32];
+  const auto [end, ec] = std::to_chars(buf, buf + sizeof(buf), value);
+  return ec == std::errc() ? std::string(buf, end) : std::string("?");
+}
+
 std::string WriteFailureReason(const std::filesystem::path& path) {
   const int error = errno;
   const std::filesystem::path folder = path.has_parent_path() ? path.parent_path() : ".";

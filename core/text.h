@@ -40,6 +40,8 @@ std::optional<double> ParseDouble(std::string_view field);
 // A number as every message prints it: the shortest text that reads back to the same double ("0.5",
 // "1e+300", "nan", "-inf"), so a message never shows "0.500000" for 0.5 or hides a tiny value as 0.
 std::string FormatNumber(double value);
+// The same for a float, shortest as a float reads back ("0.3", not 0.3f's double 0.30000001192092896).
+std::string FormatNumber(float value);
 
 // Why writing `path` failed, for a message: "no space left on the device (12 kB free)", "the folder
 // ... is not writable", "the folder ... does not exist", or the system's reason. Call right after the

@@ -55,6 +55,9 @@ TEST(FormatNumber, ShortestTextThatReadsBack) {
   EXPECT_EQ(FormatNumber(NAN), "nan");
   EXPECT_EQ(FormatNumber(-INFINITY), "-inf");
   for (double v : {0.1, 1.0 / 3.0, 123456.789, 5e-324}) EXPECT_EQ(*ParseDouble(FormatNumber(v)), v);
+  EXPECT_EQ(FormatNumber(0.3f), "0.3");
+  EXPECT_EQ(FormatNumber(-2.5f), "-2.5");
+  EXPECT_EQ(FormatNumber(std::nanf("")), "nan");
 }
 
 TEST(ReadTextFile, MissingFileNamesThePath) {
