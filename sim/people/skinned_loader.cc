@@ -196,47 +196,30 @@ void AppendInstance(const aiNode& node, const aiMesh& mesh, MergeState* state) {
 
   SkinnedMesh& out = state->model->mesh;
   const size_t base = out.bind.positions.size();
-  std::vector<int> remap(mesh.mNumVertices, -1);
-  std::vector<Eigen::Vector3i> triangles;
-  for (unsigned f = 0; f < mesh.mNumFaces; ++f) {
-    const aiFace& face = mesh.mFaces[f];
-    if (face.mNumIndices != 3) continue;
-    if (face.mIndices[0] >= mesh.mNumVertices || face.mIndices[1] >= mesh.mNumVertices ||
-        face.mIndices[2] >= mesh.mNumVertices)
-      continue;
-    Eigen::Vector3i tri;
-    for (int k = 0; k < 3; ++k) {
-      const unsigned v = face.mIndices[k];
-      int& index = remap[v];
-      if (index < 0) {
-        index = static_cast<int>(out.bind.positions.size());
-        const aiVector3D& p = mesh.mVertices[v];
-        out.bind.positions.push_back(model_from_mesh * Eigen::Vector3f(p.x, p.y, p.z));
-        Eigen::Vector3f n = Eigen::Vector3f::Zero();
-        if (mesh.HasNormals()) n = normal_matrix * Eigen::Vector3f(mesh.mNormals[v].x, mesh.mNormals[v].y,
-                                                                   mesh.mNormals[v].z);
-        out.bind.normals.push_back(n);
-        if (mesh.HasTextureCoords(0))
-          out.bind.uvs.emplace_back(mesh.mTextureCoords[0][v].x, 1.0f - mesh.mTextureCoords[0][v].y);
-        else
-          out.bind.uvs.emplace_back(0.0f, 0.0f);
-        Eigen::Vector4i vertex_joints;
-        Eigen::Vector4f vertex_weights;
-        bool over_four = false;
-        if (!TopFour(&influences[v], &vertex_joints, &vertex_weights, &over_four)) {
-          vertex_joints = Eigen::Vector4i(node_joint, 0, 0, 0);
-          vertex_weights = Eigen::Vector4f(1, 0, 0, 0);
-          ++report.rigid_vertices;
-        }
-        if (over_four) ++report.vertices_over_4;
-        out.joints.push_back(vertex_joints);
-        out.weights.push_back(vertex_weights);
-      }
-      tri[k] = index;
+  const std::vector<Eigen::Vector3i> triangles = MeshTriangles(mesh, mirrored, [&](unsigned v) {
+    const int index = static_cast<int>(out.bind.positions.size());
+    const aiVector3D& p = mesh.mVertices[v];
+    out.bind.positions.push_back(model_from_mesh * Eigen::Vector3f(p.x, p.y, p.z));
+    Eigen::Vector3f n = Eigen::Vector3f::Zero();
+    if (mesh.HasNormals()) n = normal_matrix * Eigen::Vector3f(mesh.mNormals[v].x, mesh.mNormals[v].y, mesh.mNormals[v].z);
+    out.bind.normals.push_back(n);
+    if (mesh.HasTextureCoords(0))
+      out.bind.uvs.emplace_back(mesh.mTextureCoords[0][v].x, 1.0f - mesh.mTextureCoords[0][v].y);
+    else
+      out.bind.uvs.emplace_back(0.0f, 0.0f);
+    Eigen::Vector4i vertex_joints;
+    Eigen::Vector4f vertex_weights;
+    bool over_four = false;
+    if (!TopFour(&influences[v], &vertex_joints, &vertex_weights, &over_four)) {
+      vertex_joints = Eigen::Vector4i(node_joint, 0, 0, 0);
+      vertex_weights = Eigen::Vector4f(1, 0, 0, 0);
+      ++report.rigid_vertices;
     }
-    if (mirrored) std::swap(tri[1], tri[2]);
-    triangles.push_back(tri);
-  }
+    if (over_four) ++report.vertices_over_4;
+    out.joints.push_back(vertex_joints);
+    out.weights.push_back(vertex_weights);
+    return index;
+  });
   if (triangles.empty()) return;
 
   RepairNormals(base, triangles, &out.bind);

@@ -42,36 +42,20 @@ size_t AppendInstance(const aiMesh& mesh, const aiMatrix4x4& world_from_mesh, fl
   const bool mirrored = det < 0.0f;
 
   const size_t base = out->positions.size();
-  std::vector<int> remap(mesh.mNumVertices, -1);
-  std::vector<Eigen::Vector3i> triangles;
-  for (unsigned f = 0; f < mesh.mNumFaces; ++f) {
-    const aiFace& face = mesh.mFaces[f];
-    if (face.mNumIndices != 3) continue;
-    if (face.mIndices[0] >= mesh.mNumVertices || face.mIndices[1] >= mesh.mNumVertices ||
-        face.mIndices[2] >= mesh.mNumVertices)
-      continue;
-    Eigen::Vector3i tri;
-    for (int k = 0; k < 3; ++k) {
-      int& index = remap[face.mIndices[k]];
-      if (index < 0) {
-        const unsigned v = face.mIndices[k];
-        index = static_cast<int>(out->positions.size());
-        out->positions.push_back(scale * ToEigen(world_from_mesh * mesh.mVertices[v]));
-        Eigen::Vector3f n = Eigen::Vector3f::Zero();
-        if (mesh.HasNormals()) n = ToEigen(normal_matrix * mesh.mNormals[v]);
-        out->normals.push_back(n);
-        if (mesh.HasTextureCoords(0)) {
-          const aiVector3D& uv = mesh.mTextureCoords[0][v];
-          out->uvs.emplace_back(uv.x, 1.0f - uv.y);  // assimp: v = 0 at the bottom; here at the top row
-        } else {
-          out->uvs.emplace_back(0.0f, 0.0f);
-        }
-      }
-      tri[k] = index;
+  const std::vector<Eigen::Vector3i> triangles = MeshTriangles(mesh, mirrored, [&](unsigned v) {
+    const int index = static_cast<int>(out->positions.size());
+    out->positions.push_back(scale * ToEigen(world_from_mesh * mesh.mVertices[v]));
+    Eigen::Vector3f n = Eigen::Vector3f::Zero();
+    if (mesh.HasNormals()) n = ToEigen(normal_matrix * mesh.mNormals[v]);
+    out->normals.push_back(n);
+    if (mesh.HasTextureCoords(0)) {
+      const aiVector3D& uv = mesh.mTextureCoords[0][v];
+      out->uvs.emplace_back(uv.x, 1.0f - uv.y);  // assimp: v = 0 at the bottom; here at the top row
+    } else {
+      out->uvs.emplace_back(0.0f, 0.0f);
     }
-    if (mirrored) std::swap(tri[1], tri[2]);  // keep the front face counter-clockwise
-    triangles.push_back(tri);
-  }
+    return index;
+  });
 
   // Normals: unit length; where the file's (or the generated) normal is unusable, the area-weighted
   // normal of the adjacent faces.
@@ -234,6 +218,28 @@ LoadedMesh LoadMeshFile(const fs::path& path, float scale) {
             "merged mesh attributes out of step");
   loaded.texture = LoadModelTexture(path, *scene, state.used_materials, &loaded.texture_source);
   return loaded;
+}
+
+std::vector<Eigen::Vector3i> MeshTriangles(const aiMesh& mesh, bool mirrored,
+                                           const std::function<int(unsigned vertex)>& add_vertex) {
+  std::vector<int> remap(mesh.mNumVertices, -1);
+  std::vector<Eigen::Vector3i> triangles;
+  for (unsigned f = 0; f < mesh.mNumFaces; ++f) {
+    const aiFace& face = mesh.mFaces[f];
+    if (face.mNumIndices != 3) continue;
+    if (face.mIndices[0] >= mesh.mNumVertices || face.mIndices[1] >= mesh.mNumVertices ||
+        face.mIndices[2] >= mesh.mNumVertices)
+      continue;
+    Eigen::Vector3i tri;
+    for (int k = 0; k < 3; ++k) {
+      int& index = remap[face.mIndices[k]];
+      if (index < 0) index = add_vertex(face.mIndices[k]);
+      tri[k] = index;
+    }
+    if (mirrored) std::swap(tri[1], tri[2]);
+    triangles.push_back(tri);
+  }
+  return triangles;
 }
 
 }  // namespace doe::sim

@@ -11,6 +11,7 @@
 
 #include <cstddef>
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -19,6 +20,7 @@
 #include "sim/world/mesh.h"
 
 struct aiScene;
+struct aiMesh;
 namespace Assimp {
 class Importer;
 }  // namespace Assimp
@@ -59,5 +61,12 @@ cv::Mat LoadModelTexture(const std::filesystem::path& model, const aiScene& scen
 // `importer`. InputError naming the path for a bad scale, a missing file, an import failure (with
 // assimp's message) or a file without meshes.
 const aiScene* ImportModelFile(Assimp::Importer& importer, const std::filesystem::path& path, float scale);
+
+// The triangles of `mesh` for both loaders: faces that are not triangles or index past the vertices are
+// skipped; each vertex a triangle uses is added once, in first-use order, by `add_vertex(v)`, which
+// returns its index in the output; `mirrored` (a node with a negative determinant) swaps two corners to
+// keep the front face counter-clockwise.
+std::vector<Eigen::Vector3i> MeshTriangles(const aiMesh& mesh, bool mirrored,
+                                           const std::function<int(unsigned vertex)>& add_vertex);
 
 }  // namespace doe::sim
