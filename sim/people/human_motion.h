@@ -1,4 +1,4 @@
-// Procedural motions for the skeleton of MakeProceduralHumanoid (sim/humanoid.h): walking in place,
+// Procedural motions for the skeleton of MakeProceduralHumanoid (sim/people/humanoid.h): walking in place,
 // standing idle (optionally turning), and sitting while talking. Each is an Animation: deterministic
 // (seeded), smooth in t, and cheap (LocalPose only writes into the output vector).
 //

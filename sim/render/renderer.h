@@ -62,7 +62,7 @@ class Renderer {
   virtual void Render(const PinholeCamera& camera, const Pose& world_from_camera, RenderedFrame* out) = 0;
   // Renders only rows [row_begin, row_end) of that image into `out`, whose buffers must already have
   // the camera's size (the other rows are left as they are); each rendered pixel equals Render's.
-  // Used for rolling shutter (sim/sensor.h). The default renders the whole image and copies the rows.
+  // Used for rolling shutter (sim/dataset/sensor.h). The default renders the whole image and copies the rows.
   virtual void RenderRows(const PinholeCamera& camera, const Pose& world_from_camera, int row_begin, int row_end,
                           RenderedFrame* out);
 };

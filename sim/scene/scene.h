@@ -164,7 +164,7 @@ struct RenderDesc {
   bool shadows = false;     // hard shadows for lights that cast them
 };
 
-// Sensor realism (sim/sensor.h; REFERENCE.md section 5): noise, dropouts, motion blur, rolling
+// Sensor realism (sim/dataset/sensor.h; REFERENCE.md section 5): noise, dropouts, motion blur, rolling
 // shutter and lens distortion on top of the clean render. A named profile sets every field; the
 // scene's `sensor:` keys then override single fields. The clean images stay beside the sensor ones.
 struct SensorDesc {
