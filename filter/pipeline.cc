@@ -29,6 +29,10 @@ void PipelineOptions::Check() const {
   if (camera) camera->Check();
 }
 
+size_t FramesToRun(const TumDataset& dataset, int max_frames) {
+  return max_frames > 0 ? std::min(dataset.size(), static_cast<size_t>(max_frames)) : dataset.size();
+}
+
 void Undistort(Features& features, const PinholeCamera& camera) {
   features.undistorted.clear();
   if (camera.distortion.IsZero() || features.keypoints.empty()) return;
@@ -45,8 +49,7 @@ SequencePipeline::SequencePipeline(const TumDataset& dataset, PipelineOptions op
       boxes_(dataset, options_.detections, options_.detections_file, options_.hog),
       ground_truth_(dataset) {
   if (dataset.size() == 0) throw InputError(dataset.root().string() + ": the dataset has no frames");
-  frames_ = options_.max_frames > 0 ? std::min(dataset.size(), static_cast<size_t>(options_.max_frames))
-                                    : dataset.size();
+  frames_ = FramesToRun(dataset, options_.max_frames);
 }
 
 void SequencePipeline::LoadInputs(size_t k, PipelineFrame& s) const {

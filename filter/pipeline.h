@@ -83,7 +83,6 @@ class SequencePipeline {
   // Where the boxes come from (for messages and metrics).
   const std::string& detections() const { return boxes_.description(); }
   size_t frames() const { return frames_; }  // the frames a run processes (max_frames applied)
-  const PipelineOptions& options() const { return options_; }
 
   // Runs every frame through the consumers. `progress` gets the number of frames done; a set
   // `cancel` stops the run with InputError("interrupted: <what> ...").
@@ -99,6 +98,9 @@ class SequencePipeline {
   GroundTruthMasks ground_truth_;
   size_t frames_ = 0;
 };
+
+// The frames a run over `dataset` processes: all, or the first `max_frames` when that is > 0.
+size_t FramesToRun(const TumDataset& dataset, int max_frames);
 
 // Undistorted positions of `features`' keypoints for `camera` (left empty when it has no distortion).
 void Undistort(Features& features, const PinholeCamera& camera);

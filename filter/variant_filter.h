@@ -63,7 +63,6 @@ class VariantFilter {
   const FilterReport& report() const { return report_; }  // the last frame's
   const FilterFrameRow& row() const { return row_; }        // the last frame's
   const FilterSummary& summary() const { return summary_; }
-  const FilterOptions& options() const { return filter_.options(); }
 
  private:
   void WriteFeatureRows(const PipelineFrame& frame) const;

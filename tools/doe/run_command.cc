@@ -119,9 +119,7 @@ int RunRun(const RunFlags& flags) {
   if (scene) options.dataset_name = run.dataset;
   std::vector<slam::VariantRun> runs;
   for (filter::Variant v : variants) runs.push_back({v, folder.path() / filter::VariantName(v)});
-  const long total = options.pipeline.max_frames > 0
-                         ? std::min<long>(options.pipeline.max_frames, static_cast<long>(dataset.size()))
-                         : static_cast<long>(dataset.size());
+  const long total = static_cast<long>(filter::FramesToRun(dataset, options.pipeline.max_frames));
   const auto t0 = Clock::now();
   {
     Progress progress("track " + std::to_string(variants.size()) + " variants", total, flags.quiet);

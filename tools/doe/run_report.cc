@@ -334,8 +334,7 @@ std::map<std::string, slam::VariantMetrics> ReadRunSummary(const std::filesystem
 int RunOneVariant(const TumDataset& dataset, const slam::SequenceOptions& options, const std::filesystem::path& output,
                   bool quiet, bool json) {
   const bool tracking = options.kind != slam::TrackerKind::kNone;
-  const long frames = options.pipeline.max_frames > 0 ? std::min<long>(options.pipeline.max_frames, static_cast<long>(dataset.size()))
-                                                      : static_cast<long>(dataset.size());
+  const long frames = static_cast<long>(filter::FramesToRun(dataset, options.pipeline.max_frames));
   const std::atomic<bool>* interrupted = CatchInterrupts();
   Progress progress(tracking ? "track" : "filter", frames, quiet);
   const slam::VariantResult r =
