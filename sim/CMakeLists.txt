@@ -33,6 +33,7 @@ doe_add_library(sim
     people/actors.cc
     people/human_motion.cc
     people/humanoid.cc
+    people/person_schedule.cc
     people/skinned_loader.cc
     people/skinning.cc
     render/dynamic_geometry.cc

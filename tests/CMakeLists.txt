@@ -49,7 +49,7 @@ doe_add_gtest(sim_render_test
   LABELS unit)
 
 doe_add_gtest(sim_people_test
-  SOURCES sim/skinning_test.cc sim/people_ground_truth_test.cc
+  SOURCES sim/skinning_test.cc sim/people_ground_truth_test.cc sim/person_schedule_test.cc
   DEPS doe::sim
   LABELS unit)
 

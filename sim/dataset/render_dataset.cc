@@ -35,7 +35,7 @@ namespace {
 std::string InstancesJson(const World& world) {
   nlohmann::json list = nlohmann::json::array();
   for (const Object& o : world.objects) {
-    list.push_back({{"id", o.instance_id}, {"name", o.name}, {"class", o.class_name}, {"dynamic", o.dynamic}});
+    list.push_back({{"id", o.instance_id}, {"name", o.name}, {"class", o.class_name}, {"dynamic", o.dynamic}, {"movable", o.movable}});
   }
   return nlohmann::json{{"background_id", 0}, {"instances", list}}.dump(2) + "\n";
 }

@@ -134,7 +134,15 @@ World BuildWorld(const SceneDescription& scene, std::vector<std::unique_ptr<Acto
     world.objects.push_back(At(desc.location, [&] { return BuildObject(desc); }));
   const size_t first_scene_object = world.objects.size() - scene.objects.size();
   std::vector<std::unique_ptr<Actor>> built;
-  for (const PersonDesc& person : scene.people) built.push_back(AddPerson(person, &world));
+  for (const PersonDesc& person : scene.people) {
+    built.push_back(AddPerson(person, &world));
+    if (!person.push) continue;
+    Object object = At(person.push->location, [&] { return BuildObject(*person.push); });
+    object.dynamic = true;
+    object.movable = true;
+    world.objects.push_back(std::move(object));
+    built.push_back(MakePushedActor(world.objects.size() - 1, person));
+  }
   for (const MoverDesc& mover : scene.movers) {
     Object object = At(mover.object.location, [&] { return BuildObject(mover.object); });
     object.dynamic = true;

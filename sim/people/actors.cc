@@ -7,6 +7,7 @@
 #include "core/error.h"
 #include "sim/people/human_motion.h"
 #include "sim/people/humanoid.h"
+#include "sim/people/person_schedule.h"
 #include "sim/people/skinned_loader.h"
 #include "sim/people/skinning.h"
 
@@ -30,22 +31,68 @@ Pose FloorPose(const Eigen::Vector2d& at, double heading, double height) {
   return pose;
 }
 
+// The joint poses of `a` and `b` mixed with weight w of b: rotations slerped, translations lerped.
+void BlendPoses(const AffineVector& a, const AffineVector& b, double w, AffineVector* out) {
+  out->resize(a.size());
+  const float wf = static_cast<float>(w);
+  for (size_t j = 0; j < a.size(); ++j) {
+    const Eigen::Quaternionf qa(a[j].linear()), qb(b[j].linear());
+    Affine blended = Affine::Identity();
+    blended.linear() = qa.slerp(wf, qb).toRotationMatrix();
+    blended.translation() = (1.0f - wf) * a[j].translation() + wf * b[j].translation();
+    (*out)[j] = blended;
+  }
+}
+
+// The motions of a procedural person whose action changes (PersonSchedule): standing, walking and,
+// for one who stands up, sitting; at each time the schedule's weights mix two of them.
+struct ScheduledMotions {
+  std::unique_ptr<PersonSchedule> schedule;
+  std::unique_ptr<Animation> stand, walk, sit;
+  double speed = 1;
+};
+
 // A skinned person: the animation drives the skeleton, the skin is deformed on the CPU each frame,
-// and the whole person is placed by its path (walking) or its fixed place.
+// and the whole person is placed by its path (walking), its fixed place, or its schedule.
 class PersonActor final : public Actor {
  public:
   PersonActor(size_t object, const PersonDesc& desc, std::shared_ptr<const SkinnedMesh> mesh,
-              std::unique_ptr<Animation> animation, const Pose& person_from_model)
-      : desc_(desc), mesh_(std::move(mesh)), animation_(std::move(animation)), person_from_model_(person_from_model) {
+              std::unique_ptr<Animation> animation, const Pose& person_from_model, ScheduledMotions scheduled)
+      : desc_(desc),
+        mesh_(std::move(mesh)),
+        animation_(std::move(animation)),
+        person_from_model_(person_from_model),
+        scheduled_(std::move(scheduled)) {
     object_ = object;
     if (desc_.action == PersonAction::kWalk) path_ = std::make_unique<FloorPath>(desc_.path);
   }
 
   void Stage(double t, Renderer* renderer) override {
-    animation_->LocalPose(t, &local_);
+    Pose world_from_person;
+    if (scheduled_.schedule) {
+      const PersonPhase phase = scheduled_.schedule->At(t);
+      world_from_person = phase.world_from_person;
+      if (phase.sit > 0) {
+        scheduled_.sit->LocalPose(t, &local_);
+        if (phase.sit < 1) {
+          scheduled_.stand->LocalPose(t, &other_);
+          BlendPoses(other_, local_, phase.sit, &local_);
+        }
+      } else if (phase.walk > 0) {
+        scheduled_.walk->LocalPose(phase.walked / scheduled_.speed, &local_);
+        if (phase.walk < 1) {
+          scheduled_.stand->LocalPose(t, &other_);
+          BlendPoses(other_, local_, phase.walk, &local_);
+        }
+      } else {
+        scheduled_.stand->LocalPose(t, &local_);
+      }
+    } else {
+      animation_->LocalPose(t, &local_);
+      world_from_person = path_ ? path_->PoseAt(t) : FloorPose(desc_.position, desc_.yaw_deg * kDegrees, 0.0);
+    }
     Skin(*mesh_, ForwardKinematics(mesh_->skeleton, local_), &deformed_);
     renderer->SetSurfaceVertices(object_, 0, deformed_.positions, deformed_.normals);
-    const Pose world_from_person = path_ ? path_->PoseAt(t) : FloorPose(desc_.position, desc_.yaw_deg * kDegrees, 0.0);
     renderer->SetObjectPose(object_, world_from_person * person_from_model_);
   }
 
@@ -54,10 +101,34 @@ class PersonActor final : public Actor {
   std::shared_ptr<const SkinnedMesh> mesh_;
   std::unique_ptr<Animation> animation_;
   Pose person_from_model_;
+  ScheduledMotions scheduled_;
   std::unique_ptr<FloorPath> path_;
-  AffineVector local_;
+  AffineVector local_, other_;
   TriangleMesh deformed_;
 };
+
+// An object pushed ahead of a walking person: fixed in the pusher's floor frame.
+class PushedActor final : public Actor {
+ public:
+  PushedActor(size_t object, const PersonDesc& pusher) : schedule_(pusher), object_desc_(*pusher.push) {
+    object_ = object;
+  }
+
+  void Stage(double t, Renderer* renderer) override {
+    Pose person_from_object = Pose::Identity();
+    person_from_object.linear() = RollPitchYaw(object_desc_.rotation_deg);
+    person_from_object.translation() = object_desc_.position;
+    renderer->SetObjectPose(object_, schedule_.At(t).world_from_person * person_from_object);
+  }
+
+ private:
+  PersonSchedule schedule_;
+  ObjectDesc object_desc_;
+};
+
+bool IsScheduled(const PersonDesc& desc) {
+  return desc.begin > 0 || desc.once || desc.stand_up.has_value() || desc.push.has_value();
+}
 
 class MoverActor final : public Actor {
  public:
@@ -83,7 +154,30 @@ std::unique_ptr<Actor> MakePerson(const PersonDesc& desc, World* world) {
   std::shared_ptr<const SkinnedMesh> mesh;
   std::unique_ptr<Animation> animation;
   Pose person_from_model = Pose::Identity();
-  if (desc.procedural()) {
+  ScheduledMotions scheduled;
+  if (desc.procedural() && IsScheduled(desc)) {
+    HumanoidOptions options;
+    options.height = desc.height;
+    options.build = desc.build;
+    options.seed = desc.seed;
+    mesh = std::make_shared<const SkinnedMesh>(MakeProceduralHumanoid(options));
+    scheduled.schedule = std::make_unique<PersonSchedule>(desc);
+    scheduled.speed = desc.path.speed;
+    WalkOptions walk;
+    walk.speed = desc.path.speed;
+    walk.stride = desc.stride;
+    scheduled.walk = MakeWalkAnimation(mesh->skeleton, walk);
+    StandOptions stand;
+    stand.seed = desc.seed;
+    scheduled.stand = MakeStandAnimation(mesh->skeleton, stand);
+    if (desc.action == PersonAction::kSit) {
+      SitOptions sit;
+      sit.gesture_amplitude = desc.gesture;
+      sit.head_amplitude = desc.gesture;
+      sit.seed = desc.seed;
+      scheduled.sit = MakeSitAnimation(mesh->skeleton, sit);
+    }
+  } else if (desc.procedural()) {
     HumanoidOptions options;
     options.height = desc.height;
     options.build = desc.build;
@@ -117,7 +211,8 @@ std::unique_ptr<Actor> MakePerson(const PersonDesc& desc, World* world) {
   surface.texture = mesh->texture;
   object.surfaces.push_back(std::move(surface));
   world->objects.push_back(std::move(object));
-  return std::make_unique<PersonActor>(world->objects.size() - 1, desc, mesh, std::move(animation), person_from_model);
+  return std::make_unique<PersonActor>(world->objects.size() - 1, desc, mesh, std::move(animation), person_from_model,
+                                       std::move(scheduled));
 }
 
 }  // namespace
@@ -166,6 +261,11 @@ std::unique_ptr<Actor> AddPerson(const PersonDesc& person, World* world) {
   } catch (const InputError& e) {
     throw InputError(person.location.where + ": person '" + person.name + "': " + e.what());
   }
+}
+
+std::unique_ptr<Actor> MakePushedActor(size_t object, const PersonDesc& pusher) {
+  DOE_CHECK(pusher.push.has_value(), "the person pushes nothing");
+  return std::make_unique<PushedActor>(object, pusher);
 }
 
 std::unique_ptr<Actor> MakeMoverActor(size_t object, const MoverDesc& mover) {

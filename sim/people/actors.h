@@ -52,6 +52,9 @@ class Actor {
 // file or an unknown clip.
 std::unique_ptr<Actor> AddPerson(const PersonDesc& person, World* world);
 
+// The actor that places World::objects[object] (built from pusher.push) ahead of the walking person.
+std::unique_ptr<Actor> MakePushedActor(size_t object, const PersonDesc& pusher);
+
 // The actor that pushes World::objects[object] (already built from mover.object) along its path.
 std::unique_ptr<Actor> MakeMoverActor(size_t object, const MoverDesc& mover);
 

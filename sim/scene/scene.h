@@ -138,6 +138,13 @@ struct PersonDesc {
   double yaw_deg = 0.0;                 // stand, sit: heading (0 = facing +x)
   double turn_deg_per_s = 0.0;          // stand: turning in place
   double gesture = 1.0;                 // sit: amplitude of hand and head motion (0 = still)
+  // Changes of action during the sequence (procedural humanoid; sim/people/person_schedule.h).
+  double begin = 0.0;                   // walk: seconds standing at the path's start before walking
+  bool once = false;                    // walk: walk the path once (one lap, or to its far end), then stand
+  std::optional<double> stand_up;       // sit: time to stand up and walk `path`, which starts at the seat
+  // walk: an object pushed ahead (a trolley, a chair); its `position` is its place in the pusher's frame
+  // (x forward, z up). It moves exactly while the person walks or turns: "movable" in instances.json.
+  std::optional<ObjectDesc> push;
   SourceLocation location;
 };
 

@@ -193,16 +193,43 @@ PersonDesc ParsePerson(YamlMap m, const std::filesystem::path& base, uint64_t sc
     p.rotation_deg = m.Vector3("rotation_deg", p.rotation_deg);
   }
   p.action = ChoiceOf(m, "action", PersonAction::kWalk, kPersonActions);
+  const std::string context = "people[" + std::to_string(index) + "]";
+  const bool scheduled = m.Has("begin") || m.Has("once") || m.Has("stand_up") || m.Has("push");
+  if (scheduled && !p.procedural())
+    throw InputError(m.Where() + ": " + context + ": begin, once, stand_up and push need the procedural humanoid (model: procedural)");
   if (p.action == PersonAction::kWalk) {
-    p.path = ParsePath(m, "people[" + std::to_string(index) + "]");
+    p.path = ParsePath(m, context);
     if (p.procedural()) p.stride = m.Double("stride", p.stride, 0.2, 3.0);
+    p.begin = m.Double("begin", p.begin, 0.0, 1e6);
+    p.once = m.Bool("once", p.once);
+    if (m.Has("push")) {
+      YamlMap push = m.Map("push");
+      if (!push.Has("position"))
+        throw InputError(push.Where() + ": " + context + ".push.position: required (the object's place in the pusher's frame: x forward, z up)");
+      p.push = ParseObject(push, base, scene_seed + 15485863, 2000 + index, p.name + "_push");
+    }
   } else {
+    if (p.action != PersonAction::kSit && m.Has("stand_up"))
+      throw InputError(m.Where() + ": " + context + ".stand_up: only a seated person stands up (action: sit)");
+    if (m.Has("begin") || m.Has("push"))
+      throw InputError(m.Where() + ": " + context + ": begin and push are for a walking person (action: walk)");
     const Eigen::Vector3d at = m.RequireVector3("position");
     p.position = at.head<2>();
     p.yaw_deg = m.Double("yaw_deg", 0.0, -3600, 3600);
     if (p.action == PersonAction::kStand && p.procedural())
       p.turn_deg_per_s = m.Double("turn_deg_per_s", 0.0, -360, 360);
     if (p.action == PersonAction::kSit && p.procedural()) p.gesture = m.Double("gesture", 1.0, 0.0, 3.0);
+    if (p.action == PersonAction::kSit && m.Has("stand_up")) {
+      p.stand_up = m.Double("stand_up", 0.0, 0.0, 1e6);
+      // After standing up the person walks `path` from the seat.
+      p.path = ParsePath(m, context);
+      if ((p.path.points.front() - p.position).norm() >= 1e-3) p.path.points.insert(p.path.points.begin(), p.position);
+      if (p.path.start != 0.0) throw InputError(m.Where() + ": " + context + ".start: a person who stands up starts walking at the seat");
+      p.stride = m.Double("stride", p.stride, 0.2, 3.0);
+      p.once = m.Bool("once", p.once);
+    } else if (m.Has("once")) {
+      throw InputError(m.Where() + ": " + context + ".once: only a walk (or a sit with stand_up) ends");
+    }
   }
   m.Finish();
   return p;

@@ -28,6 +28,7 @@ struct Object {
   std::string class_name;                    // e.g. "desk", "wall", "person", "box"
   uint16_t instance_id = 0;                  // >= 1 once in a World; 0 = background / no hit
   bool dynamic = false;                      // moves during the sequence
+  bool movable = false;                      // normally static furniture that moves only while pushed
   std::vector<Surface> surfaces;
   Pose world_from_object = Pose::Identity();
 
