@@ -89,7 +89,7 @@ doe_add_gtest(filter_test
 doe_add_gtest(cli_test
   SOURCES tools/eval_cli_test.cc tools/render_cli_test.cc tools/render_osmesa_cli_test.cc tools/filter_cli_test.cc
           tools/track_cli_test.cc tools/run_cli_test.cc tools/sweep_cli_test.cc tools/degenerate_cli_test.cc
-          tools/interrupt_cli_test.cc tools/limits_cli_test.cc
+          tools/interrupt_cli_test.cc tools/limits_cli_test.cc tools/dynamic_scene_test.cc
           tools/cli_runner.cc
   DEPS doe::core opencv_imgproc opencv_imgcodecs
   LABELS cli)
