@@ -5,6 +5,7 @@ doe_add_library(core
     camera.cc
     camera_yaml.cc
     detections.cc
+    dynamic_share.cc
     error.cc
     image.cc
     output_folder.cc

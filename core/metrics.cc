@@ -15,14 +15,7 @@ namespace doe {
 
 namespace {
 
-double Median(std::vector<double> values) {
-  const size_t n = values.size();
-  std::nth_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(n / 2), values.end());
-  const double upper = values[n / 2];
-  if (n % 2 == 1) return upper;
-  const double lower = *std::max_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(n / 2));
-  return 0.5 * (lower + upper);
-}
+double Median(std::vector<double> values) { return Percentile(std::move(values), 0.5); }
 
 std::string FormatSeconds(double s) {
   char buffer[64];
@@ -31,6 +24,20 @@ std::string FormatSeconds(double s) {
 }
 
 }  // namespace
+
+double Percentile(std::vector<double> values, double q) {
+  DOE_CHECK(!values.empty(), "a percentile of no values");
+  DOE_CHECK(q >= 0 && q <= 1, "a quantile in [0, 1]");
+  const double h = q * static_cast<double>(values.size() - 1);
+  const size_t i = static_cast<size_t>(std::floor(h));
+  const double f = h - static_cast<double>(i);
+  const auto at = values.begin() + static_cast<std::ptrdiff_t>(i);
+  std::nth_element(values.begin(), at, values.end());
+  const double lower = *at;
+  if (f == 0) return lower;
+  const double upper = *std::min_element(at + 1, values.end());
+  return (1 - f) * lower + f * upper;  // at f = 0.5 exactly 0.5 (lower + upper)
+}
 
 ErrorStats ErrorStats::Of(std::vector<double> values) {
   DOE_CHECK(!values.empty(), "ErrorStats of no values");

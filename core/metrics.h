@@ -17,8 +17,14 @@
 
 namespace doe {
 
+// The q-quantile (q in [0, 1]) of `values` by linear interpolation between closest ranks, as numpy's
+// default percentile: with the values sorted x[0] <= ... <= x[n-1] and h = q (n - 1), it is
+// (1 - f) x[floor h] + f x[floor h + 1], f = h - floor h. q = 0.5 is the median (the mean of the two
+// middle values of an even count), q = 1 the maximum. `values` must be non-empty.
+double Percentile(std::vector<double> values, double q);
+
 // Statistics as numpy computes them: rmse = sqrt(mean(e^2)), std with ddof = 0, median averaging the
-// two middle values of an even count.
+// two middle values of an even count (Percentile 0.5).
 struct ErrorStats {
   size_t count = 0;
   double rmse = 0, mean = 0, median = 0, std = 0, min = 0, max = 0;

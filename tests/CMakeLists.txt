@@ -20,6 +20,7 @@ doe_add_gtest(core_test
   SOURCES
     core/association_test.cc
     core/camera_test.cc
+    core/dynamic_share_test.cc
     core/image_test.cc
     core/metrics_test.cc
     core/pose_test.cc

@@ -35,6 +35,17 @@ TEST(ErrorStats, MatchNumpyDefinitions) {
   EXPECT_DOUBLE_EQ(ErrorStats::Of({5, 1, 3}).median, 3);
 }
 
+TEST(Percentile, LinearInterpolationBetweenClosestRanks) {
+  const std::vector<double> v = {4, 1, 3, 2};  // unsorted on purpose
+  EXPECT_EQ(Percentile(v, 0.0), 1);
+  EXPECT_EQ(Percentile(v, 1.0), 4);
+  EXPECT_DOUBLE_EQ(Percentile(v, 0.5), 2.5);  // numpy.percentile([1, 2, 3, 4], 50)
+  EXPECT_DOUBLE_EQ(Percentile(v, 0.9), 3.7);  // h = 0.9 * 3 = 2.7: 0.3 * 3 + 0.7 * 4
+  EXPECT_DOUBLE_EQ(Percentile({1, 2, 3, 4, 5}, 0.9), 4.6);
+  EXPECT_EQ(Percentile({0.125}, 0.9), 0.125);
+  EXPECT_EQ(Percentile({2, 2, 2}, 0.37), 2);
+}
+
 // Property: any rigid motion of the whole estimate is removed by the SE(3) alignment.
 TEST(Ate, RandomRigidMotionGivesZeroError) {
   std::mt19937 rng(7);
