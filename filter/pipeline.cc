@@ -1,5 +1,6 @@
 #include "filter/pipeline.h"
 
+#include <algorithm>
 #include <chrono>
 
 #include <opencv2/calib3d.hpp>
@@ -59,7 +60,10 @@ void SequencePipeline::LoadInputs(size_t k, PipelineFrame& s) const {
   if (options_.camera && (s.images.color.cols != options_.camera->width || s.images.color.rows != options_.camera->height))
     throw InputError(dataset_.root().string() + ": frame " + FormatStamp(s.stamp) + " has another image size");
   s.has_ground_truth = ground_truth_.available();
-  if (s.has_ground_truth) ground_truth_.Load(k, s.images.color.size(), &s.moving, &s.instance);
+  if (s.has_ground_truth) {
+    ground_truth_.Load(k, s.images.color.size(), &s.moving, &s.instance);
+    s.share = FrameShare{{cv::countNonZero(s.moving), static_cast<long>(s.moving.total())}, std::nullopt};
+  }
   s.detections = boxes_.At(s.stamp, s.images.color);
   s.name = std::filesystem::path(dataset_.rgb()[dataset_.frames()[k].first].path).filename().string();
 }
@@ -88,7 +92,12 @@ PipelineTimings SequencePipeline::Run(const std::vector<FrameConsumer*>& consume
       s.current = &current;
       s.previous = k > 0 ? &previous : nullptr;
       s.matches = &matches;
-      if (s.has_ground_truth) s.truth = TruthAt(current.keypoints, s.moving, s.instance, ground_truth_.dynamic_ids());
+      if (s.has_ground_truth) {
+        s.truth = TruthAt(current.keypoints, s.moving, s.instance, ground_truth_.dynamic_ids());
+        const long moving =
+            std::count_if(s.truth.begin(), s.truth.end(), [](const KeypointTruth& truth) { return truth.moving; });
+        s.share->keypoints = ShareCount{moving, static_cast<long>(s.truth.size())};
+      }
       t.io += Ms(t3, Clock::now());
     }
     t.io += Ms(t0, t1);

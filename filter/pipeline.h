@@ -2,7 +2,8 @@
 // frame by frame, the work every variant shares is done once - the images, the simulator's ground
 // truth (moving and instance masks) where the dataset has it, the detector boxes, ORB features
 // (filter/orb_extractor.h), their positions without lens distortion when the camera has any, the
-// matches against the previous frame and the ground truth at every keypoint - then each consumer
+// matches against the previous frame, the ground truth at every keypoint and the frame's share of
+// moving pixels and keypoints - then each consumer
 // (one per variant: the filter and its evaluation, filter/variant_filter.h; the tracker plugs in from
 // slam/) sees the frame. Consumers run side by side on up to `threads` threads and see the frames in
 // order; results do not depend on the thread count.
@@ -19,6 +20,7 @@
 
 #include "core/camera.h"
 #include "core/detections.h"
+#include "core/dynamic_share.h"
 #include "core/image.h"
 #include "core/tum_dataset.h"
 #include "filter/evaluation.h"
@@ -58,6 +60,9 @@ struct PipelineFrame {
   const Features* previous = nullptr;     // null for the first frame
   const std::vector<cv::DMatch>* matches = nullptr;  // current (queryIdx) to previous (trainIdx)
   std::vector<KeypointTruth> truth;       // per current keypoint, with ground truth
+  // With ground truth: the moving pixels of the image and, with features, the keypoints on them
+  // (truth[i].moving) - how dynamic the frame is (core/dynamic_share.h).
+  std::optional<FrameShare> share;
 };
 
 class FrameConsumer {

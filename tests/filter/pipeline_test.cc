@@ -57,8 +57,10 @@ class Recorder : public FrameConsumer {
     for (const KeypointTruth& t : f.truth) moving_truth.back() += t.moving;
     if (f.current) points.push_back(f.current->keypoints);
     undistorted.push_back(f.current ? f.current->undistorted.size() : 0);
+    shares.push_back(f.share);
   }
   std::mutex mutex;
+  std::vector<std::optional<FrameShare>> shares;
   std::vector<size_t> indices, keypoints, matches, truth_size, moving_truth, undistorted;
   std::vector<bool> previous;
   std::vector<std::vector<cv::KeyPoint>> points;
@@ -91,6 +93,13 @@ TEST(SequencePipeline, EveryConsumerSeesEveryFrameInOrderWithTheSharedWork) {
       EXPECT_GT(r->moving_truth[k], 0u) << "keypoints on the moving third";
       EXPECT_LT(r->moving_truth[k], r->keypoints[k]);
       EXPECT_EQ(r->undistorted[k], 0u) << "no camera: image coordinates";
+      // The frame's dynamic share: the mask's right third, and the keypoints whose truth says moving.
+      ASSERT_TRUE(r->shares[k]);
+      EXPECT_EQ(r->shares[k]->pixels.moving, 210 * 480);
+      EXPECT_EQ(r->shares[k]->pixels.total, 640 * 480);
+      ASSERT_TRUE(r->shares[k]->keypoints);
+      EXPECT_EQ(r->shares[k]->keypoints->moving, static_cast<long>(r->moving_truth[k]));
+      EXPECT_EQ(r->shares[k]->keypoints->total, static_cast<long>(r->keypoints[k]));
     }
   }
   EXPECT_EQ(a.keypoints, b.keypoints);
@@ -137,6 +146,7 @@ TEST(SequencePipeline, KeypointsArePixelCentredAndUndistortedForADistortedCamera
   Recorder r;
   pipeline.Run({&r});
   ASSERT_EQ(r.points.size(), 2u);
+  EXPECT_FALSE(r.shares[0]) << "no moving masks: no dynamic share";
   EXPECT_EQ(r.undistorted[0], r.keypoints[0]);
   int coarse = 0;
   for (const cv::KeyPoint& k : r.points[0]) {
