@@ -116,6 +116,8 @@ class VariantConsumer : public filter::FrameConsumer {
   void Consume(const filter::PipelineFrame& s) override {
     FrameRow row;
     row.stamp = s.stamp;
+    row.share = s.share;
+    if (s.share) share_.Add(*s.share);
     if (filter_) {
       filter_->Step(s);
       row.filter = filter_->row();
@@ -130,6 +132,7 @@ class VariantConsumer : public filter::FrameConsumer {
     m.frames = shared.frames;
     const double n = std::max(1, shared.frames);
     m.ms_per_frame = {shared.io, shared.orb, shared.match, 0, ms_track_ / n};
+    if (m.ground_truth) m.dynamic_share = share_.Summary();
     if (filter_) {
       m.filter = filter_->summary();
       m.ms_per_frame.filter = m.filter->ms_filter / n;
@@ -219,6 +222,7 @@ class VariantConsumer : public filter::FrameConsumer {
   std::optional<Tracker> tracker_;
   std::optional<OpencvRgbdOdometry> dense_;
   VariantResult result_;
+  DynamicShareAccumulator share_;
   double ms_track_ = 0;
 };
 

@@ -1,6 +1,7 @@
 #include "slam/variant_result.h"
 
 #include <cmath>
+#include <cstdio>
 #include <sstream>
 
 #include "core/enum_names.h"
@@ -15,6 +16,14 @@ namespace {
 // The statuses metrics.json counts apart from "frames_tracked" (which sums the tracked ones).
 constexpr TrackStatus kCountedStatus[] = {TrackStatus::kLost, TrackStatus::kRelocalised, TrackStatus::kInitialised};
 std::string StatusKey(TrackStatus status) { return std::string("frames_") + TrackStatusName(status); }
+
+// A share as frames.csv prints it: 6 decimals, empty where undefined (no item counted).
+std::string ShareCell(const ShareCount& count) {
+  if (count.total == 0) return "";
+  char buf[16];
+  std::snprintf(buf, sizeof(buf), "%.6f", count.share());
+  return buf;
+}
 
 }  // namespace
 
@@ -47,6 +56,7 @@ nlohmann::json MetricsJson(const VariantMetrics& m) {
   j["camera"] = m.camera;
   j["detections"] = m.detections;
   j["ground_truth"] = m.ground_truth;
+  if (m.dynamic_share) j["dynamic_share"] = DynamicShareJson(*m.dynamic_share);
   if (m.filter) filter::WriteFilterSummaryJson(*m.filter, j);
   const StageTimings& ms = m.ms_per_frame;
   j["ms_per_frame"] = {{"io", ms.io},         {"orb", ms.orb},     {"match", ms.match},
@@ -87,6 +97,7 @@ VariantMetrics ReadMetrics(const nlohmann::json& j, const std::string& where) {
   if (!j.contains("ground_truth") || !j["ground_truth"].is_boolean())
     throw InputError(where + ": 'ground_truth' must be true or false");
   m.ground_truth = j["ground_truth"].get<bool>();
+  if (j.contains("dynamic_share")) m.dynamic_share = DynamicShareFromJson(j["dynamic_share"], where + ": dynamic_share");
   if (j.contains("keypoints")) m.filter = filter::FilterSummaryFromJson(j, where);
   if (!j.contains("ms_per_frame")) throw InputError(where + ": 'ms_per_frame' is missing");
   const nlohmann::json& ms = j["ms_per_frame"];
@@ -120,7 +131,7 @@ VariantMetrics ReadMetrics(const nlohmann::json& j, const std::string& where) {
 std::string FramesCsv(const VariantResult& r) {
   const bool tracking = r.metrics.tracking.has_value();
   std::ostringstream o;
-  o << "timestamp,keypoints,matches,removed,theta,degeneracy,boxes,tp,fp,fn,tn";
+  o << "timestamp,keypoints,matches,removed,theta,degeneracy,boxes,tp,fp,fn,tn,moving_pixels,moving_keypoints";
   if (tracking) o << ",status,usable,map_matches,inliers,keyframe";
   o << "\n";
   for (const FrameRow& row : r.frames) {
@@ -134,6 +145,8 @@ std::string FramesCsv(const VariantResult& r) {
     } else {
       o << ",,,,,,,,,";
     }
+    o << "," << ShareCell(row.share ? row.share->pixels : ShareCount{}) << ","
+      << ShareCell(row.share && row.share->keypoints ? *row.share->keypoints : ShareCount{});
     if (row.track) {
       const TrackFrameRow& t = *row.track;
       o << "," << TrackStatusName(t.status) << "," << t.usable << "," << t.matches << "," << t.inliers << ","

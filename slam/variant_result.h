@@ -11,6 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/dynamic_share.h"
 #include "core/enum_counts.h"
 #include "core/metrics.h"
 #include "core/trajectory.h"
@@ -50,6 +51,7 @@ struct VariantMetrics {
   std::string dataset, camera, detections;  // as reported (paths where the dataset will be)
   int frames = 0;
   bool ground_truth = false;                // the dataset has the simulator's masks
+  std::optional<DynamicShare> dynamic_share;  // with ground truth: moving pixels and keypoints per frame
   std::optional<filter::FilterSummary> filter;  // unset for the dense tracker (no keypoints)
   StageTimings ms_per_frame;
   std::optional<TrackingMetrics> tracking;  // unset with tracking off
@@ -67,6 +69,7 @@ struct TrackFrameRow {
 
 struct FrameRow {
   double stamp = 0;
+  std::optional<FrameShare> share;               // with ground truth (keypoints unset for the dense tracker)
   std::optional<filter::FilterFrameRow> filter;  // unset for the dense tracker
   std::optional<TrackFrameRow> track;            // unset with tracking off
 };
@@ -80,8 +83,9 @@ struct VariantResult {
 };
 
 // frames.csv: timestamp, the filter's columns (keypoints, matches, removed, theta, degeneracy, boxes,
-// tp, fp, fn, tn), then with tracking status, usable, map_matches, inliers, keyframe. Cells that do
-// not apply are empty.
+// tp, fp, fn, tn), the frame's dynamic share (moving_pixels, moving_keypoints: shares in [0, 1] with 6
+// decimals), then with tracking status, usable, map_matches, inliers, keyframe. Cells that do not
+// apply are empty (moving_keypoints also for a frame without keypoints).
 std::string FramesCsv(const VariantResult& result);
 
 }  // namespace doe::slam

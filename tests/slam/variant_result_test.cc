@@ -39,6 +39,9 @@ VariantMetrics Sample(bool tracking, bool ground_truth) {
     e.dynamic_instance = {1500, 2600, 700, 85200};
     e.static_total = 88850, e.static_kept = 85650, e.static_in_box_total = 5000, e.static_in_box_kept = 1800;
     f.evaluation = e;
+    DynamicShareAccumulator share;
+    for (long k = 0; k < 90; ++k) share.Add({{k * 100, 19200}, k % 5 == 0 ? ShareCount{0, 0} : ShareCount{k % 7, 1000}});
+    m.dynamic_share = share.Summary();
   }
   m.filter = f;
   m.ms_per_frame = {3.5, 6.25, 1.5, 0.75, 9.0};
@@ -111,6 +114,21 @@ TEST(VariantMetrics, JsonRoundTrip) {
       } else {
         EXPECT_FALSE(j.contains("filter"));
       }
+      // The dynamic share with ground truth, absent (not zeros) without.
+      ASSERT_EQ(r.dynamic_share.has_value(), ground_truth);
+      EXPECT_EQ(j.contains("dynamic_share"), ground_truth);
+      if (ground_truth) {
+        const DynamicShare &a = *r.dynamic_share, &b = *m.dynamic_share;
+        EXPECT_EQ(j["dynamic_share"]["keypoints"]["frames"], 72);  // the 18 frames without keypoints left out
+        EXPECT_EQ(a.pixels.frames, 90);
+        EXPECT_EQ(a.pixels.mean, b.pixels.mean);
+        EXPECT_EQ(a.pixels.p90, b.pixels.p90);
+        EXPECT_EQ(a.pixels.frames_at_least_30, b.pixels.frames_at_least_30);
+        ASSERT_TRUE(a.keypoints);
+        EXPECT_EQ(a.keypoints->median, b.keypoints->median);
+        EXPECT_EQ(a.keypoints->max, b.keypoints->max);
+        EXPECT_EQ(a.keypoints->frames_at_least_30, b.keypoints->frames_at_least_30);
+      }
       EXPECT_EQ(r.ms_per_frame.total(), m.ms_per_frame.total());
       EXPECT_EQ(j["ms_per_frame"]["total"].get<double>(), 21.0);
       EXPECT_EQ(j["ms_per_frame"]["filter"].get<double>(), 0.75) << "the decisions alone";
@@ -165,6 +183,9 @@ TEST(VariantMetrics, MalformedJsonNamesTheField) {
   bad["variant"] = "magic";
   expect_error(bad, "magic");
   bad = j;
+  bad["dynamic_share"]["keypoints"]["max"] = -0.5;
+  expect_error(bad, "dynamic_share: keypoints: 'max'");
+  bad = j;
   bad["frames_tracked"] = 1;  // fewer than initialised + relocalised
   expect_error(bad, "frames_tracked");
   expect_error(nlohmann::json::array(), "not a metrics object");
@@ -176,22 +197,30 @@ TEST(FramesCsv, OneLayoutWithAndWithoutTracking) {
   FrameRow a;
   a.stamp = 1.5;
   a.filter = filter::FilterFrameRow{1000, 800, 40, 3, 1.25, filter::Degeneracy::kNone, filter::Confusion{10, 30, 2, 958}};
+  a.share = FrameShare{{1536, 19200}, ShareCount{12, 1000}};
   r.frames = {a};
   EXPECT_EQ(FramesCsv(r),
-            "timestamp,keypoints,matches,removed,theta,degeneracy,boxes,tp,fp,fn,tn\n"
-            "1.500000,1000,800,40,1.25,none,3,10,30,2,958\n");
+            "timestamp,keypoints,matches,removed,theta,degeneracy,boxes,tp,fp,fn,tn,moving_pixels,moving_keypoints\n"
+            "1.500000,1000,800,40,1.25,none,3,10,30,2,958,0.080000,0.012000\n");
   r.metrics = Sample(true, false);
   r.frames[0].filter->confusion.reset();
+  r.frames[0].share.reset();
   r.frames[0].track = TrackFrameRow{TrackStatus::kTracked, 960, 700, 650, true};
   FrameRow dense;
   dense.stamp = 1.533333;
+  dense.share = FrameShare{{1, 3}, std::nullopt};  // the dense tracker: moving pixels, no keypoints
   dense.track = TrackFrameRow{TrackStatus::kLost, 0, 0, 0, false};
   r.frames.push_back(dense);
+  FrameRow empty = r.frames[0];
+  empty.stamp = 1.566667;
+  empty.share = FrameShare{{0, 3}, ShareCount{0, 0}};  // no keypoints: no keypoint share
+  r.frames.push_back(empty);
   EXPECT_EQ(FramesCsv(r),
-            "timestamp,keypoints,matches,removed,theta,degeneracy,boxes,tp,fp,fn,tn,status,usable,map_matches,"
-            "inliers,keyframe\n"
-            "1.500000,1000,800,40,1.25,none,3,,,,,tracked,960,700,650,1\n"
-            "1.533333,,,,,,,,,,,lost,0,0,0,0\n");
+            "timestamp,keypoints,matches,removed,theta,degeneracy,boxes,tp,fp,fn,tn,moving_pixels,moving_keypoints,"
+            "status,usable,map_matches,inliers,keyframe\n"
+            "1.500000,1000,800,40,1.25,none,3,,,,,,,tracked,960,700,650,1\n"
+            "1.533333,,,,,,,,,,,0.333333,,lost,0,0,0,0\n"
+            "1.566667,1000,800,40,1.25,none,3,,,,,0.000000,,tracked,960,700,650,1\n");
 }
 
 TEST(TrackerKind, Names) {
