@@ -13,6 +13,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "core/camera_yaml.h"
+#include "core/dynamic_share.h"
 #include "core/error.h"
 #include "core/image.h"
 #include "core/output_folder.h"
@@ -64,7 +65,8 @@ nlohmann::json SensorJson(const SensorDesc& s) {
   return j;
 }
 
-std::string ManifestJson(const SceneDescription& scene, const RenderDatasetOptions& options, const World& world) {
+std::string ManifestJson(const SceneDescription& scene, const RenderDatasetOptions& options, const World& world,
+                         const DynamicShare& dynamic_share) {
   const nlohmann::json manifest = {
       {"program", "doe"},
       {"version", options.program_version},
@@ -86,6 +88,7 @@ std::string ManifestJson(const SceneDescription& scene, const RenderDatasetOptio
       {"triangles", world.triangle_count()},
       {"depth_scale", kTumDepthScale},
       {"sensor", SensorJson(scene.sensor)},
+      {"dynamic_share", DynamicShareJson(dynamic_share)},
   };
   return manifest.dump(2) + "\n";
 }
@@ -187,9 +190,11 @@ struct RenderSetup {
 };
 
 // What the frames add up to besides their images: the ground-truth trajectory, the clean depth's list,
-// and the boxes and detections per frame.
+// the boxes and detections per frame, and the moving pixels of each frame's moving mask (counted by
+// the task that encodes the mask; complete once the ring has finished).
 struct FrameRecords {
   Trajectory groundtruth;
+  std::vector<ShareCount> moving_pixels;
   std::vector<TumListEntry> depth_gt_list;
   nlohmann::json boxes_frames = nlohmann::json::array(), detection_frames = nlohmann::json::array();
 };
@@ -207,12 +212,15 @@ class FrameRing {
     return frames_[k % kSlots];
   }
 
-  // Encodes frame k's images as `name` in rgb/, depth/, depth_gt/, mask/ and moving/.
-  void Encode(int k, const std::string& name) {
+  // Encodes frame k's images as `name` in rgb/, depth/, depth_gt/, mask/ and moving/, and counts the
+  // moving mask's pixels into `moving` (valid after WaitAll).
+  void Encode(int k, const std::string& name, ShareCount* moving) {
     const int slot = k % kSlots;
     tbb::task_group& encoder = encoders_[slot];
-    encoder.run([this, name, slot] {
-      WriteImage(folder_ / "moving" / name, MovingMask(frames_[slot].truth.displacement, threshold_), png_params_);
+    encoder.run([this, name, slot, moving] {
+      const cv::Mat mask = MovingMask(frames_[slot].truth.displacement, threshold_);
+      *moving = {cv::countNonZero(mask), static_cast<long>(mask.total())};
+      WriteImage(folder_ / "moving" / name, mask, png_params_);
     });
     encoder.run([this, name, slot] { WriteImage(folder_ / "rgb" / name, frames_[slot].color, png_params_); });
     encoder.run([this, name, slot] {
@@ -248,6 +256,7 @@ double RenderFrames(const SceneDescription& scene, RenderSetup& setup, TumDatase
   profile.one_frame_latency = scene.detector.latency;
   SimulatedDetector detector(profile, scene.detector.seed, cv::Size(scene.camera.width, scene.camera.height));
   double render_seconds = 0;
+  records->moving_pixels.resize(static_cast<size_t>(scene.frames));  // not resized again: the encoders write into it
   try {
     for (int k = 0; k < scene.frames; ++k) {
       if (cancel && cancel->load()) throw InputError("interrupted: " + output.string() + " was not written");
@@ -267,7 +276,7 @@ double RenderFrames(const SceneDescription& scene, RenderSetup& setup, TumDatase
                                                              frame.truth.instance);
       records->boxes_frames.push_back(BoxesToJson(FormatStamp(stamp), truth));
       records->detection_frames.push_back(DetectionsToJson(FormatStamp(stamp), detector.Detect(k, truth)));
-      ring.Encode(k, name);
+      ring.Encode(k, name, &records->moving_pixels[static_cast<size_t>(k)]);
       if (progress) progress(k + 1);
     }
     ring.WaitAll();
@@ -279,7 +288,7 @@ double RenderFrames(const SceneDescription& scene, RenderSetup& setup, TumDatase
 }
 
 // Everything but the images: instances, boxes, detections, camera.yaml, scene.yaml, the lists, the
-// ground truth and manifest.json.
+// ground truth and manifest.json (with the moving pixels' share over the frames).
 void WriteDatasetFiles(const SceneDescription& scene, const RenderDatasetOptions& options, const RenderSetup& setup,
                        const FrameRecords& records, TumDatasetWriter& writer, const std::filesystem::path& partial) {
   WriteTextFileAtomic(partial / "instances.json", InstancesJson(setup.world));
@@ -297,7 +306,9 @@ void WriteDatasetFiles(const SceneDescription& scene, const RenderDatasetOptions
   WriteTextFileAtomic(partial / "depth_gt.txt",
                       FormatTumList(records.depth_gt_list, "doe render " + scene.name + ": clean depth (ground truth)"));
   writer.Finish(records.groundtruth, "doe render " + scene.name);
-  WriteTextFileAtomic(partial / "manifest.json", ManifestJson(scene, options, setup.world));
+  DynamicShareAccumulator share;
+  for (const ShareCount& moving : records.moving_pixels) share.Add({moving, std::nullopt});
+  WriteTextFileAtomic(partial / "manifest.json", ManifestJson(scene, options, setup.world, share.Summary()));
 }
 
 }  // namespace

@@ -4,7 +4,8 @@
 //   in the world since the previous frame), rgb.txt, depth.txt, associations.txt, groundtruth.txt
 //   (world_from_camera per frame), instances.json, boxes.json (per frame, the dynamic objects' full and
 //   visible boxes and visible fractions), detections.json (the simulated detector's output, see
-//   sim/dataset/detector.h for both formats), camera.yaml (ORB-SLAM3 settings), scene.yaml, manifest.json.
+//   sim/dataset/detector.h for both formats), camera.yaml (ORB-SLAM3 settings), scene.yaml, manifest.json
+//   (the options, and "dynamic_share": the moving masks' share of pixels over the frames, core/dynamic_share.h).
 // With a sensor profile (scene `sensor:`, sim/dataset/sensor.h) rgb/ and depth/ hold the sensor's images; the
 // clean depth is always in depth_gt/<ts>.png (listed in depth_gt.txt, same stamps), and mask/,
 // moving/, boxes.json describe the clean geometry on the sensor's pixel grid (after distortion and
