@@ -81,9 +81,15 @@ TEST(DegenerateCli, TexturelessRoomHasNoFeaturesAndNoTrajectoryError) {
     EXPECT_TRUE(v["filter"]["precision"].is_null());
     EXPECT_TRUE(v["filter"]["recall"].is_null());
   }
+  // No keypoints in any frame: the keypoint share is over no frame (null), the pixels' share is 0.
+  EXPECT_EQ(s["dynamic_share"]["keypoints"]["frames"], 0);
+  EXPECT_TRUE(s["dynamic_share"]["keypoints"]["mean"].is_null());
+  EXPECT_EQ(s["dynamic_share"]["pixels"]["max"], 0.0);
   const std::string md = Slurp(dir.path() / "run" / "summary.md");
   EXPECT_THAT(md, HasSubstr("| doe | - | - |"));
-  EXPECT_THAT(md, HasSubstr("0 / 12"));
+  EXPECT_THAT(md, HasSubstr("| frames tracked |"));
+  EXPECT_THAT(md, HasSubstr("| 0 / 12 |"));
+  EXPECT_THAT(md, HasSubstr("| keypoints on moving pixels | - | - | - | - | 0 / 0 |"));
 }
 
 TEST(DegenerateCli, PersonFillingTheViewMakesEveryVariantReportLostFrames) {
@@ -104,6 +110,9 @@ TEST(DegenerateCli, PersonFillingTheViewMakesEveryVariantReportLostFrames) {
     EXPECT_LT(v["frames_tracked"].get<int>(), 20);  // measured: 3 to 8 of 20
     EXPECT_GT(v["frames_lost"].get<int>(), 0);
   }
+  // The dataset's dynamic share says so: frames almost wholly moving.
+  EXPECT_GE(s["dynamic_share"]["pixels"]["max"].get<double>(), 0.99);
+  EXPECT_GT(s["dynamic_share"]["pixels"]["frames_at_least_30"].get<int>(), 0);
   // The semantic box covers the whole image: everything in it is removed.
   EXPECT_EQ(s["variants"]["semantic"]["filter"]["static_in_box_kept"], 0.0);
   EXPECT_GT(s["variants"]["semantic"]["filter"]["recall"].get<double>(), 0.8);

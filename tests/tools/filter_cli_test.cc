@@ -1,6 +1,7 @@
 // `doe filter` on a short rendered walking scene: every variant runs, the metrics are consistent with
 // the per-feature file, the oracle is exact, DOE relates to its ablations as the paper argues where
 // it robustly does; bad input is exit code 2 with a message naming the file or value.
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -10,6 +11,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 #include "core/text.h"
 #include "tests/core/test_util.h"
@@ -99,11 +102,82 @@ TEST(FilterCli, VariantsOracleAndAblations) {
     std::vector<std::string> fields;
     std::stringstream ss(line);
     for (std::string f; std::getline(ss, f, ',');) fields.push_back(f);
-    ASSERT_EQ(fields.size(), 11u) << line;
+    ASSERT_EQ(fields.size(), 13u) << line;
     tp += std::stol(fields[7]);
   }
   EXPECT_EQ(frame_rows, 45);
   EXPECT_EQ(tp, doe["filter"]["tp"].get<long>());
+}
+
+// The statistics of per-frame shares as the README defines them, computed here from scratch: mean,
+// median and 90th percentile by linear interpolation between closest ranks, maximum, frames >= 30 %.
+struct Expected {
+  double mean = 0, median = 0, p90 = 0, max = 0;
+  long at_least_30 = 0;
+};
+Expected ExpectedStats(const std::vector<std::pair<long, long>>& counts) {  // (moving, total), total > 0
+  std::vector<double> v;
+  Expected e;
+  for (const auto& [moving, total] : counts) {
+    v.push_back(static_cast<double>(moving) / static_cast<double>(total));
+    e.at_least_30 += 10 * moving >= 3 * total;
+  }
+  std::sort(v.begin(), v.end());
+  const auto quantile = [&](double q) {
+    const double h = q * static_cast<double>(v.size() - 1);
+    const size_t i = static_cast<size_t>(h);
+    return i + 1 < v.size() ? v[i] + (h - static_cast<double>(i)) * (v[i + 1] - v[i]) : v[i];
+  };
+  for (double x : v) e.mean += x / static_cast<double>(v.size());
+  e.median = quantile(0.5), e.p90 = quantile(0.9), e.max = v.back();
+  return e;
+}
+void ExpectShareStats(const nlohmann::json& j, const std::vector<std::pair<long, long>>& counts) {
+  const Expected e = ExpectedStats(counts);
+  EXPECT_EQ(j["frames"].get<size_t>(), counts.size());
+  EXPECT_NEAR(j["mean"].get<double>(), e.mean, 1e-12);
+  EXPECT_NEAR(j["median"].get<double>(), e.median, 1e-12);
+  EXPECT_NEAR(j["p90"].get<double>(), e.p90, 1e-12);
+  EXPECT_EQ(j["max"].get<double>(), e.max);
+  EXPECT_EQ(j["frames_at_least_30"].get<long>(), e.at_least_30);
+}
+
+// The dynamic share three ways: the renderer's manifest.json against a recount of the moving/ PNGs;
+// frames.csv's shares against the same PNGs and against the keypoints' confusion counts (a keypoint on
+// a moving pixel is a TP or an FN whatever the variant decides); metrics.json against both.
+TEST(FilterCli, DynamicShareMatchesFramesCsvAndTheMovingMasks) {
+  testing::TempDir dir;
+  const auto r = RunDoe({"filter", Walking().string(), "--variant", "doe", "-o", (dir.path() / "doe").string(), "-q"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("dynamic share: keypoints on moving pixels mean "));
+  const auto metrics = nlohmann::json::parse(Slurp(dir.path() / "doe" / "metrics.json"));
+  const auto manifest = nlohmann::json::parse(Slurp(Walking() / "manifest.json"));
+  ASSERT_TRUE(manifest.contains("dynamic_share"));
+  EXPECT_FALSE(manifest["dynamic_share"].contains("keypoints")) << "the renderer extracts no keypoints";
+
+  const auto csv = dir.path() / "doe" / "frames.csv";
+  const auto stamps = testing::CsvColumn(csv, "timestamp"), keypoints = testing::CsvColumn(csv, "keypoints"),
+             tp = testing::CsvColumn(csv, "tp"), fn = testing::CsvColumn(csv, "fn"),
+             moving_pixels = testing::CsvColumn(csv, "moving_pixels"),
+             moving_keypoints = testing::CsvColumn(csv, "moving_keypoints");
+  ASSERT_EQ(stamps.size(), 45u);
+  ASSERT_EQ(moving_keypoints.size(), 45u);
+  std::vector<std::pair<long, long>> pixel_counts, keypoint_counts;
+  for (size_t k = 0; k < stamps.size(); ++k) {
+    const cv::Mat moving = cv::imread((Walking() / "moving" / (stamps[k] + ".png")).string(), cv::IMREAD_UNCHANGED);
+    ASSERT_EQ(moving.type(), CV_8UC1) << stamps[k];
+    pixel_counts.push_back({cv::countNonZero(moving), static_cast<long>(moving.total())});
+    EXPECT_NEAR(std::stod(moving_pixels[k]), static_cast<double>(pixel_counts.back().first) / pixel_counts.back().second,
+                5e-7);
+    const long n = std::stol(keypoints[k]), on_moving = std::stol(tp[k]) + std::stol(fn[k]);
+    ASSERT_GT(n, 0) << "a textured office has keypoints in every frame";
+    keypoint_counts.push_back({on_moving, n});
+    EXPECT_NEAR(std::stod(moving_keypoints[k]), static_cast<double>(on_moving) / n, 5e-7) << stamps[k];
+  }
+  ExpectShareStats(manifest["dynamic_share"]["pixels"], pixel_counts);
+  ExpectShareStats(metrics["dynamic_share"]["pixels"], pixel_counts);
+  ExpectShareStats(metrics["dynamic_share"]["keypoints"], keypoint_counts);
+  EXPECT_GT(metrics["dynamic_share"]["keypoints"]["max"].get<double>(), 0.02) << "people are seen";
 }
 
 TEST(FilterCli, DeterministicAndFixedTheta) {
@@ -180,6 +254,9 @@ TEST_F(FilterCliBadInput, DatasetWithoutMasksWorksWithoutMetricsButNotForTheOrac
   const auto metrics = nlohmann::json::parse(Slurp(dir_.path() / "out" / "metrics.json"));
   EXPECT_FALSE(metrics.contains("precision"));
   EXPECT_EQ(metrics["ground_truth"], false);
+  EXPECT_FALSE(metrics.contains("dynamic_share")) << "no moving masks: absent, not zeros";
+  EXPECT_EQ(testing::CsvColumn(dir_.path() / "out" / "frames.csv", "moving_pixels"),
+            std::vector<std::string>(45, ""));
   r = RunDoe({"filter", plain.string(), "--variant", "oracle", "-o", (dir_.path() / "o").string()});
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_THAT(r.err, HasSubstr("the oracle variant needs"));

@@ -78,22 +78,54 @@ TEST(RunCli, WritesSummaryTablesAndAllVariants) {
   EXPECT_THAT(run.result.out, HasSubstr("report.html"));
 }
 
+// The dynamic share is the dataset's: every variant's metrics.json has the same, summary.json and
+// summary.md show it once, its pixel share is the one the renderer wrote into manifest.json.
+TEST(RunCli, DynamicShareOnceForTheDataset) {
+  const RunOutput& run = Walking();
+  ASSERT_EQ(run.result.exit_code, 0) << run.result.err;
+  const nlohmann::json s = run.Summary();
+  ASSERT_TRUE(s.contains("dynamic_share"));
+  const nlohmann::json& d = s["dynamic_share"];
+  EXPECT_EQ(d["pixels"]["frames"], 60);
+  EXPECT_EQ(d["keypoints"]["frames"], 60);
+  EXPECT_GT(d["keypoints"]["mean"].get<double>(), 0.0);
+  EXPECT_LE(d["keypoints"]["mean"].get<double>(), d["keypoints"]["max"].get<double>());
+  for (const char* v : {"none", "semantic", "geometric", "doe", "oracle"}) {
+    EXPECT_EQ(s["variants"][v]["dynamic_share"], d) << v;
+    EXPECT_EQ(nlohmann::json::parse(Slurp(run.path / v / "metrics.json"))["dynamic_share"], d) << v;
+  }
+  const nlohmann::json manifest = nlohmann::json::parse(Slurp(run.path / "dataset" / "manifest.json"));
+  EXPECT_EQ(manifest["dynamic_share"]["pixels"], d["pixels"]) << "renderer and pipeline count the same masks";
+  const std::string md = Slurp(run.path / "summary.md");
+  EXPECT_EQ(Count(md, "| share per frame | mean | median | p90 | max | frames >= 30 % |"), 1u);
+  char row[128];
+  std::snprintf(row, sizeof(row), "| keypoints on moving pixels | %.1f %% |", 100 * d["keypoints"]["mean"].get<double>());
+  EXPECT_THAT(md, HasSubstr(row));
+  EXPECT_THAT(md, HasSubstr(" | " + std::to_string(d["keypoints"]["frames_at_least_30"].get<long>()) + " / 60 |"));
+  EXPECT_THAT(run.result.out, HasSubstr("| moving pixels |"));
+}
+
 TEST(RunCli, ReportIsSelfContainedWithPlotsAndOverlays) {
   const RunOutput& run = Walking();
   ASSERT_EQ(run.result.exit_code, 0) << run.result.err;
   const std::string html = Slurp(run.path / "report.html");
   EXPECT_EQ(html.rfind("<!DOCTYPE html>", 0), 0u);
   EXPECT_THAT(html, HasSubstr("</html>"));
-  for (const char* id : {"table-trajectory", "table-filter", "trajectories", "ate-over-time", "precision-recall",
-                         "counts", "overlays"})
+  for (const char* id : {"table-dynamic-share", "table-trajectory", "table-filter", "trajectories", "ate-over-time",
+                         "dynamic-share-over-time", "precision-recall", "counts", "overlays"})
     EXPECT_THAT(html, HasSubstr(std::string("id=\"") + id + "\"")) << id;
   // Nothing is fetched: no scripts, stylesheets or images by URL (the SVG namespace is not a fetch).
   for (const char* fetch : {"src=\"http", "href=\"http", "src=\"//", "href=\"//", "url("})
     EXPECT_EQ(html.find(fetch), std::string::npos) << fetch;
   EXPECT_EQ(html.find("<script"), std::string::npos);
-  // Five plots; the trajectory plot has the ground truth and one line per variant.
-  EXPECT_EQ(Count(html, "<svg "), 5);
-  for (const char* label : {"ground truth", "none", "semantic", "geometric", "doe", "oracle"})
+  // Six plots; the trajectory plot has the ground truth and one line per variant; the dynamic share
+  // over time sits beside ATE over time.
+  EXPECT_EQ(Count(html, "<svg "), 6);
+  const size_t ate_plot = html.find("id=\"ate-over-time\""), share_plot = html.find("id=\"dynamic-share-over-time\"");
+  EXPECT_LT(html.rfind("<div class=\"side-by-side\">", ate_plot), ate_plot);
+  EXPECT_EQ(html.rfind("<div class=\"side-by-side\">", share_plot), html.rfind("<div class=\"side-by-side\">", ate_plot));
+  for (const char* label : {"ground truth", "none", "semantic", "geometric", "doe", "oracle", "moving pixels",
+                            "keypoints on moving pixels"})
     EXPECT_THAT(html, HasSubstr(std::string("class=\"series\" data-label=\"") + label + "\"")) << label;
   // Precision/recall bars carry the values of summary.json.
   const nlohmann::json s = run.Summary();

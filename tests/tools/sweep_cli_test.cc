@@ -11,6 +11,7 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include "tests/core/test_util.h"
 #include "tests/tools/cli_runner.h"
@@ -58,9 +59,48 @@ TEST_F(SweepCli, RunsAggregatesAndResumes) {
   std::vector<std::string> cells;
   std::stringstream line(csv.substr(row, csv.find('\n', row) - row));
   for (std::string cell; std::getline(line, cell, ',');) cells.push_back(cell);
-  ASSERT_EQ(cells.size(), 4u + 2u * 9u);
+  ASSERT_EQ(cells.size(), 4u + 2u * 18u);
   EXPECT_GT(std::stod(cells[13]), 0.0);  // recall_std
   EXPECT_GT(std::stod(cells[12]), 0.3);  // recall_mean
+  // The dynamic share per scene: the mean over seeds of the jobs' own metrics.json, the same for every
+  // variant (it is the dataset's); the office without people has none.
+  const auto column = [&](const std::string& name) {
+    const std::string header = csv.substr(0, csv.find('\n'));
+    std::stringstream ss(header);
+    size_t i = 0;
+    for (std::string h; std::getline(ss, h, ','); ++i)
+      if (h == name) return i;
+    ADD_FAILURE() << "no column " << name;
+    return size_t{0};
+  };
+  double seeds_mean = 0;
+  for (const char* id : {"walking_xyz__default__s1", "walking_xyz__default__s2"})
+    seeds_mean += nlohmann::json::parse(Slurp(Out() / "jobs" / id / "doe" / "metrics.json"))["dynamic_share"]
+                      ["keypoints"]["mean"].get<double>() / 2;
+  EXPECT_GT(seeds_mean, 0.0);
+  EXPECT_NEAR(std::stod(cells[column("keypoint_share_mean_mean")]), seeds_mean, 1e-5 * seeds_mean);  // %.6g
+  bool found = false;
+  for (const auto& json_row : nlohmann::json::parse(Slurp(Out() / "sweep.json")))
+    if (json_row["scene"] == "walking_xyz" && json_row["variant"] == "doe") {
+      found = true;
+      EXPECT_NEAR(json_row["keypoint_share_mean"]["mean"].get<double>(), seeds_mean, 1e-15);
+      EXPECT_EQ(json_row["keypoint_share_mean"]["n"], 2);
+    }
+  EXPECT_TRUE(found);
+  for (const char* metric : {"keypoint_share_p90_mean", "keypoint_share_max_mean", "keypoint_frames_at_least_30_mean",
+                             "keypoint_share_frames_mean", "pixel_share_mean_mean"})
+    EXPECT_LT(column(metric), cells.size()) << metric;
+  EXPECT_EQ(cells[column("keypoint_share_frames_mean")], "12");
+  const std::string oracle_row = csv.substr(csv.find("walking_xyz,default,oracle,2,"));
+  EXPECT_THAT(oracle_row, HasSubstr(cells[column("keypoint_share_mean_mean")] + "," +
+                                    cells[column("keypoint_share_mean_std")] + ","));
+  std::stringstream office(csv.substr(csv.find("office_xyz,default,doe,2,")));
+  std::vector<std::string> office_cells;
+  for (std::string cell; office_cells.size() < cells.size() && std::getline(office, cell, ',');) office_cells.push_back(cell);
+  EXPECT_EQ(office_cells[column("keypoint_share_max_mean")], "0");
+  const std::string md = Slurp(Out() / "sweep.md");
+  EXPECT_THAT(md, HasSubstr("## dynamic share"));
+  EXPECT_THAT(md, HasSubstr("| office_xyz | default | 0.0 % | 0.0 % | 0.0 % | 0.0 / 12 |"));
 
   // Nothing changed: every job is skipped and the tables come out the same.
   r = RunDoe({"sweep", Manifest().string(), "-o", Out().string()});

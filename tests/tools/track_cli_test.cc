@@ -117,6 +117,10 @@ TEST(TrackCli, OpencvRgbdBaselineRunsBehindTheSameInterface) {
   EXPECT_EQ(m["frames"], 90);
   EXPECT_GE(m["frames_tracked"].get<int>(), 85);
   EXPECT_LT(m["ate"]["rmse"].get<double>(), 0.1);  // dense frame-to-frame odometry drifts (5.5 cm measured here)
+  // No keypoints, so only the moving pixels' share (none in an office without people).
+  EXPECT_FALSE(m["dynamic_share"].contains("keypoints"));
+  EXPECT_EQ(m["dynamic_share"]["pixels"]["frames"], 90);
+  EXPECT_EQ(m["dynamic_share"]["pixels"]["max"], 0.0);
 }
 
 class TrackCliBadInput : public ::testing::Test {

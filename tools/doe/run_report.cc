@@ -117,6 +117,37 @@ Table RemovalTable(const RunSummary& run) {
   return t;
 }
 
+// The dataset's dynamic share, the same for every variant of a run: the first variant's that has one.
+const DynamicShare* RunDynamicShare(const RunSummary& run) {
+  for (const auto& r : run.results)
+    if (r.metrics.dynamic_share) return &*r.metrics.dynamic_share;
+  return nullptr;
+}
+
+std::string SharePercent(double v) { return std::isfinite(v) ? Fixed(100 * v, 1) + " %" : "-"; }
+
+// The console's short form: "dynamic share: keypoints on moving pixels mean 5.2 %, p90 11.0 %, max
+// 24.1 %, 0 of 443 frames >= 30 %; moving pixels mean 3.0 %, max 12.1 %".
+std::string DynamicShareLine(const DynamicShare& d) {
+  std::string line = "dynamic share: ";
+  if (const auto& k = d.keypoints)
+    line += "keypoints on moving pixels mean " + SharePercent(k->mean) + ", p90 " + SharePercent(k->p90) + ", max " +
+            SharePercent(k->max) + ", " + std::to_string(k->frames_at_least_30) + " of " + std::to_string(k->frames) +
+            " frames >= 30 %; ";
+  return line + "moving pixels mean " + SharePercent(d.pixels.mean) + ", max " + SharePercent(d.pixels.max);
+}
+
+Table DynamicShareTable(const DynamicShare& d) {
+  Table t{{"share per frame", "mean", "median", "p90", "max", "frames >= 30 %"}, {}};
+  const auto row = [&](const std::string& name, const ShareStats& s) {
+    t.rows.push_back({name, SharePercent(s.mean), SharePercent(s.median), SharePercent(s.p90), SharePercent(s.max),
+                      std::to_string(s.frames_at_least_30) + " / " + std::to_string(s.frames)});
+  };
+  row("moving pixels", d.pixels);
+  if (d.keypoints) row("keypoints on moving pixels", *d.keypoints);
+  return t;
+}
+
 std::string Markdown(const Table& t) {
   std::string md = "|", rule = "|";
   for (const std::string& h : t.header) md += " " + h + " |", rule += "---|";
@@ -167,12 +198,17 @@ nlohmann::json SummaryJson(const RunSummary& run) {
     j["variants"][Name(r)] = m;
   }
   if (!run.results.empty()) j["frames"] = run.results.front().metrics.frames;
+  if (const DynamicShare* d = RunDynamicShare(run)) j["dynamic_share"] = DynamicShareJson(*d);
   return j;
 }
 
 std::string SummaryMarkdown(const RunSummary& run) {
   std::ostringstream o;
   o << "## " << run.source << " (" << (run.results.empty() ? 0 : run.results.front().metrics.frames) << " frames)\n\n";
+  if (const DynamicShare* d = RunDynamicShare(run))
+    o << "Dynamic share of the dataset (per frame; p90: 90th percentile, linear interpolation; keypoints: "
+         "frames with keypoints):\n\n"
+      << Markdown(DynamicShareTable(*d)) << "\n";
   o << "Trajectory error (ATE: se3 alignment; RPE: per 1 s), improvement over `none` in per cent:\n\n"
     << Markdown(TrajectoryTable(run));
   if (AnyScores(run))
@@ -197,7 +233,9 @@ void HtmlHead(std::ostream& h, const RunSummary& run) {
     << "</title>\n<style>body{font-family:sans-serif;max-width:1000px;margin:2em auto;color:#222}"
        "table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #ccc;padding:3px 8px;text-align:right}"
        "th{background:#f4f4f4}td:first-child{text-align:left}figure{display:inline-block;margin:4px}"
-       "figcaption{font-size:12px;color:#555}img{max-width:480px}</style></head><body>\n";
+       "figcaption{font-size:12px;color:#555}img{max-width:480px}"
+       ".side-by-side{display:flex;gap:12px}.side-by-side>div{flex:1;min-width:0}.side-by-side svg{width:100%;height:auto}"
+       "</style></head><body>\n";
   h << "<h1>doe run: " << XmlEscape(run.source) << "</h1>\n<p>Dataset <code>" << XmlEscape(run.dataset.string())
     << "</code>" << (run.rendered ? ", rendered by this run in " + Fixed(run.render_seconds, 1) + " s" : "")
     << "; filter and tracking of all variants " << Fixed(run.track_seconds, 1) << " s.</p>\n";
@@ -205,13 +243,52 @@ void HtmlHead(std::ostream& h, const RunSummary& run) {
 
 // The tables (the same content as summary.md).
 void HtmlTables(std::ostream& h, const RunSummary& run) {
+  if (const DynamicShare* d = RunDynamicShare(run))
+    h << "<h2 id=\"dynamic-share\">Dynamic share of the dataset</h2>\n" << Html(DynamicShareTable(*d), "table-dynamic-share");
   h << "<h2 id=\"trajectory-error\">Trajectory error</h2>\n" << Html(TrajectoryTable(run), "table-trajectory");
   if (AnyScores(run)) h << "<h2 id=\"filter\">Dynamic-feature removal</h2>\n" << Html(RemovalTable(run), "table-filter");
 }
 
-// Trajectories from above, the estimates aligned onto the ground truth as ATE aligns them; ATE over time.
+// The moving pixels and the keypoints on moving pixels per frame, in per cent (the run's first
+// variant with ground truth: the share is the dataset's, the same for every variant).
+std::vector<Series> ShareOverTime(const RunSummary& run) {
+  for (const auto& r : run.results) {
+    if (!r.metrics.dynamic_share || r.frames.empty()) continue;
+    Series pixels{"moving pixels", "#ff7f0e", {}, {}, false}, keypoints{"keypoints on moving pixels", "#1f77b4", {}, {}, false};
+    const double t0 = r.frames.front().stamp;
+    for (const slam::FrameRow& f : r.frames) {
+      if (!f.share) continue;
+      pixels.x.push_back(f.stamp - t0), pixels.y.push_back(100 * f.share->pixels.share());
+      if (f.share->keypoints) keypoints.x.push_back(f.stamp - t0), keypoints.y.push_back(100 * f.share->keypoints->share());
+    }
+    std::vector<Series> out = {pixels};
+    if (r.metrics.dynamic_share->keypoints) out.push_back(keypoints);
+    return out;
+  }
+  return {};
+}
+
+// ATE over time (with ground truth) and the dynamic share over time (with the moving masks), side by side.
+void HtmlOverTime(std::ostream& h, const RunSummary& run, const std::vector<Series>* ate) {
+  const std::vector<Series> share = ShareOverTime(run);
+  if (!ate && share.empty()) return;
+  h << "<div class=\"side-by-side\">\n";
+  if (ate)
+    h << "<div><h2 id=\"ate-over-time\">ATE over time</h2>\n"
+      << SvgLinePlot("Translational error per pose", "time (s)", "error (m)", *ate) << "</div>\n";
+  if (!share.empty())
+    h << "<div><h2 id=\"dynamic-share-over-time\">Dynamic share over time</h2>\n"
+      << SvgLinePlot("Share of the frame on moving pixels", "time (s)", "share (%)", share) << "</div>\n";
+  h << "</div>\n";
+}
+
+// Trajectories from above, the estimates aligned onto the ground truth as ATE aligns them; beside
+// ATE over time, the dynamic share over time.
 void HtmlTrajectories(std::ostream& h, const RunSummary& run, const TumDataset& dataset) {
-  if (!dataset.groundtruth()) return;
+  if (!dataset.groundtruth()) {
+    HtmlOverTime(h, run, nullptr);
+    return;
+  }
   std::vector<Series> top, ate;
   Series gt{"ground truth", "#000000", {}, {}, true};
   for (const Pose& p : dataset.groundtruth()->poses) gt.x.push_back(p.translation().x()), gt.y.push_back(p.translation().y());
@@ -233,7 +310,7 @@ void HtmlTrajectories(std::ostream& h, const RunSummary& run, const TumDataset& 
   }
   h << "<h2 id=\"trajectories\">Trajectories (top view, aligned)</h2>\n"
     << SvgLinePlot("Camera positions, top view", "x (m)", "y (m)", top, true, 640, 480);
-  h << "<h2 id=\"ate-over-time\">ATE over time</h2>\n" << SvgLinePlot("Translational error per pose", "time (s)", "error (m)", ate);
+  HtmlOverTime(h, run, &ate);
 }
 
 void HtmlRemovalBars(std::ostream& h, const RunSummary& run) {
@@ -378,6 +455,7 @@ int RunOneVariant(const TumDataset& dataset, const slam::SequenceOptions& option
                   Fixed(e->StaticInBoxKept(), 3).c_str());
     }
   }
+  if (m.dynamic_share) std::printf("  %s\n", DynamicShareLine(*m.dynamic_share).c_str());
   const slam::StageTimings& ms = m.ms_per_frame;
   std::printf("  ms per frame: inputs %.2f, ORB %.2f, matching %.2f, filter %.2f, track %.2f, total %.2f\n", ms.io,
               ms.orb, ms.match, ms.filter, ms.track, ms.total());

@@ -1,8 +1,10 @@
-// The outputs of `doe run`: summary.json (every metric per variant), summary.md (tables in the style
-// of the DOE paper's Tables 2-4: ATE and RPE RMSE with the improvement over `none`, and the filter's
-// precision, recall, F1 and static points kept) and report.html (self-contained: inline SVG plots of
-// the trajectories, ATE over time, precision/recall, per-frame feature counts, and overlay images
-// embedded as data URIs - it opens without network access).
+// The outputs of `doe run`: summary.json (every metric per variant, and the dataset's dynamic share
+// once), summary.md (the dynamic share - moving pixels and keypoints on moving pixels per frame - and
+// tables in the style of the DOE paper's Tables 2-4: ATE and RPE RMSE with the improvement over
+// `none`, and the filter's precision, recall, F1 and static points kept) and report.html
+// (self-contained: the same tables, inline SVG plots of the trajectories, ATE and the dynamic share
+// over time side by side, precision/recall, per-frame feature counts, and overlay images embedded as
+// data URIs - it opens without network access).
 #pragma once
 
 #include <filesystem>

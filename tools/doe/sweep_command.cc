@@ -28,6 +28,7 @@
 #include "core/error.h"
 #include "core/text.h"
 #include "tools/doe/command.h"
+#include "tools/doe/number_format.h"
 #include "tools/doe/progress.h"
 #include "tools/doe/run_report.h"
 #include "tools/doe/sweep_manifest.h"
@@ -134,19 +135,43 @@ struct Stat {
   }
 };
 
-// The metrics a sweep aggregates, and their values for one variant's run (NaN where undefined).
+// The metrics a sweep aggregates, and their values for one variant's run (NaN where undefined). The
+// dynamic share (core/dynamic_share.h) is the run's dataset's, the same for every variant of a job:
+// its per-frame statistics (shares in [0, 1], frame counts) averaged over the seeds like the others.
 const char* kMetrics[] = {"ate_rmse", "rpe_translation_rmse", "rpe_rotation_deg_rmse", "precision", "recall",
-                          "f1", "static_kept", "static_in_box_kept", "tracked_fraction"};
+                          "f1", "static_kept", "static_in_box_kept", "tracked_fraction",
+                          "keypoint_share_mean", "keypoint_share_p90", "keypoint_share_max",
+                          "keypoint_frames_at_least_30", "keypoint_share_frames",
+                          "pixel_share_mean", "pixel_share_p90", "pixel_share_max", "pixel_frames_at_least_30"};
 
 std::vector<double> SweepValues(const slam::VariantMetrics& m) {
   const auto rmse = [&](const std::optional<ErrorStats> slam::TrackingMetrics::*stats) {
     return m.tracking && (*m.tracking.*stats) ? (*m.tracking.*stats)->rmse : NAN;
   };
   const filter::Evaluation e = m.filter && m.filter->evaluation ? *m.filter->evaluation : filter::Evaluation{};
-  return {rmse(&slam::TrackingMetrics::ate), rmse(&slam::TrackingMetrics::rpe_translation),
-          rmse(&slam::TrackingMetrics::rpe_rotation_deg), e.moving.Precision(), e.moving.Recall(), e.moving.F1(),
-          e.StaticKept(), e.StaticInBoxKept(),
-          m.tracking ? static_cast<double>(m.tracking->tracked()) / std::max(1, m.frames) : NAN};
+  std::vector<double> values = {rmse(&slam::TrackingMetrics::ate), rmse(&slam::TrackingMetrics::rpe_translation),
+                                rmse(&slam::TrackingMetrics::rpe_rotation_deg), e.moving.Precision(), e.moving.Recall(),
+                                e.moving.F1(), e.StaticKept(), e.StaticInBoxKept(),
+                                m.tracking ? static_cast<double>(m.tracking->tracked()) / std::max(1, m.frames) : NAN};
+  // Unset (no ground truth, or no keypoints) and statistics over no frame stay NaN: left out.
+  const auto share = [&](const std::optional<ShareStats>& s, bool with_frames) {
+    const bool have = s && s->frames > 0;
+    values.insert(values.end(), {have ? s->mean : NAN, have ? s->p90 : NAN, have ? s->max : NAN,
+                                 have ? static_cast<double>(s->frames_at_least_30) : NAN});
+    if (with_frames) values.push_back(have ? static_cast<double>(s->frames) : NAN);
+  };
+  const std::optional<DynamicShare>& d = m.dynamic_share;
+  share(d ? d->keypoints : std::nullopt, true);
+  share(d ? std::optional<ShareStats>(d->pixels) : std::nullopt, false);
+  return values;
+}
+
+// The mean over seeds of a share, in per cent ("-" without values).
+std::string MeanPercent(const Stat& s) {
+  if (s.values.empty()) return "-";
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%.1f %%", 100 * s.Mean());
+  return buf;
 }
 
 std::string Cell(const Stat& s, int decimals) {
@@ -223,6 +248,27 @@ void Aggregate(const SweepManifest& manifest, const std::vector<SweepJob>& jobs,
        << Cell(stats["rpe_translation_rmse"], 4) << " | " << Cell(stats["precision"], 3) << " | "
        << Cell(stats["recall"], 3) << " | " << Cell(stats["f1"], 3) << " | " << Cell(stats["static_kept"], 3) << " | "
        << Cell(stats["static_in_box_kept"], 3) << " | " << Cell(stats["tracked_fraction"], 3) << " |\n";
+  }
+  // The dynamic share once per scene and option set (it is the dataset's: the first variant's rows).
+  bool share_heading = false;
+  for (const Key& key : order) {
+    auto& stats = table[key];
+    if (std::get<2>(key) != manifest.variants.front() || stats["pixel_share_mean"].values.empty()) continue;
+    if (!share_heading) {
+      md << "\n## dynamic share\n\nPer frame, the keypoints on moving pixels (of the frames with keypoints) and the "
+            "moving pixels; mean over seeds of each run's mean, 90th percentile (linear interpolation), maximum "
+            "and frames at or above 30 %.\n\n| scene | option set | keypoints mean | keypoints p90 | keypoints max "
+            "| frames >= 30 % | pixels mean | pixels p90 | pixels max | pixel frames >= 30 % |\n"
+            "|---|---|---|---|---|---|---|---|---|---|\n";
+      share_heading = true;
+    }
+    const Stat &high = stats["keypoint_frames_at_least_30"], &frames = stats["keypoint_share_frames"];
+    md << "| " << std::get<0>(key) << " | " << std::get<1>(key) << " | " << MeanPercent(stats["keypoint_share_mean"])
+       << " | " << MeanPercent(stats["keypoint_share_p90"]) << " | " << MeanPercent(stats["keypoint_share_max"]) << " | "
+       << (high.values.empty() ? "-" : Fixed(high.Mean(), 1) + " / " + Fixed(frames.Mean(), 0)) << " | "
+       << MeanPercent(stats["pixel_share_mean"]) << " | " << MeanPercent(stats["pixel_share_p90"]) << " | "
+       << MeanPercent(stats["pixel_share_max"]) << " | " << Fixed(stats["pixel_frames_at_least_30"].Mean(), 1)
+       << " |\n";
   }
   WriteTextFileAtomic(out / "sweep.json", rows.dump(2) + "\n");
   WriteTextFileAtomic(out / "sweep.csv", csv.str());
