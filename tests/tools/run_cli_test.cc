@@ -125,7 +125,7 @@ TEST(RunCli, ReportIsSelfContainedWithPlotsAndOverlays) {
   EXPECT_LT(html.rfind("<div class=\"side-by-side\">", ate_plot), ate_plot);
   EXPECT_EQ(html.rfind("<div class=\"side-by-side\">", share_plot), html.rfind("<div class=\"side-by-side\">", ate_plot));
   for (const char* label : {"ground truth", "none", "semantic", "geometric", "doe", "oracle", "moving pixels",
-                            "keypoints on moving pixels"})
+                            "moving keypoints"})
     EXPECT_THAT(html, HasSubstr(std::string("class=\"series\" data-label=\"") + label + "\"")) << label;
   // Precision/recall bars carry the values of summary.json.
   const nlohmann::json s = run.Summary();

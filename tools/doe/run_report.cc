@@ -254,7 +254,7 @@ void HtmlTables(std::ostream& h, const RunSummary& run) {
 std::vector<Series> ShareOverTime(const RunSummary& run) {
   for (const auto& r : run.results) {
     if (!r.metrics.dynamic_share || r.frames.empty()) continue;
-    Series pixels{"moving pixels", "#ff7f0e", {}, {}, false}, keypoints{"keypoints on moving pixels", "#1f77b4", {}, {}, false};
+    Series pixels{"moving pixels", "#ff7f0e", {}, {}, false}, keypoints{"moving keypoints", "#1f77b4", {}, {}, false};
     const double t0 = r.frames.front().stamp;
     for (const slam::FrameRow& f : r.frames) {
       if (!f.share) continue;
@@ -278,7 +278,7 @@ void HtmlOverTime(std::ostream& h, const RunSummary& run, const std::vector<Seri
       << SvgLinePlot("Translational error per pose", "time (s)", "error (m)", *ate) << "</div>\n";
   if (!share.empty())
     h << "<div><h2 id=\"dynamic-share-over-time\">Dynamic share over time</h2>\n"
-      << SvgLinePlot("Share of the frame on moving pixels", "time (s)", "share (%)", share) << "</div>\n";
+      << SvgLinePlot("Pixels and keypoints on moving pixels, per frame", "time (s)", "share (%)", share) << "</div>\n";
   h << "</div>\n";
 }
 
