@@ -124,8 +124,6 @@ const DynamicShare* RunDynamicShare(const RunSummary& run) {
   return nullptr;
 }
 
-std::string SharePercent(double v) { return std::isfinite(v) ? Fixed(100 * v, 1) + " %" : "-"; }
-
 // The console's short form: "dynamic share: keypoints on moving pixels mean 5.2 %, p90 11.0 %, max
 // 24.1 %, 0 of 443 frames >= 30 %; moving pixels mean 3.0 %, max 12.1 %".
 std::string DynamicShareLine(const DynamicShare& d) {

@@ -166,14 +166,6 @@ std::vector<double> SweepValues(const slam::VariantMetrics& m) {
   return values;
 }
 
-// The mean over seeds of a share, in per cent ("-" without values).
-std::string MeanPercent(const Stat& s) {
-  if (s.values.empty()) return "-";
-  char buf[32];
-  std::snprintf(buf, sizeof(buf), "%.1f %%", 100 * s.Mean());
-  return buf;
-}
-
 std::string Cell(const Stat& s, int decimals) {
   if (s.values.empty() || !std::isfinite(s.Mean())) return "-";
   char buf[64];
@@ -263,12 +255,12 @@ void Aggregate(const SweepManifest& manifest, const std::vector<SweepJob>& jobs,
       share_heading = true;
     }
     const Stat &high = stats["keypoint_frames_at_least_30"], &frames = stats["keypoint_share_frames"];
-    md << "| " << std::get<0>(key) << " | " << std::get<1>(key) << " | " << MeanPercent(stats["keypoint_share_mean"])
-       << " | " << MeanPercent(stats["keypoint_share_p90"]) << " | " << MeanPercent(stats["keypoint_share_max"]) << " | "
+    const auto percent = [&](const char* metric) { return SharePercent(stats[metric].Mean()); };
+    md << "| " << std::get<0>(key) << " | " << std::get<1>(key) << " | " << percent("keypoint_share_mean") << " | "
+       << percent("keypoint_share_p90") << " | " << percent("keypoint_share_max") << " | "
        << (high.values.empty() ? "-" : Fixed(high.Mean(), 1) + " / " + Fixed(frames.Mean(), 0)) << " | "
-       << MeanPercent(stats["pixel_share_mean"]) << " | " << MeanPercent(stats["pixel_share_p90"]) << " | "
-       << MeanPercent(stats["pixel_share_max"]) << " | " << Fixed(stats["pixel_frames_at_least_30"].Mean(), 1)
-       << " |\n";
+       << percent("pixel_share_mean") << " | " << percent("pixel_share_p90") << " | " << percent("pixel_share_max")
+       << " | " << Fixed(stats["pixel_frames_at_least_30"].Mean(), 1) << " |\n";
   }
   WriteTextFileAtomic(out / "sweep.json", rows.dump(2) + "\n");
   WriteTextFileAtomic(out / "sweep.csv", csv.str());
