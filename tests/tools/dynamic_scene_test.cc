@@ -3,13 +3,18 @@
 // pixels, and of its ORB keypoints, on moving surfaces in most frames. Counted here from the ground
 // truth (the moving/ masks), not taken from doe's own statistics, which are compared against it.
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
 #include <string>
 #include <vector>
 
 #include <unistd.h>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
 #include "tests/tools/cli_runner.h"
@@ -57,7 +62,47 @@ TEST_F(DynamicScene, MovingPixelsCoverAtLeast30PercentOfMostFrames) {
   const std::vector<double> shares = MovingPixelShares();
   ASSERT_EQ(shares.size(), 60u);
   const long at_least_30 = std::count_if(shares.begin(), shares.end(), [](double s) { return s >= 0.3; });
-  EXPECT_GT(at_least_30, 30) << "frames with >= 30 % moving pixels";  // 49 of 60 measured
+  EXPECT_GT(at_least_30, 30) << "frames with >= 30 % moving pixels";  // 57 of 60 measured
+}
+
+// The keypoints doe filter extracts (features.csv), looked up in the moving masks here: 30 % or more
+// of them are on moving pixels in most frames, and doe's own count of such frames (metrics.json) agrees.
+TEST_F(DynamicScene, KeypointsOnMovingPixelsAtLeast30PercentOfMostFrames) {
+  const fs::path out = *root_ / "filter";
+  const auto r = testing::RunDoe({"filter", dataset().string(), "--variant", "none", "-o", out.string(), "--quiet"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::ifstream csv(out / "features.csv");
+  std::string line;
+  ASSERT_TRUE(std::getline(csv, line));
+  ASSERT_EQ(line.rfind("timestamp,x,y,", 0), 0u) << line;
+  std::map<std::string, std::pair<long, long>> per_frame;  // stamp -> (on moving pixels, all)
+  std::map<std::string, cv::Mat> masks;
+  while (std::getline(csv, line)) {
+    std::stringstream fields(line);
+    std::string stamp, x, y;
+    std::getline(fields, stamp, ',');
+    std::getline(fields, x, ',');
+    std::getline(fields, y, ',');
+    cv::Mat& mask = masks[stamp];
+    if (mask.empty()) mask = cv::imread((dataset() / "moving" / (stamp + ".png")).string(), cv::IMREAD_UNCHANGED);
+    ASSERT_FALSE(mask.empty()) << stamp;
+    const int u = std::clamp(static_cast<int>(std::lround(std::stod(x))), 0, mask.cols - 1);
+    const int v = std::clamp(static_cast<int>(std::lround(std::stod(y))), 0, mask.rows - 1);
+    per_frame[stamp].first += mask.at<uint8_t>(v, u) != 0;
+    per_frame[stamp].second += 1;
+  }
+  ASSERT_EQ(per_frame.size(), 60u);
+  long at_least_30 = 0;
+  for (const auto& [stamp, counts] : per_frame) at_least_30 += 10 * counts.first >= 3 * counts.second;
+  EXPECT_GT(at_least_30, 30) << "frames with >= 30 % of the keypoints on moving pixels";  // 38 of 60 measured
+
+  std::ifstream in(out / "metrics.json");
+  std::stringstream text;
+  text << in.rdbuf();
+  const auto share = nlohmann::json::parse(text.str()).at("dynamic_share").at("keypoints");
+  EXPECT_EQ(share.at("frames").get<long>(), 60);
+  // features.csv rounds the positions to its printed digits: a keypoint on a mask edge may flip.
+  EXPECT_NEAR(share.at("frames_at_least_30").get<long>(), at_least_30, 1);
 }
 
 }  // namespace
