@@ -1,5 +1,5 @@
 // The full-length validation suite (ctest label "long", not part of every CI run:
-// `ctest --test-dir build -L long`, about 7 minutes on 2 cores): 30 s scenes at 640x480 through
+// `ctest --test-dir build -L long`, 5 minutes on 2 cores): 30 s scenes at 640x480 through
 // `doe run`, gated by the issue targets that hold today and by regression bounds below today's
 // measurements for the rest (see the README for the figures).
 #include <filesystem>
