@@ -3,6 +3,7 @@
 # each other.
 doe_add_library(filter
   SOURCES
+    depth_motion.cc
     dynamic_filter.cc
     evaluation.cc
     frame_inputs.cc

@@ -1,5 +1,7 @@
 #include "filter/dynamic_filter.h"
 
+#include "filter/depth_motion.h"
+
 #include <algorithm>
 #include <cmath>
 
@@ -31,20 +33,26 @@ double TransferDistance(const cv::Matx33d& h, const cv::Point2f& p1, const cv::P
 
 namespace {
 
-constexpr EnumNames<Variant, 5> kVariants{"variant",
+constexpr EnumNames<Variant, 6> kVariants{"variant",
                                          {{{Variant::kNone, "none"},
                                            {Variant::kSemantic, "semantic"},
                                            {Variant::kGeometric, "geometric"},
                                            {Variant::kDoe, "doe"},
-                                           {Variant::kOracle, "oracle"}}}};
-constexpr EnumNames<Reason, 7> kReasons{"reason",
+                                           {Variant::kOracle, "oracle"},
+                                           {Variant::kDoePlus, "doe+"}}}};
+constexpr EnumNames<Reason, 12> kReasons{"reason",
                                         {{{Reason::kKept, "kept"},
                                           {Reason::kInBox, "in_box"},
                                           {Reason::kOutsideBox, "outside_box"},
                                           {Reason::kEpipolar, "epipolar"},
                                           {Reason::kUnmatched, "unmatched"},
                                           {Reason::kNoGeometry, "no_geometry"},
-                                          {Reason::kGroundTruth, "ground_truth"}}}};
+                                          {Reason::kGroundTruth, "ground_truth"},
+                                          {Reason::kMotion3d, "motion_3d"},
+                                          {Reason::kRegion, "region"},
+                                          {Reason::kBackground, "background"},
+                                          {Reason::kUntested, "untested"},
+                                          {Reason::kPropagated, "propagated"}}}};
 constexpr EnumNames<Degeneracy, kDegeneracyCount> kDegeneracies{"degeneracy",
                                                                 {{{Degeneracy::kNone, "none"},
                                                                   {Degeneracy::kTooFewMatches, "too_few_matches"},
@@ -68,6 +76,10 @@ void FilterOptions::Check() const {
   if (!(ransac_confidence > 0 && ransac_confidence < 1)) fail("ransac_confidence must be in (0, 1)");
   if (ransac_iterations < 1) fail("ransac_iterations must be positive");
   if (!(homography_ratio > 0 && homography_ratio <= 1)) fail("homography_ratio must be in (0, 1]");
+  if (!(reprojection_px > 0)) fail("reprojection_px must be positive");
+  if (!(depth_base > 0 && depth_quadratic >= 0)) fail("the depth residual's base must be positive, its quadratic term >= 0");
+  if (region_min < 1 || !(region_share >= 0 && region_share <= 1)) fail("region_min must be >= 1, region_share in [0, 1]");
+  if (!(layer_m > 0 && propagate_px > 0 && propagate_m > 0)) fail("layer_m, propagate_px and propagate_m must be positive");
 }
 
 double EpipolarDistance(const cv::Matx33d& f, const cv::Point2f& p1, const cv::Point2f& p2) {
@@ -77,7 +89,11 @@ double EpipolarDistance(const cv::Matx33d& f, const cv::Point2f& p1, const cv::P
   return std::abs(line[0] * p2.x + line[1] * p2.y + line[2]) / norm;
 }
 
-DynamicFilter::DynamicFilter(FilterOptions options) : options_(std::move(options)) { options_.Check(); }
+DynamicFilter::DynamicFilter(FilterOptions options) : options_(std::move(options)) {
+  options_.Check();
+  if (options_.variant == Variant::kDoePlus && !options_.camera)
+    throw InputError("filter: doe+ needs the camera (the dataset's camera.yaml, a TUM freiburg folder name, or --camera)");
+}
 
 std::vector<cv::Rect2d> SelectDynamicBoxes(const std::vector<Detection>& detections, const FilterOptions& options) {
   std::vector<cv::Rect2d> boxes;
@@ -221,6 +237,9 @@ void LabelKeypoint(const FilterInput& input, const FilterOptions& options, const
       k.reason = Reason::kGroundTruth;
       return;
     }
+    case Variant::kDoePlus:
+      DOE_CHECK(false, "doe+ is labelled by RunDepthMotion");
+      return;
     case Variant::kGeometric:
     case Variant::kDoe: {
       const bool boxes_count = options.variant == Variant::kDoe;
@@ -259,8 +278,9 @@ FilterReport DynamicFilter::Run(const FilterInput& input) const {
   report.matches = static_cast<int>(matches.size());
   if (options_.variant == Variant::kGeometric || options_.variant == Variant::kDoe)
     EstimateGeometry(input, matches, options_, report);
+  if (options_.variant == Variant::kDoePlus) RunDepthMotion(input, options_, report);
   for (size_t i = 0; i < current.size(); ++i) {
-    LabelKeypoint(input, options_, report, i, report.keypoints[i]);
+    if (options_.variant != Variant::kDoePlus) LabelKeypoint(input, options_, report, i, report.keypoints[i]);
     (report.keypoints[i].label == Label::kDynamic ? report.dynamic_count : report.static_count) += 1;
   }
   return report;

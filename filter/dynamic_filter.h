@@ -5,7 +5,8 @@
 //   geometric  the epipolar test alone: a matched keypoint with D > theta is removed, no boxes;
 //   doe        Algorithm 1: inside a box, D > theta -> dynamic, else static ("recovered"); outside every
 //              box, the epipolar test alone; unmatched keypoints: inside a box dynamic, outside static;
-//   oracle     the ground truth: a keypoint is dynamic where the moving mask is set.
+//   oracle     the ground truth: a keypoint is dynamic where the moving mask is set;
+//   doe+       depth: a 3-D motion test, boxes as depth regions, propagation (filter/depth_motion.h).
 // F is estimated robustly (OpenCV's USAC MAGSAC, seeded) from the matches outside the boxes, falling
 // back to all matches when fewer than `min_matches_for_f` lie outside. D is the distance of the
 // current keypoint to the epipolar line of its previous match (Eq. 2, pixels); theta is the mean D
@@ -23,12 +24,13 @@
 #include <opencv2/core.hpp>
 #include <opencv2/features2d.hpp>
 
+#include "core/camera.h"
 #include "core/detections.h"
 
 namespace doe::filter {
 
-enum class Variant { kNone, kSemantic, kGeometric, kDoe, kOracle };
-// "none", "semantic", "geometric", "doe", "oracle"; InputError listing them for another name.
+enum class Variant { kNone, kSemantic, kGeometric, kDoe, kOracle, kDoePlus };
+// "none", "semantic", "geometric", "doe", "oracle", "doe+"; InputError listing them for another name.
 Variant VariantFromName(const std::string& name);
 const char* VariantName(Variant variant);
 
@@ -43,6 +45,11 @@ enum class Reason : uint8_t {
   kUnmatched,         // no match in the previous frame: dynamic inside a box, static outside
   kNoGeometry,        // degenerate frame (no F): boxes decide
   kGroundTruth,       // oracle
+  kMotion3d,          // doe+: the 3-D motion test (reprojection or depth residual) decided
+  kRegion,            // doe+: in a box, on the depth layer of its moving evidence
+  kBackground,        // doe+: in a box with moving evidence, clearly behind its layer, and still
+  kUntested,          // doe+: no match or no reliable depth: dynamic in a box, static outside
+  kPropagated,        // doe+: untested, outside the boxes, next to moving keypoints at its depth
 };
 const char* ReasonName(Reason reason);
 
@@ -61,6 +68,14 @@ struct FilterOptions {
   int ransac_iterations = 2000;
   uint64_t seed = 1;                             // RANSAC's random state: runs are deterministic
   double homography_ratio = 0.8;                 // H inliers >= ratio x F inliers: kHomography
+  // doe+ (filter/depth_motion.h).
+  std::optional<PinholeCamera> camera;           // required: back-projects the depth
+  double reprojection_px = 2.5;                  // residual of a moving keypoint at level 0 (x 1.2^level)
+  double depth_base = 0.03, depth_quadratic = 0.01;  // depth residual of a moving keypoint: base + q z^2 (m)
+  int region_min = 3;                            // moving keypoints a box needs to be a region
+  double region_share = 0.15;                    // ... and their share of the box's tested keypoints
+  double layer_m = 0.35;                         // half-thickness of a region's depth layer (m)
+  double propagate_px = 48, propagate_m = 0.3;   // propagation radius (pixels) and depth window (m)
   void Check() const;                            // throws InputError
 };
 
@@ -77,6 +92,9 @@ struct FilterInput {
   const std::vector<cv::DMatch>* matches = nullptr;      // may be null or empty
   const std::vector<Detection>* detections = nullptr;    // may be null: no boxes
   const cv::Mat* moving_mask = nullptr;                  // CV_8U, oracle only: non-zero = moving
+  // doe+: depth (metres, 0 = none) of the current and the previous frame, at the image positions.
+  const cv::Mat1f* current_depth = nullptr;
+  const cv::Mat1f* previous_depth = nullptr;             // may be null for the first frame
 };
 
 struct KeypointDecision {

@@ -72,6 +72,7 @@ class VariantFilter {
   FilterReport report_;
   FilterFrameRow row_;
   FilterSummary summary_;
+  cv::Mat1f previous_depth_;  // doe+: the previous frame's depth
 };
 
 }  // namespace doe::filter

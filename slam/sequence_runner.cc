@@ -76,6 +76,7 @@ struct RunContext {
   const TumDataset* dataset = nullptr;
   const SequenceOptions* options = nullptr;
   PinholeCamera camera;
+  bool has_camera = false;  // found (or given); otherwise image coordinates
   std::string camera_source, detections, dataset_name;
   bool has_ground_truth = false;
 };
@@ -87,6 +88,7 @@ class VariantConsumer : public filter::FrameConsumer {
     const SequenceOptions& options = *context.options;
     filter_options_ = options.filter;
     filter_options_.variant = run.variant;
+    if (context.has_camera) filter_options_.camera = context.camera;
     if (options.overlay_every > 0) folder_.Subfolder("overlays");
     if (options.kind != TrackerKind::kOpencvRgbd) {
       if (options.features_csv) {
@@ -237,6 +239,7 @@ void ResolveCamera(const TumDataset& dataset, const SequenceOptions& options, Ru
     return;
   }
   context.camera = camera->camera;
+  context.has_camera = true;
   context.camera_source = camera->source;
   if (options.kind == TrackerKind::kNone) return;
   const RgbdFrame first = dataset.LoadFrame(0, *depth_scale);

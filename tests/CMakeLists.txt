@@ -83,7 +83,7 @@ doe_add_gtest(filter_orb_test
   DEPS doe::filter
   LABELS unit)
 doe_add_gtest(filter_test
-  SOURCES filter/dynamic_filter_test.cc filter/pipeline_test.cc
+  SOURCES filter/dynamic_filter_test.cc filter/pipeline_test.cc filter/depth_motion_test.cc
   DEPS doe::filter
   LABELS unit)
 

@@ -1,6 +1,6 @@
 // The cost of the filter stage on one core: F (MAGSAC), the homography check, D for every match and
 // the decisions, for 1000 keypoints with about 800 matches (10 % pushed off their epipolar lines) and
-// two person boxes. Run: build/bin/doe_bench_filter
+// two person boxes; doe+ with each point's depth around it in both frames. Run: build/bin/doe_bench_filter
 #include <random>
 
 #include <benchmark/benchmark.h>
@@ -15,6 +15,7 @@ struct Frame {
   std::vector<cv::KeyPoint> previous, current;
   std::vector<cv::DMatch> matches;
   std::vector<Detection> detections;
+  cv::Mat1f previous_depth = cv::Mat1f(480, 640, 3.0f), current_depth = cv::Mat1f(480, 640, 3.0f);  // doe+: depth around each point
 };
 
 // A camera moving 2 cm sideways and turning slightly in front of points 1-5 m away (f = 535 px).
@@ -31,6 +32,9 @@ Frame MakeFrame() {
     f.current.emplace_back(static_cast<float>(x + flow_x + noise(rng)), static_cast<float>(y + flow_y + push + noise(rng)),
                            31.f);
     if (i % 5 != 4) f.matches.emplace_back(i, i, 0.f);
+    for (auto [image, kp] : {std::pair{&f.previous_depth, &f.previous.back()}, std::pair{&f.current_depth, &f.current.back()}})
+      (*image)(cv::Rect(static_cast<int>(kp->pt.x) - 1, static_cast<int>(kp->pt.y) - 1, 3, 3) & cv::Rect(0, 0, 640, 480))
+          .setTo(static_cast<float>(z));
   }
   f.detections = {{"person", cv::Rect2d(50, 60, 150, 380), 0.8, 1}, {"person", cv::Rect2d(400, 100, 120, 300), 0.7, 2}};
   return f;
@@ -41,16 +45,19 @@ void BM_FilterStage(benchmark::State& state) {
   const Frame f = MakeFrame();
   FilterOptions options;
   options.variant = static_cast<Variant>(state.range(0));
+  options.camera = PinholeCamera{};
   const DynamicFilter filter(options);
   FilterInput input;
   input.current = &f.current;
   input.previous = &f.previous;
   input.matches = &f.matches;
   input.detections = &f.detections;
+  input.current_depth = &f.current_depth;
+  input.previous_depth = &f.previous_depth;
   for (auto _ : state) benchmark::DoNotOptimize(filter.Run(input));
   state.SetLabel(VariantName(options.variant));
 }
-BENCHMARK(BM_FilterStage)->Arg(static_cast<int>(Variant::kDoe))->Arg(static_cast<int>(Variant::kGeometric))
+BENCHMARK(BM_FilterStage)->Arg(static_cast<int>(Variant::kDoePlus))->Arg(static_cast<int>(Variant::kDoe))->Arg(static_cast<int>(Variant::kGeometric))
     ->Arg(static_cast<int>(Variant::kSemantic))->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -105,5 +105,32 @@ TEST_F(DynamicScene, KeypointsOnMovingPixelsAtLeast30PercentOfMostFrames) {
   EXPECT_NEAR(share.at("frames_at_least_30").get<long>(), at_least_30, 1);
 }
 
+// doe+ reads what a real RGB-D camera and detector give, never the ground truth: on a copy of the
+// dataset without moving/, mask/, instances.json and boxes.json it makes the same decisions.
+TEST_F(DynamicScene, DoePlusDecidesWithoutTheGroundTruth) {
+  const fs::path blind = *root_ / "blind";
+  fs::copy(dataset(), blind, fs::copy_options::recursive);
+  for (const char* truth : {"moving", "mask", "instances.json", "boxes.json"}) ASSERT_GT(fs::remove_all(blind / truth), 0u) << truth;
+  auto decisions = [](const fs::path& features) {
+    std::ifstream in(features);
+    std::string line, all;
+    while (std::getline(in, line)) {
+      // timestamp,x,y,octave,label,reason,distance,in_box,matched - the truth columns follow.
+      size_t cut = 0;
+      for (int commas = 0; commas < 9 && cut != std::string::npos; ++commas) cut = line.find(',', cut + 1);
+      all += line.substr(0, cut) + "\n";
+    }
+    return all;
+  };
+  const auto with = testing::RunDoe({"filter", dataset().string(), "--variant", "doe+", "-o", (*root_ / "plus").string(), "-q"});
+  ASSERT_EQ(with.exit_code, 0) << with.err;
+  const auto without = testing::RunDoe({"filter", blind.string(), "--variant", "doe+", "-o", (*root_ / "plus_blind").string(), "-q"});
+  ASSERT_EQ(without.exit_code, 0) << without.err;
+  const std::string a = decisions(*root_ / "plus" / "features.csv"), b = decisions(*root_ / "plus_blind" / "features.csv");
+  EXPECT_GT(std::count(a.begin(), a.end(), '\n'), 1000);
+  EXPECT_NE(a.find(",dynamic,"), std::string::npos);
+  EXPECT_EQ(a, b);
+}
+
 }  // namespace
 }  // namespace doe

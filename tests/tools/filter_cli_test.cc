@@ -214,7 +214,7 @@ class FilterCliBadInput : public ::testing::Test {
 TEST_F(FilterCliBadInput, UnknownVariantDetectorAndFlags) {
   auto r = RunDoe({"filter", Walking().string(), "--variant", "magic", "-o", Out()});
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_THAT(r.err, HasSubstr("unknown variant 'magic' (known: none, semantic, geometric, doe, oracle)"));
+  EXPECT_THAT(r.err, HasSubstr("unknown variant 'magic' (known: none, semantic, geometric, doe, oracle, doe+)"));
   r = RunDoe({"filter", Walking().string(), "--detector", "yolo", "-o", Out()});
   EXPECT_EQ(r.exit_code, 2);
   r = RunDoe({"filter", Walking().string(), "--match-ratio", "1.5", "-o", Out()});

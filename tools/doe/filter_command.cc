@@ -60,7 +60,7 @@ Command AddFilterCommand(CLI::App& root) {
       "Writes OUT/metrics.json, OUT/features.csv and, with --overlays, OUT/overlays/.");
   app->add_option("DATASET", flags->dataset, "dataset folder")->required();
   app->add_option("-o,--output", flags->output, "results folder to create")->required();
-  app->add_option("--variant", flags->variant, "none, semantic, geometric, doe (default) or oracle");
+  app->add_option("--variant", flags->variant, "none, semantic, geometric, doe (default), oracle or doe+");
   app->add_option("--detections", flags->detections,
                   "a detections.json (see README) instead of the dataset's own simulated detections");
   app->add_option("--detector", flags->detector, "hog: OpenCV's HOG people detector; none: no boxes")

@@ -50,7 +50,7 @@ std::vector<filter::Variant> ParseVariants(const std::string& list) {
     if (std::find(out.begin(), out.end(), v) != out.end()) throw InputError("--variants: '" + name + "' given twice");
     out.push_back(v);
   }
-  if (out.empty()) throw InputError("--variants: no variant given (known: none, semantic, geometric, doe, oracle)");
+  if (out.empty()) throw InputError("--variants: no variant given (known: none, semantic, geometric, doe, oracle, doe+)");
   return out;
 }
 
@@ -152,7 +152,7 @@ Command AddRunCommand(CLI::App& root) {
       "OUT/report.html (self-contained: plots and overlays). OUT appears only when complete.");
   app->add_option("INPUT", flags->input, "scene file or dataset folder")->required();
   app->add_option("-o,--output", flags->output, "results folder to create")->required();
-  app->add_option("--variants", flags->variants, "comma-separated (default none,semantic,geometric,doe,oracle)");
+  app->add_option("--variants", flags->variants, "comma-separated (default none,semantic,geometric,doe,oracle; also doe+)");
   app->add_option("--frames", flags->frames, "number of frames (scene: render this many; dataset: the first N)")
       ->check(CLI::Range(1, 1000000));
   app->add_option("--size", flags->size, "scene only: image size WIDTHxHEIGHT (intrinsics scaled)");

@@ -24,6 +24,7 @@ const char* VariantColour(filter::Variant v) {
     case filter::Variant::kGeometric: return "#2ca02c";
     case filter::Variant::kDoe: return "#d62728";
     case filter::Variant::kOracle: return "#9467bd";
+    case filter::Variant::kDoePlus: return "#ff7f0e";
   }
   return "#000000";
 }

@@ -63,7 +63,7 @@ Command AddTrackCommand(CLI::App& root) {
       "OUT/metrics.json (ATE, RPE per 1 s against groundtruth.txt when the dataset has one).");
   app->add_option("DATASET", flags->dataset, "dataset folder")->required();
   app->add_option("-o,--output", flags->output, "results folder to create")->required();
-  app->add_option("--variant", flags->variant, "none, semantic, geometric, doe (default) or oracle");
+  app->add_option("--variant", flags->variant, "none, semantic, geometric, doe (default), oracle or doe+");
   app->add_option("--tracker", flags->tracker, "doe (default) or opencv-rgbd (OpenCV contrib's dense RgbdOdometry)");
   app->add_option("--detections", flags->detections, "a detections.json instead of the dataset's own");
   app->add_option("--detector", flags->detector, "hog: OpenCV's HOG people detector; none: no boxes")
