@@ -61,14 +61,22 @@ bool FitPose(const std::vector<cv::Point3f>& object, const std::vector<cv::Point
   } catch (const cv::Exception&) {
     return false;
   }
-  if (inliers.total() < static_cast<size_t>(kMinimumForPose)) return false;
+  // OpenCV returns inlier indices (CV_32S); a 0/1 mask (CV_8U, one per point) is read as well.
+  std::vector<size_t> kept;
+  const cv::Mat flat = inliers.reshape(1, 1);
+  if (flat.type() == CV_32S) {
+    for (int i = 0; i < flat.cols; ++i) {
+      const int idx = flat.at<int>(0, i);
+      if (idx >= 0 && static_cast<size_t>(idx) < object.size()) kept.push_back(static_cast<size_t>(idx));
+    }
+  } else if (flat.type() == CV_8U && static_cast<size_t>(flat.cols) == object.size()) {
+    for (int i = 0; i < flat.cols; ++i)
+      if (flat.at<uint8_t>(0, i)) kept.push_back(static_cast<size_t>(i));
+  }
+  if (kept.size() < static_cast<size_t>(kMinimumForPose)) return false;
   std::vector<cv::Point3f> in_object;
   std::vector<cv::Point2f> in_image;
-  for (size_t i = 0; i < inliers.total(); ++i) {
-    const int idx = inliers.at<int>(static_cast<int>(i));
-    in_object.push_back(object[static_cast<size_t>(idx)]);
-    in_image.push_back(image[static_cast<size_t>(idx)]);
-  }
+  for (size_t idx : kept) in_object.push_back(object[idx]), in_image.push_back(image[idx]);
   cv::solvePnPRefineLM(in_object, in_image, cv::Mat(k), cv::noArray(), r, t);
   *rvec = cv::Vec3d(r.ptr<double>());
   *tvec = cv::Vec3d(t.ptr<double>());
