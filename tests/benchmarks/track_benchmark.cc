@@ -61,6 +61,7 @@ void BM_TrackWalking(benchmark::State& state) {
   const Loaded& data = Walking();
   filter::FilterOptions filter_options;
   filter_options.variant = static_cast<filter::Variant>(state.range(0));
+  filter_options.camera = data.camera;
   const filter::OrbExtractor orb;
   const filter::DynamicFilter dynamic(filter_options);
   double frames = 0;
@@ -78,6 +79,8 @@ void BM_TrackWalking(benchmark::State& state) {
       input.previous = k ? &previous.keypoints : nullptr;
       input.matches = &matches;
       input.detections = &data.detections[k];
+      input.current_depth = &frame.depth;
+      input.previous_depth = k ? &data.frames[k - 1].depth : nullptr;
       const filter::FilterReport report = dynamic.Run(input);
       const slam::TrackerFrame tf = slam::MakeTrackerFrame(0, current, report, frame.depth, data.camera, 1.2);
       benchmark::DoNotOptimize(tracker.Track(tf));
@@ -90,7 +93,7 @@ void BM_TrackWalking(benchmark::State& state) {
   state.counters["cpu_ms_per_frame"] = 1000.0 * (static_cast<double>(std::clock() - cpu0) / CLOCKS_PER_SEC) / frames;
   state.SetLabel(filter::VariantName(filter_options.variant));
 }
-BENCHMARK(BM_TrackWalking)->Arg(static_cast<int>(filter::Variant::kDoe))->Arg(static_cast<int>(filter::Variant::kNone))
+BENCHMARK(BM_TrackWalking)->Arg(static_cast<int>(filter::Variant::kDoePlus))->Arg(static_cast<int>(filter::Variant::kDoe))->Arg(static_cast<int>(filter::Variant::kNone))
     ->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
 
 }  // namespace
