@@ -38,28 +38,19 @@ struct Tested {
   float depth = 0;       // reliable depth at the current keypoint (0 = none)
 };
 
-cv::Point2f GeometryPointOf(const std::vector<cv::KeyPoint>& keypoints, const std::vector<cv::Point2f>* points,
-                            int index) {
-  return points ? (*points)[static_cast<size_t>(index)] : keypoints[static_cast<size_t>(index)].pt;
-}
-
-// The relative pose current_from_previous by PnP (USAC, seeded) on `object` / `image`; false if none.
-bool FitPose(const std::vector<cv::Point3f>& object, const std::vector<cv::Point2f>& image, const cv::Matx33d& k,
-             const FilterOptions& options, cv::Vec3d* rvec, cv::Vec3d* tvec) {
-  if (static_cast<int>(object.size()) < kMinimumForPose) return false;
-  cv::UsacParams params;
-  params.sampler = cv::SAMPLING_UNIFORM;
+// The relative pose current_from_previous by PnP (USAC, seeded) on `object` / `image`, refined on its
+// inliers; their number, 0 if there is no pose.
+int FitPose(const std::vector<cv::Point3f>& object, const std::vector<cv::Point2f>& image, const cv::Matx33d& k,
+            const FilterOptions& options, cv::Vec3d* rvec, cv::Vec3d* tvec) {
+  if (static_cast<int>(object.size()) < kMinimumForPose) return 0;
+  cv::UsacParams params = SeededUsac(options, options.reprojection_px);
   params.score = cv::SCORE_METHOD_MSAC;
   params.loMethod = cv::LOCAL_OPTIM_INNER_LO;
-  params.threshold = options.reprojection_px;
-  params.confidence = options.ransac_confidence;
-  params.maxIterations = options.ransac_iterations;
-  params.randomGeneratorState = static_cast<int>(options.seed & 0x7fffffff);
   cv::Mat r, t, inliers;
   try {
-    if (!cv::solvePnPRansac(object, image, cv::Mat(k), cv::noArray(), r, t, inliers, params)) return false;
+    if (!cv::solvePnPRansac(object, image, cv::Mat(k), cv::noArray(), r, t, inliers, params)) return 0;
   } catch (const cv::Exception&) {
-    return false;
+    return 0;
   }
   // OpenCV returns inlier indices (CV_32S); a 0/1 mask (CV_8U, one per point) is read as well.
   std::vector<size_t> kept;
@@ -73,14 +64,14 @@ bool FitPose(const std::vector<cv::Point3f>& object, const std::vector<cv::Point
     for (int i = 0; i < flat.cols; ++i)
       if (flat.at<uint8_t>(0, i)) kept.push_back(static_cast<size_t>(i));
   }
-  if (kept.size() < static_cast<size_t>(kMinimumForPose)) return false;
+  if (kept.size() < static_cast<size_t>(kMinimumForPose)) return 0;
   std::vector<cv::Point3f> in_object;
   std::vector<cv::Point2f> in_image;
   for (size_t idx : kept) in_object.push_back(object[idx]), in_image.push_back(image[idx]);
   cv::solvePnPRefineLM(in_object, in_image, cv::Mat(k), cv::noArray(), r, t);
   *rvec = cv::Vec3d(r.ptr<double>());
   *tvec = cv::Vec3d(t.ptr<double>());
-  return true;
+  return static_cast<int>(kept.size());
 }
 
 }  // namespace
@@ -108,9 +99,9 @@ void RunDepthMotion(const FilterInput& input, const FilterOptions& options, Filt
       if (j < 0) continue;
       const float z = ReliableDepth(*input.previous_depth, (*input.previous)[static_cast<size_t>(j)].pt);
       if (z <= 0) continue;
-      const cv::Point2f a = GeometryPointOf(*input.previous, input.previous_points, j);
+      const cv::Point2f a = GeometryPoint(*input.previous, input.previous_points, j);
       const cv::Point3f x(static_cast<float>((a.x - cam.cx) / cam.fx * z), static_cast<float>((a.y - cam.cy) / cam.fy * z), z);
-      candidates.push_back({i, x, GeometryPointOf(current, input.current_points, static_cast<int>(i))});
+      candidates.push_back({i, x, GeometryPoint(current, input.current_points, static_cast<int>(i))});
     }
   }
   std::vector<cv::Point3f> object, object_out;
@@ -123,7 +114,8 @@ void RunDepthMotion(const FilterInput& input, const FilterOptions& options, Filt
   const bool use_outside = static_cast<int>(object_out.size()) >= options.min_matches_for_f;
   report.f_from_all_matches = !use_outside;
   cv::Vec3d rvec, tvec;
-  report.has_geometry = FitPose(use_outside ? object_out : object, use_outside ? image_out : image, k, options, &rvec, &tvec);
+  report.inliers = FitPose(use_outside ? object_out : object, use_outside ? image_out : image, k, options, &rvec, &tvec);
+  report.has_geometry = report.inliers > 0;
   if (!report.has_geometry) report.degeneracy = Degeneracy::kTooFewMatches;
   if (report.has_geometry) {
     cv::Matx33d r;
@@ -142,7 +134,6 @@ void RunDepthMotion(const FilterInput& input, const FilterOptions& options, Filt
         t.moving = t.moving || std::abs(p[2] - z) > options.depth_base + options.depth_quadratic * z * z;
       }
       report.keypoints[c.current].distance = residual;
-      ++report.inliers;
     }
   }
 

@@ -107,6 +107,20 @@ std::vector<cv::Rect2d> SelectDynamicBoxes(const std::vector<Detection>& detecti
   return boxes;
 }
 
+cv::Point2f GeometryPoint(const std::vector<cv::KeyPoint>& keypoints, const std::vector<cv::Point2f>* points, int index) {
+  return points ? (*points)[static_cast<size_t>(index)] : keypoints[static_cast<size_t>(index)].pt;
+}
+
+cv::UsacParams SeededUsac(const FilterOptions& options, double threshold_px) {
+  cv::UsacParams params;
+  params.sampler = cv::SAMPLING_UNIFORM;
+  params.threshold = threshold_px;
+  params.confidence = options.ransac_confidence;
+  params.maxIterations = options.ransac_iterations;
+  params.randomGeneratorState = static_cast<int>(options.seed & 0x7fffffff);
+  return params;
+}
+
 namespace {
 
 // The matches of the frame, checked, with each current keypoint's previous match recorded.
@@ -123,23 +137,12 @@ std::vector<cv::DMatch> CollectMatches(const FilterInput& input, FilterReport& r
   return matches;
 }
 
-// The positions the geometry works on: the undistorted ones where given, else the keypoints'.
-cv::Point2f GeometryPoint(const std::vector<cv::KeyPoint>& keypoints, const std::vector<cv::Point2f>* points,
-                          int index) {
-  return points ? (*points)[static_cast<size_t>(index)] : keypoints[static_cast<size_t>(index)].pt;
-}
-
 // F by MAGSAC on (fit1, fit2); an empty matrix when OpenCV finds none.
 cv::Mat FitFundamental(const std::vector<cv::Point2f>& fit1, const std::vector<cv::Point2f>& fit2,
                        const FilterOptions& options, cv::Mat* inliers) {
-  cv::UsacParams params;
-  params.sampler = cv::SAMPLING_UNIFORM;
+  cv::UsacParams params = SeededUsac(options, options.ransac_threshold_px);
   params.score = cv::SCORE_METHOD_MAGSAC;
   params.loMethod = cv::LOCAL_OPTIM_SIGMA;
-  params.threshold = options.ransac_threshold_px;
-  params.confidence = options.ransac_confidence;
-  params.maxIterations = options.ransac_iterations;
-  params.randomGeneratorState = static_cast<int>(options.seed & 0x7fffffff);
   try {
     return cv::findFundamentalMat(fit1, fit2, *inliers, params);
   } catch (const cv::Exception&) {

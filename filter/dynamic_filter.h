@@ -21,6 +21,7 @@
 #include <string>
 #include <vector>
 
+#include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/features2d.hpp>
 
@@ -113,7 +114,7 @@ struct FilterReport {
   bool f_from_all_matches = false;  // too few matches outside the boxes: F fitted on all
   Degeneracy degeneracy = Degeneracy::kNone;
   double theta = 0.0;          // the threshold used (pixels)
-  int matches = 0, matches_outside_boxes = 0, inliers = 0;
+  int matches = 0, matches_outside_boxes = 0, inliers = 0;  // inliers of F (doe, geometric) or of the pose (doe+)
   int static_count = 0, dynamic_count = 0;
 };
 
@@ -129,6 +130,13 @@ class DynamicFilter {
 
 // The boxes of `detections` that count as priors: a dynamic class and at least the minimum confidence.
 std::vector<cv::Rect2d> SelectDynamicBoxes(const std::vector<Detection>& detections, const FilterOptions& options);
+
+// Shared by the variants' robust fits (doe's F, doe+'s pose).
+// The position the geometry works on: `points`' (undistorted) one where given, else the keypoint's.
+cv::Point2f GeometryPoint(const std::vector<cv::KeyPoint>& keypoints, const std::vector<cv::Point2f>* points, int index);
+// USAC with a uniform sampler, the options' confidence, iterations and seed (deterministic), and
+// `threshold_px`; the caller picks the score and the local optimisation.
+cv::UsacParams SeededUsac(const FilterOptions& options, double threshold_px);
 
 // D of Eq. 2: distance (pixels) of p2 to the epipolar line F p1.
 double EpipolarDistance(const cv::Matx33d& fundamental, const cv::Point2f& p1, const cv::Point2f& p2);
