@@ -15,5 +15,5 @@ doe_add_library(filter
     orb_extractor.cc
   DEPS
     doe::core nlohmann_json::nlohmann_json TBB::tbb
-    opencv_core opencv_imgproc opencv_features2d opencv_calib3d opencv_objdetect opencv_imgcodecs
+    opencv_core opencv_imgproc opencv_features2d opencv_calib3d opencv_objdetect opencv_imgcodecs opencv_video
 )

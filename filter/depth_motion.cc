@@ -5,10 +5,17 @@
 #include <cmath>
 
 #include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/video/tracking.hpp>
 
 #include "core/error.h"
 
 namespace doe::filter {
+
+namespace {
+constexpr int kLkWindow = 9, kLkLevels = 2, kLkIterations = 10;
+constexpr double kExplainedRatio = 1.2, kExplainedSlack = 1.0;
+}  // namespace
 
 float ReliableDepth(const cv::Mat1f& depth, const cv::Point2f& p) {
   const int x = static_cast<int>(std::lround(p.x)), y = static_cast<int>(std::lround(p.y));
@@ -28,9 +35,51 @@ float ReliableDepth(const cv::Mat1f& depth, const cv::Point2f& p) {
   return median;
 }
 
+void DepthRange(const cv::Mat1f& depth, const cv::Point2f& p, float* nearest, float* farthest, int radius) {
+  const int x = static_cast<int>(std::lround(p.x)), y = static_cast<int>(std::lround(p.y));
+  *nearest = *farthest = 0.f;
+  for (int dy = -radius; dy <= radius; ++dy)
+    for (int dx = -radius; dx <= radius; ++dx) {
+      const int u = x + dx, v = y + dy;
+      if (u < 0 || v < 0 || u >= depth.cols || v >= depth.rows) continue;
+      const float z = depth(v, u);
+      if (!(z > 0) || !std::isfinite(z)) continue;
+      if (*nearest == 0.f || z < *nearest) *nearest = z;
+      if (z > *farthest) *farthest = z;
+    }
+}
+
+std::vector<cv::Mat> LkPyramid(const cv::Mat& image) {
+  cv::Mat grey = image;
+  if (image.channels() == 3) cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
+  std::vector<cv::Mat> pyramid;
+  cv::buildOpticalFlowPyramid(grey, pyramid, cv::Size(kLkWindow, kLkWindow), kLkLevels);
+  return pyramid;
+}
+
+void DepthMotionHistory::Prepare(const cv::Mat& image, const cv::Mat1f& depth, bool has_previous, FilterInput& input) {
+  pyramid_ = LkPyramid(image);
+  depth_ = depth;
+  const bool previous = has_previous && !previous_depth_.empty();
+  input.current_depth = &depth_;
+  input.previous_depth = previous ? &previous_depth_ : nullptr;
+  input.current_pyramid = &pyramid_;
+  input.previous_pyramid = previous ? &previous_pyramid_ : nullptr;
+  input.previous_labels = previous ? &previous_labels_ : nullptr;
+}
+
+void DepthMotionHistory::Keep(const FilterReport& report) {
+  previous_depth_ = depth_.clone();
+  previous_pyramid_ = std::move(pyramid_);
+  pyramid_.clear();
+  previous_labels_.resize(report.keypoints.size());
+  for (size_t i = 0; i < report.keypoints.size(); ++i) previous_labels_[i] = report.keypoints[i].label;
+}
+
 namespace {
 
 constexpr int kMinimumForPose = 6;
+constexpr double kRefineRadius = 1.5;  // pixels: the tracks that refine the pose
 
 struct Tested {
   bool tested = false;   // matched, with a reliable depth in the previous frame, and a pose
@@ -85,11 +134,13 @@ void RunDepthMotion(const FilterInput& input, const FilterOptions& options, Filt
   std::vector<Tested> tested(current.size());
   for (size_t i = 0; i < current.size(); ++i) tested[i].depth = ReliableDepth(*input.current_depth, current[i].pt);
 
-  // 1. The 3-D motion test.
+  // 1. The relative pose, from the matches with a reliable previous depth: on those outside the boxes
+  // whose previous keypoint was static, else outside the boxes, else on all.
   struct Candidate {
     size_t current;
     cv::Point3f previous_point;  // in the previous camera frame
     cv::Point2f image;           // current geometry position
+    int tier;                    // 0 outside and previously static, 1 outside, 2 in a box
   };
   std::vector<Candidate> candidates;
   const bool have_previous = input.previous && input.previous_depth && !input.previous_depth->empty();
@@ -101,25 +152,181 @@ void RunDepthMotion(const FilterInput& input, const FilterOptions& options, Filt
       if (z <= 0) continue;
       const cv::Point2f a = GeometryPoint(*input.previous, input.previous_points, j);
       const cv::Point3f x(static_cast<float>((a.x - cam.cx) / cam.fx * z), static_cast<float>((a.y - cam.cy) / cam.fy * z), z);
-      candidates.push_back({i, x, GeometryPoint(current, input.current_points, static_cast<int>(i))});
+      int tier = report.keypoints[i].in_box ? 2 : 1;
+      if (tier == 1 && input.previous_labels && static_cast<size_t>(j) < input.previous_labels->size() &&
+          (*input.previous_labels)[static_cast<size_t>(j)] == Label::kStatic)
+        tier = 0;
+      candidates.push_back({i, x, GeometryPoint(current, input.current_points, static_cast<int>(i)), tier});
     }
   }
-  std::vector<cv::Point3f> object, object_out;
-  std::vector<cv::Point2f> image, image_out;
-  for (const Candidate& c : candidates) {
-    object.push_back(c.previous_point), image.push_back(c.image);
-    if (!report.keypoints[c.current].in_box) object_out.push_back(c.previous_point), image_out.push_back(c.image);
-  }
-  report.matches_outside_boxes = static_cast<int>(object_out.size());
-  const bool use_outside = static_cast<int>(object_out.size()) >= options.min_matches_for_f;
-  report.f_from_all_matches = !use_outside;
+  int tiers[3] = {0, 0, 0};
+  for (const Candidate& c : candidates) ++tiers[c.tier];
+  const int max_tier = tiers[0] >= options.min_matches_for_f ? 0 : tiers[0] + tiers[1] >= options.min_matches_for_f ? 1 : 2;
+  std::vector<cv::Point3f> object;
+  std::vector<cv::Point2f> image;
+  for (const Candidate& c : candidates)
+    if (c.tier <= max_tier) object.push_back(c.previous_point), image.push_back(c.image);
+  report.matches_outside_boxes = tiers[0] + tiers[1];
+  report.f_from_all_matches = max_tier == 2;
   cv::Vec3d rvec, tvec;
-  report.inliers = FitPose(use_outside ? object_out : object, use_outside ? image_out : image, k, options, &rvec, &tvec);
+  report.inliers = FitPose(object, image, k, options, &rvec, &tvec);
   report.has_geometry = report.inliers > 0;
   if (!report.has_geometry) report.degeneracy = Degeneracy::kTooFewMatches;
-  if (report.has_geometry) {
-    cv::Matx33d r;
-    cv::Rodrigues(rvec, r);
+  cv::Matx33d r = cv::Matx33d::eye();
+  if (report.has_geometry) cv::Rodrigues(rvec, r);
+  auto depth_moves = [&](double predicted, double measured) {
+    return std::abs(predicted - measured) > options.depth_base + options.depth_quadratic * measured * measured;
+  };
+
+  // 2. The 3-D motion test. With the images' pyramids, every keypoint with a depth is back-projected,
+  // moved into the previous frame by the pose, and tracked (pyramidal Lucas-Kanade, started at that
+  // prediction) into the previous image: a static point is found where predicted, a moving one away
+  // from it (pixels), or at another depth. Without the pyramids, the matched previous keypoints are
+  // moved into the current frame instead.
+  const bool track = report.has_geometry && have_previous && input.current_pyramid && input.previous_pyramid &&
+                     !input.current_pyramid->empty() && !input.previous_pyramid->empty();
+  if (track) {
+    // Hypotheses: the keypoint's reliable depth, or on a depth edge the nearest and the farthest of
+    // its neighbourhood (the keypoint lies on one side: static if either side explains it).
+    struct Hypothesis {
+      size_t keypoint;
+      cv::Point3f point;  // in the current camera frame
+    };
+    std::vector<Hypothesis> hypotheses;
+    for (size_t i = 0; i < current.size(); ++i) {
+      float depths[2] = {tested[i].depth, 0.f};
+      if (depths[0] <= 0) DepthRange(*input.current_depth, current[i].pt, &depths[0], &depths[1]);
+      for (float z : depths) {
+        if (z <= 0) continue;
+        const Eigen::Vector3d x = cam.BackProject(Eigen::Vector2d(current[i].pt.x, current[i].pt.y), z);
+        hypotheses.push_back({i, cv::Point3f(static_cast<float>(x.x()), static_cast<float>(x.y()), static_cast<float>(x.z()))});
+      }
+    }
+    // The pose previous_from_current, and each hypothesis' predicted previous pixel and depth under it.
+    cv::Matx33d rb = r.t();
+    cv::Vec3d tb = -(rb * tvec);
+    std::vector<cv::Point2f> prediction(hypotheses.size());
+    std::vector<float> predicted_depth(hypotheses.size());
+    std::vector<bool> visible(hypotheses.size());
+    auto predict = [&] {
+      for (size_t n = 0; n < hypotheses.size(); ++n) {
+        const cv::Point3f& x = hypotheses[n].point;
+        const cv::Vec3d xp = rb * cv::Vec3d(x.x, x.y, x.z) + tb;
+        visible[n] = xp[2] > 0.05;
+        if (!visible[n]) continue;
+        const Eigen::Vector2d q = cam.Project(Eigen::Vector3d(xp[0], xp[1], xp[2]));
+        visible[n] = cam.InImage(q, 1.0);
+        prediction[n] = cv::Point2f(static_cast<float>(q.x()), static_cast<float>(q.y()));
+        predicted_depth[n] = static_cast<float>(xp[2]);
+      }
+    };
+    // What the previous frame saw where the point would have been if static: something nearer (the
+    // point was hidden: no verdict), something farther (free space where the point should have been:
+    // it moved), or the same surface (the image decides).
+    enum class There { kHidden, kFreeSpace, kSameSurface };
+    auto there = [&](size_t n) {
+      float nearest = 0, farthest = 0;
+      DepthRange(*input.previous_depth, prediction[n], &nearest, &farthest);
+      const double z = predicted_depth[n], tolerance = options.surface_base + options.surface_quadratic * z * z;
+      if (nearest > 0 && nearest < z - tolerance) return There::kHidden;
+      if (nearest > z + tolerance) return There::kFreeSpace;
+      return There::kSameSurface;
+    };
+    predict();
+    std::vector<size_t> which;  // hypotheses tracked
+    std::vector<cv::Point2f> from, to;
+    for (size_t n = 0; n < hypotheses.size(); ++n)
+      if (visible[n])
+        which.push_back(n), from.push_back(current[hypotheses[n].keypoint].pt), to.push_back(prediction[n]);
+    std::vector<uchar> status;
+    std::vector<float> error;
+    if (!which.empty()) {
+      cv::calcOpticalFlowPyrLK(*input.current_pyramid, *input.previous_pyramid, from, to, status, error,
+                               cv::Size(kLkWindow, kLkWindow), kLkLevels,
+                               cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, kLkIterations, 0.01),
+                               cv::OPTFLOW_USE_INITIAL_FLOW);
+    }
+    // The tracks are denser and finer than the ORB matches: the pose is refined on those that agree
+    // with it, which also reaches the background seen between the boxes.
+    {
+      std::vector<cv::Point3f> agreeing;
+      std::vector<cv::Point2f> found;
+      for (size_t m = 0; m < which.size(); ++m) {
+        const size_t n = which[m];
+        if (!status[m] || !visible[n] || cv::norm(to[m] - prediction[n]) > kRefineRadius) continue;
+        agreeing.push_back(hypotheses[n].point), found.push_back(to[m]);
+      }
+      if (static_cast<int>(agreeing.size()) >= options.min_matches_for_f) {
+        cv::Vec3d rv;
+        cv::Rodrigues(rb, rv);
+        cv::Mat rm(rv), tm(tb);
+        cv::solvePnPRefineLM(agreeing, found, cv::Mat(k), cam.DistortionCv(), rm, tm);
+        cv::Rodrigues(rm, rb);
+        tb = cv::Vec3d(tm.ptr<double>());
+        predict();
+      }
+    }
+    // The static hypothesis on its own, for the tracks found away from the prediction: Lucas-Kanade on
+    // the finest level only, from the prediction (it can move a few pixels at most). Where it finds
+    // the patch as well as the free search did, the keypoint is static - the free search can be
+    // pulled away by a strong moving edge nearby.
+    std::vector<size_t> away;  // into which
+    std::vector<cv::Point2f> away_from, local;
+    for (size_t m = 0; m < which.size(); ++m)
+      if (status[m] && cv::norm(to[m] - prediction[which[m]]) > options.track_px)
+        away.push_back(m), away_from.push_back(from[m]), local.push_back(prediction[which[m]]);
+    std::vector<uchar> local_status;
+    std::vector<float> local_error;
+    if (!away.empty())
+      cv::calcOpticalFlowPyrLK(*input.current_pyramid, *input.previous_pyramid, away_from, local, local_status, local_error,
+                               cv::Size(kLkWindow, kLkWindow), 0,
+                               cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, kLkIterations, 0.01),
+                               cv::OPTFLOW_USE_INITIAL_FLOW);
+    std::vector<int> tracked(hypotheses.size(), -1), explained(which.size(), 0);
+    for (size_t m = 0; m < which.size(); ++m) tracked[which[m]] = static_cast<int>(m);
+    for (size_t a = 0; a < away.size(); ++a) {
+      const size_t m = away[a];
+      explained[m] = local_status[a] && cv::norm(local[a] - prediction[which[m]]) <= options.track_px &&
+                     local_error[a] <= kExplainedRatio * error[m] + kExplainedSlack;
+    }
+    // Per keypoint: static if one hypothesis is, moving if every tested one moves.
+    std::vector<int> verdicts(current.size(), 0);  // bit 1: a hypothesis static, bit 2: one moving
+    std::vector<double> residuals(current.size(), -1.0);
+    for (size_t n = 0; n < hypotheses.size(); ++n) {
+      if (!visible[n]) continue;
+      const There seen = there(n);
+      int& verdict = verdicts[hypotheses[n].keypoint];
+      if (seen == There::kHidden) continue;
+      if (seen == There::kFreeSpace) {
+        verdict |= 2;
+        continue;
+      }
+      const int m = tracked[n];
+      if (m < 0 || !status[static_cast<size_t>(m)]) continue;
+      const size_t mu = static_cast<size_t>(m);
+      const double z = predicted_depth[n], tolerance = options.surface_base + options.surface_quadratic * z * z;
+      const double residual = cv::norm(to[mu] - prediction[n]);
+      // The image: found away from the prediction, unless the finest level alone explains it there;
+      // no verdict from the image where the window straddles a depth edge.
+      const bool image_moves = residual > options.track_px && !explained[mu];
+      float window_near = 0, window_far = 0;
+      DepthRange(*input.current_depth, from[mu], &window_near, &window_far, kLkWindow / 2);
+      if (image_moves && window_far - window_near > tolerance) continue;
+      // The depth where the point was found: finer than the surface test above.
+      const cv::Point2f found = image_moves ? to[mu] : prediction[n];
+      const float z_previous = cam.InImage(Eigen::Vector2d(found.x, found.y)) ? ReliableDepth(*input.previous_depth, found) : 0.f;
+      const bool moves = image_moves || (z_previous > 0 && depth_moves(z, z_previous));
+      verdict |= moves ? 2 : 1;
+      double& best = residuals[hypotheses[n].keypoint];
+      if (best < 0 || residual < best) best = residual;
+    }
+    for (size_t i = 0; i < current.size(); ++i) {
+      if (!verdicts[i]) continue;
+      tested[i].tested = true;
+      tested[i].moving = !(verdicts[i] & 1);
+      report.keypoints[i].distance = residuals[i];
+    }
+  } else if (report.has_geometry) {
     for (const Candidate& c : candidates) {
       const cv::Vec3d p = r * cv::Vec3d(c.previous_point.x, c.previous_point.y, c.previous_point.z) + tvec;
       if (p[2] <= 1e-6) continue;
@@ -129,10 +336,7 @@ void RunDepthMotion(const FilterInput& input, const FilterOptions& options, Filt
       Tested& t = tested[c.current];
       t.tested = true;
       t.moving = residual > options.reprojection_px * level_scale;
-      if (t.depth > 0) {
-        const double z = t.depth;
-        t.moving = t.moving || std::abs(p[2] - z) > options.depth_base + options.depth_quadratic * z * z;
-      }
+      if (t.depth > 0) t.moving = t.moving || depth_moves(p[2], t.depth);
       report.keypoints[c.current].distance = residual;
     }
   }
@@ -177,6 +381,7 @@ void RunDepthMotion(const FilterInput& input, const FilterOptions& options, Filt
       if (!inside(current[i].pt)) continue;
       in_region_box[i] = true;
       const float z = tested[i].depth;
+      if (tested[i].tested) continue;
       if (z <= 0 || std::abs(z - layer) <= options.layer_m) region_of[i] = static_cast<int>(b);
       else if (z > layer + options.layer_m && region_of[i] < 0) behind[i] = true;
     }
@@ -198,18 +403,36 @@ void RunDepthMotion(const FilterInput& input, const FilterOptions& options, Filt
       d.label = Label::kStatic, d.reason = Reason::kUntested;
     }
   }
+  // The voters (tested, with a depth) in a grid of propagate_px cells: each keypoint looks at its own
+  // and the eight neighbouring cells.
   const double radius2 = options.propagate_px * options.propagate_px;
+  const double cell = options.propagate_px;
+  const int columns = static_cast<int>(std::ceil((cam.width + 1) / cell)) + 1, rows = static_cast<int>(std::ceil((cam.height + 1) / cell)) + 1;
+  auto cell_of = [&](const cv::Point2f& p, int* cx, int* cy) {
+    *cx = std::clamp(static_cast<int>(std::floor(p.x / cell)), 0, columns - 1);
+    *cy = std::clamp(static_cast<int>(std::floor(p.y / cell)), 0, rows - 1);
+  };
+  std::vector<std::vector<size_t>> grid(static_cast<size_t>(columns * rows));
+  for (size_t j = 0; j < current.size(); ++j) {
+    if (!tested[j].tested || tested[j].depth <= 0) continue;
+    int cx, cy;
+    cell_of(current[j].pt, &cx, &cy);
+    grid[static_cast<size_t>(cy * columns + cx)].push_back(j);
+  }
   std::vector<Label> voted(current.size());
   for (size_t i = 0; i < current.size(); ++i) {
     voted[i] = report.keypoints[i].label;
     if (region_of[i] >= 0 || tested[i].depth <= 0 || report.keypoints[i].reason == Reason::kBackground) continue;
-    int moving = 0, still = 0;
-    for (size_t j = 0; j < current.size(); ++j) {
-      if (j == i || !tested[j].tested || tested[j].depth <= 0) continue;
-      const cv::Point2f d = current[j].pt - current[i].pt;
-      if (d.dot(d) > radius2 || std::abs(tested[j].depth - tested[i].depth) > options.propagate_m) continue;
-      (tested[j].moving ? moving : still) += 1;
-    }
+    int moving = 0, still = 0, cx, cy;
+    cell_of(current[i].pt, &cx, &cy);
+    for (int gy = std::max(cy - 1, 0); gy <= std::min(cy + 1, rows - 1); ++gy)
+      for (int gx = std::max(cx - 1, 0); gx <= std::min(cx + 1, columns - 1); ++gx)
+        for (size_t j : grid[static_cast<size_t>(gy * columns + gx)]) {
+          if (j == i) continue;
+          const cv::Point2f d = current[j].pt - current[i].pt;
+          if (d.dot(d) > radius2 || std::abs(tested[j].depth - tested[i].depth) > options.propagate_m) continue;
+          (tested[j].moving ? moving : still) += 1;
+        }
     if (!tested[i].tested) {
       if (moving >= 2 && moving >= still) voted[i] = Label::kDynamic;
     } else if (!tested[i].moving) {

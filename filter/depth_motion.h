@@ -1,26 +1,34 @@
 // doe+: a dynamic-feature filter that uses what an RGB-D camera gives and the paper's filter does not,
-// depth. Only the images' depth, the camera, the matches and the detector's boxes are read - never the
-// ground truth.
+// depth. Only the images, their depth, the camera, the matches and the detector's boxes are read -
+// never the ground truth.
 //
-//   1. 3-D motion test. Each matched previous keypoint with a reliable depth (its 3x3 neighbourhood
-//      free of a depth discontinuity) is back-projected and moved into the current frame by a relative
-//      pose fitted robustly (PnP with USAC, seeded) on the matches outside the boxes - the keypoints
-//      most likely static - or on all matches when too few lie outside. A keypoint moves when its
-//      reprojection residual exceeds `reprojection_px` (scaled by its pyramid level) or its measured
-//      depth differs from the predicted one by more than depth_base + depth_quadratic z^2 (metres;
-//      the structured-light noise grows with z^2). Motion along the epipolar lines and towards the
-//      camera, invisible to Eq. 2's distance, changes the reprojection or the depth.
-//   2. The person as a region. Inside a detector box with moving evidence (at least `region_min`
-//      moving keypoints and a share `region_share` of the box's tested keypoints), the depth layer of
-//      that evidence (its median depth +- `layer_m`) is dynamic, whatever the test says of single
-//      keypoints on it (a body walking at the camera moves slowly in the image); what lies clearly
-//      behind it (walls, monitors) is static unless it moved itself. Keypoints without depth in such a
-//      box are dynamic. In a box without moving evidence the 3-D test decides, and keypoints it cannot
-//      test are dynamic (as doe's unmatched in-box keypoints).
-//   3. Propagation. A keypoint the test could not judge (unmatched, or no reliable depth), outside the
-//      boxes, is dynamic when at least two moving keypoints lie within `propagate_px` at a depth within
-//      `propagate_m` of its own: the untested parts of a mover of no detector class, and hands and feet
-//      outside a loose box.
+//   1. The pose. The relative camera pose is fitted (PnP with USAC, seeded) on the ORB matches whose
+//      previous keypoint has a reliable depth (its 3x3 neighbourhood free of a depth edge): on those
+//      outside the boxes whose previous keypoint doe+ kept as static, else on those outside the
+//      boxes, else on all. The history is what keeps the pose on the background when a mover of no
+//      detector class fills most of the view; the boxes keep a person mistaken once out of it.
+//   2. The 3-D motion test, for every keypoint with a depth, matched or not. It is back-projected,
+//      moved into the previous frame by the pose (the static hypothesis) and looked up there:
+//      - the previous depth there is nearer: the point was hidden, no verdict;
+//      - it is farther: free space where a static point should have been, it moved;
+//      - the same surface: pyramidal Lucas-Kanade, started at the prediction, finds the point in the
+//        previous image; it moved when it is found more than `track_px` from the prediction or at
+//        another depth (depth_base + depth_quadratic z^2 metres). The pose is first refined on the
+//        tracks that agree with it. A track pulled away by a strong moving edge nearby is caught by
+//        Lucas-Kanade on the finest level alone from the prediction: where that finds the patch as well,
+//        the point is static; where the window straddles a depth edge, no verdict from the image.
+//      On a depth edge (no reliable depth) both sides' depths are tried: static if either explains it.
+//      Motion along the epipolar lines and towards the camera, invisible to Eq. 2's distance, shows
+//      in the track or the depth. Without the image pyramids the matched previous keypoints are
+//      moved into the current frame instead (reprojection residual `reprojection_px` x 1.2^level).
+//   3. The person as a region. Inside a detector box with moving evidence (at least `region_min`
+//      moving keypoints and a share `region_share` of the box's tested keypoints), the untested
+//      keypoints on the depth layer of that evidence (its median depth +- `layer_m`, or without depth)
+//      are dynamic and those clearly behind it static ("background"). In a box without moving
+//      evidence, untested keypoints of the box's near layer are dynamic.
+//   4. Propagation. An untested keypoint outside the boxes is dynamic when at least two moving
+//      keypoints lie within `propagate_px` at a depth within `propagate_m` of its own; a tested one
+//      flips with a clear majority of its neighbours (an isolated residual among still ones is noise).
 #pragma once
 
 #include <vector>
@@ -39,5 +47,28 @@ void RunDepthMotion(const FilterInput& input, const FilterOptions& options, Filt
 // fewer than 5 are valid or they span more than 0.05 m + 5 % (a depth discontinuity: the keypoint may
 // sit on either side of an occluding edge).
 float ReliableDepth(const cv::Mat1f& depth, const cv::Point2f& p);
+
+// The nearest and farthest valid depth (metres) within `radius` pixels of p (0 and 0 without one).
+void DepthRange(const cv::Mat1f& depth, const cv::Point2f& p, float* nearest, float* farthest, int radius = 1);
+
+// The Lucas-Kanade pyramid of a colour (BGR) or grey image that RunDepthMotion tracks on
+// (FilterInput::current_pyramid / previous_pyramid).
+std::vector<cv::Mat> LkPyramid(const cv::Mat& image);
+
+// What doe+ carries from one frame to the next: the depth, the image pyramid and the labels.
+class DepthMotionHistory {
+ public:
+  // Fills input's doe+ fields for a frame (colour BGR or grey, depth in metres); the previous
+  // frame's when `has_previous` and one was kept. `input` points into this object and `depth`
+  // until Keep.
+  void Prepare(const cv::Mat& image, const cv::Mat1f& depth, bool has_previous, FilterInput& input);
+  // Keeps the prepared frame (and its labels in `report`) as the previous one.
+  void Keep(const FilterReport& report);
+
+ private:
+  cv::Mat1f depth_, previous_depth_;
+  std::vector<cv::Mat> pyramid_, previous_pyramid_;
+  std::vector<Label> previous_labels_;
+};
 
 }  // namespace doe::filter

@@ -77,7 +77,9 @@ void FilterOptions::Check() const {
   if (ransac_iterations < 1) fail("ransac_iterations must be positive");
   if (!(homography_ratio > 0 && homography_ratio <= 1)) fail("homography_ratio must be in (0, 1]");
   if (!(reprojection_px > 0)) fail("reprojection_px must be positive");
+  if (!(track_px > 0)) fail("track_px must be positive");
   if (!(depth_base > 0 && depth_quadratic >= 0)) fail("the depth residual's base must be positive, its quadratic term >= 0");
+  if (!(surface_base > 0 && surface_quadratic >= 0)) fail("the surface tolerance's base must be positive, its quadratic term >= 0");
   if (region_min < 1 || !(region_share >= 0 && region_share <= 1)) fail("region_min must be >= 1, region_share in [0, 1]");
   if (!(layer_m > 0 && propagate_px > 0 && propagate_m > 0)) fail("layer_m, propagate_px and propagate_m must be positive");
 }

@@ -72,7 +72,9 @@ struct FilterOptions {
   // doe+ (filter/depth_motion.h).
   std::optional<PinholeCamera> camera;           // required: back-projects the depth
   double reprojection_px = 2.5;                  // residual of a moving keypoint at level 0 (x 1.2^level)
-  double depth_base = 0.03, depth_quadratic = 0.01;  // depth residual of a moving keypoint: base + q z^2 (m)
+  double track_px = 1.6;                         // tracked: distance of a moving keypoint from its prediction
+  double depth_base = 0.01, depth_quadratic = 0.003;    // depth residual of a moving keypoint: base + q z^2 (m)
+  double surface_base = 0.03, surface_quadratic = 0.01;  // beyond it, another surface: hidden, free space, an edge
   int region_min = 3;                            // moving keypoints a box needs to be a region
   double region_share = 0.15;                    // ... and their share of the box's tested keypoints
   double layer_m = 0.35;                         // half-thickness of a region's depth layer (m)
@@ -96,6 +98,13 @@ struct FilterInput {
   // doe+: depth (metres, 0 = none) of the current and the previous frame, at the image positions.
   const cv::Mat1f* current_depth = nullptr;
   const cv::Mat1f* previous_depth = nullptr;             // may be null for the first frame
+  // doe+, optional: the grey images' pyramids (cv::buildOpticalFlowPyramid, filter/depth_motion.h's
+  // LkPyramid) - with both, every keypoint with depth is tracked into the previous image, matched or
+  // not - and the previous frame's labels (one per previous keypoint) - with them, the pose is fitted
+  // on what was static.
+  const std::vector<cv::Mat>* current_pyramid = nullptr;
+  const std::vector<cv::Mat>* previous_pyramid = nullptr;
+  const std::vector<Label>* previous_labels = nullptr;
 };
 
 struct KeypointDecision {

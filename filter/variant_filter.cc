@@ -100,12 +100,9 @@ const FilterReport& VariantFilter::Step(const PipelineFrame& s) {
   input.detections = &s.detections;
   input.moving_mask = s.has_ground_truth ? &s.moving : nullptr;
   const bool depth = filter_.options().variant == Variant::kDoePlus;
-  if (depth) {
-    input.current_depth = &s.images.depth;
-    input.previous_depth = s.previous && !previous_depth_.empty() ? &previous_depth_ : nullptr;
-  }
+  if (depth) history_.Prepare(s.images.color, s.images.depth, s.previous != nullptr, input);
   report_ = filter_.Run(input);
-  if (depth) previous_depth_ = s.images.depth.clone();
+  if (depth) history_.Keep(report_);
   summary_.ms_filter += std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 
   row_ = FilterFrameRow{};

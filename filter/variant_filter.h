@@ -14,6 +14,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/enum_counts.h"
+#include "filter/depth_motion.h"
 #include "filter/dynamic_filter.h"
 #include "filter/evaluation.h"
 #include "filter/pipeline.h"
@@ -72,7 +73,7 @@ class VariantFilter {
   FilterReport report_;
   FilterFrameRow row_;
   FilterSummary summary_;
-  cv::Mat1f previous_depth_;  // doe+: the previous frame's depth
+  DepthMotionHistory history_;  // doe+: the previous frame's depth, image pyramid and labels
 };
 
 }  // namespace doe::filter

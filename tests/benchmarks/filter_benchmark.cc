@@ -1,11 +1,15 @@
 // The cost of the filter stage on one core: F (MAGSAC), the homography check, D for every match and
 // the decisions, for 1000 keypoints with about 800 matches (10 % pushed off their epipolar lines) and
-// two person boxes; doe+ with each point's depth around it in both frames. Run: build/bin/doe_bench_filter
+// two person boxes; doe+ with each point's depth around it in both frames, without images (the
+// matches alone are tested) and with them (BM_DoePlusTracked: every keypoint is tracked, the frame's
+// image pyramid built as part of the cost). Run: build/bin/doe_bench_filter
 #include <random>
 
 #include <benchmark/benchmark.h>
 #include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 
+#include "filter/depth_motion.h"
 #include "filter/dynamic_filter.h"
 
 namespace doe::filter {
@@ -57,6 +61,41 @@ void BM_FilterStage(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(filter.Run(input));
   state.SetLabel(VariantName(options.variant));
 }
+// Blurred noise: texture everywhere, so that every track is a real Lucas-Kanade solve.
+cv::Mat Noise(int seed) {
+  cv::Mat image(480, 640, CV_8U);
+  cv::RNG rng(static_cast<uint64>(seed));
+  rng.fill(image, cv::RNG::UNIFORM, 0, 256);
+  cv::GaussianBlur(image, image, cv::Size(0, 0), 1.5);
+  return image;
+}
+
+void BM_DoePlusTracked(benchmark::State& state) {
+  cv::setNumThreads(1);
+  const Frame f = MakeFrame();
+  FilterOptions options;
+  options.variant = Variant::kDoePlus;
+  options.camera = PinholeCamera{};
+  const DynamicFilter filter(options);
+  const cv::Mat previous_image = Noise(1), current_image = Noise(2);
+  const std::vector<cv::Mat> previous_pyramid = LkPyramid(previous_image);
+  FilterInput input;
+  input.current = &f.current;
+  input.previous = &f.previous;
+  input.matches = &f.matches;
+  input.detections = &f.detections;
+  input.current_depth = &f.current_depth;
+  input.previous_depth = &f.previous_depth;
+  input.previous_pyramid = &previous_pyramid;
+  for (auto _ : state) {
+    const std::vector<cv::Mat> pyramid = LkPyramid(current_image);
+    input.current_pyramid = &pyramid;
+    benchmark::DoNotOptimize(filter.Run(input));
+  }
+  state.SetLabel("doe+ tracked");
+}
+BENCHMARK(BM_DoePlusTracked)->Unit(benchmark::kMillisecond);
+
 BENCHMARK(BM_FilterStage)->Arg(static_cast<int>(Variant::kDoePlus))->Arg(static_cast<int>(Variant::kDoe))->Arg(static_cast<int>(Variant::kGeometric))
     ->Arg(static_cast<int>(Variant::kSemantic))->Unit(benchmark::kMillisecond);
 

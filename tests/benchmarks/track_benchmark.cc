@@ -11,6 +11,7 @@
 #include <tbb/global_control.h>
 
 #include "core/tum_dataset.h"
+#include "filter/depth_motion.h"
 #include "filter/dynamic_filter.h"
 #include "filter/frame_inputs.h"
 #include "filter/matcher.h"
@@ -69,6 +70,7 @@ void BM_TrackWalking(benchmark::State& state) {
   const std::clock_t cpu0 = std::clock();
   for (auto _ : state) {
     slam::Tracker tracker(data.camera);
+    filter::DepthMotionHistory history;  // doe+
     filter::Features previous;
     for (size_t k = 0; k < data.frames.size(); ++k) {
       const RgbdFrame& frame = data.frames[k];
@@ -79,9 +81,9 @@ void BM_TrackWalking(benchmark::State& state) {
       input.previous = k ? &previous.keypoints : nullptr;
       input.matches = &matches;
       input.detections = &data.detections[k];
-      input.current_depth = &frame.depth;
-      input.previous_depth = k ? &data.frames[k - 1].depth : nullptr;
+      if (filter_options.variant == filter::Variant::kDoePlus) history.Prepare(frame.color, frame.depth, k > 0, input);
       const filter::FilterReport report = dynamic.Run(input);
+      if (filter_options.variant == filter::Variant::kDoePlus) history.Keep(report);
       const slam::TrackerFrame tf = slam::MakeTrackerFrame(0, current, report, frame.depth, data.camera, 1.2);
       benchmark::DoNotOptimize(tracker.Track(tf));
       previous = std::move(current);

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
 
 #include "filter/depth_motion.h"
 #include "filter/dynamic_filter.h"
@@ -143,6 +144,160 @@ TEST(DepthMotion, StaticWallInsideAMovingPersonsBoxIsKept) {
   EXPECT_EQ(Removed(p, r).first, 25);
   // Semantic removal would have thrown the wall in the box away with the body.
   EXPECT_EQ(Removed(p, Filter(loose, Variant::kSemantic, cam, true)).second, wall_in_box);
+}
+
+// Images for the tracking path: a blurred-noise wall 3 m away, the camera moving `camera_x` sideways,
+// and a 60 x 60 px hand (its own texture) 1.5 m away at the image centre that moves `hand_x` metres
+// sideways on its own. Keypoints on a grid; the wall's are matched, the hand's are not (as ORB often
+// fails to match a small, slowly moving, blurred part).
+struct Imaged {
+  cv::Mat previous_image, current_image;
+  Planted planted;
+};
+
+cv::Mat Texture(int seed, cv::Size size) {
+  cv::Mat noise(size, CV_8U);
+  cv::RNG rng(static_cast<uint64>(seed));
+  rng.fill(noise, cv::RNG::UNIFORM, 0, 256);
+  cv::GaussianBlur(noise, noise, cv::Size(0, 0), 1.5);
+  cv::normalize(noise, noise, 0, 255, cv::NORM_MINMAX);
+  return noise;
+}
+
+cv::Mat Shifted(const cv::Mat& image, double dx, int interpolation = cv::INTER_LINEAR) {
+  cv::Mat out;
+  const cv::Matx23d shift(1, 0, dx, 0, 1, 0);
+  cv::warpAffine(image, out, shift, image.size(), interpolation, cv::BORDER_REPLICATE);
+  return out;
+}
+
+Imaged PlantImages(const PinholeCamera& cam, double camera_x, double hand_x) {
+  Imaged im;
+  const cv::Size size(cam.width, cam.height);
+  const cv::Mat wall = Texture(1, size), hand = Texture(2, size);
+  const cv::Rect hand_rect(290, 210, 60, 60);
+  cv::Mat hand_mask = cv::Mat::zeros(size, CV_8U);
+  hand_mask(hand_rect).setTo(255);
+  const double wall_dx = -cam.fx * camera_x / kWall, hand_dx = cam.fx * (hand_x - camera_x) / kPatch;
+  im.previous_image = wall.clone();
+  hand.copyTo(im.previous_image, hand_mask);
+  im.current_image = Shifted(wall, wall_dx);
+  const cv::Mat moved_mask = Shifted(hand_mask, hand_dx, cv::INTER_NEAREST);
+  Shifted(hand, hand_dx).copyTo(im.current_image, moved_mask);
+  Planted& p = im.planted;
+  p.previous_depth = cv::Mat1f(size, static_cast<float>(kWall));
+  p.previous_depth.setTo(static_cast<float>(kPatch), hand_mask);
+  p.current_depth = cv::Mat1f(size, static_cast<float>(kWall));
+  p.current_depth.setTo(static_cast<float>(kPatch), moved_mask);
+  const cv::Rect2d moved(hand_rect.x + hand_dx, hand_rect.y, hand_rect.width, hand_rect.height);
+  p.patch_box = moved;
+  for (int y = 40; y < cam.height - 40; y += 20)
+    for (int x = 40; x < cam.width - 40; x += 20) {
+      const cv::Point2f b(static_cast<float>(x), static_cast<float>(y));
+      const cv::Rect2d margin(moved.x - 12, moved.y - 12, moved.width + 24, moved.height + 24);
+      if (margin.contains(b) || cv::Rect2d(hand_rect.x - 12, hand_rect.y - 12, 84, 84).contains(b - cv::Point2f(static_cast<float>(wall_dx), 0)))
+        continue;  // wall points clear of the hand in both frames
+      p.matches.emplace_back(static_cast<int>(p.current.size()), static_cast<int>(p.previous.size()), 0.f);
+      p.previous.emplace_back(b - cv::Point2f(static_cast<float>(wall_dx), 0), 31.f);
+      p.current.emplace_back(b, 31.f);
+      p.on_patch.push_back(false);
+    }
+  for (double y = moved.y + 10; y <= moved.y + moved.height - 10; y += 10)
+    for (double x = moved.x + 10; x <= moved.x + moved.width - 10; x += 10) {
+      p.current.emplace_back(cv::Point2f(static_cast<float>(x), static_cast<float>(y)), 31.f);
+      p.on_patch.push_back(true);
+    }
+  return im;
+}
+
+FilterReport FilterTracked(const Imaged& im, const PinholeCamera& cam, bool with_images) {
+  FilterOptions options;
+  options.variant = Variant::kDoePlus;
+  options.camera = cam;
+  const std::vector<cv::Mat> previous = LkPyramid(im.previous_image), current = LkPyramid(im.current_image);
+  FilterInput input;
+  input.current = &im.planted.current;
+  input.previous = &im.planted.previous;
+  input.matches = &im.planted.matches;
+  input.current_depth = &im.planted.current_depth;
+  input.previous_depth = &im.planted.previous_depth;
+  if (with_images) input.current_pyramid = &current, input.previous_pyramid = &previous;
+  return DynamicFilter(options).Run(input);
+}
+
+TEST(DepthMotion, SlowUnmatchedHandIsTrackedInTheImages) {
+  const PinholeCamera cam;
+  // The hand moves 6 mm on its own (0.18 m/s at 30 Hz): 2.1 px beyond where the camera's motion puts
+  // it, and none of its keypoints has an ORB match.
+  const Imaged im = PlantImages(cam, 0.03, 0.006);
+  const int hand = PatchCount(im.planted);
+  ASSERT_EQ(hand, 25);
+  const FilterReport tracked = FilterTracked(im, cam, true);
+  const auto [hand_removed, wall_removed] = Removed(im.planted, tracked);
+  EXPECT_EQ(hand_removed, hand);
+  EXPECT_EQ(wall_removed, 0);
+  for (size_t i = 0; i < im.planted.current.size(); ++i)
+    if (im.planted.on_patch[i]) {
+      EXPECT_NEAR(tracked.keypoints[i].distance, cam.fx * 0.006 / kPatch, 0.3) << "the residual is the hand's own motion";
+    }
+  // Without the images the hand's keypoints cannot be tested, and nothing flags them.
+  EXPECT_EQ(Removed(im.planted, FilterTracked(im, cam, false)).first, 0);
+  // A hand that does not move on its own is kept.
+  const Imaged still = PlantImages(cam, 0.03, 0.0);
+  EXPECT_EQ(Removed(still.planted, FilterTracked(still, cam, true)).first, 0);
+}
+
+TEST(DepthMotion, PreviousLabelsKeepThePoseOnTheBackgroundWhenAMoverIsTheMajority) {
+  const PinholeCamera cam;
+  // A large mover (a panel 1.5 m away covering most of the view, 200 keypoints) comes 10 cm closer
+  // while the camera moves 5 cm sideways; only 80 keypoints lie on the wall beside it. No detector box.
+  // (Sideways motion of a fronto-parallel mover would not do: two frames cannot tell it from a
+  // rotation of the camera.)
+  Planted p;
+  p.previous_depth = cv::Mat1f(cam.height, cam.width, static_cast<float>(kWall));
+  p.current_depth = p.previous_depth.clone();
+  auto project = [&](const cv::Vec3d& x) {
+    return cv::Point2f(static_cast<float>(cam.fx * x[0] / x[2] + cam.cx), static_cast<float>(cam.fy * x[1] / x[2] + cam.cy));
+  };
+  const cv::Vec3d camera(-0.05, 0, 0), mover(0, 0, -0.10);
+  std::vector<Label> previous_labels;
+  auto add = [&](const cv::Vec3d& x, const cv::Vec3d& motion, bool on_mover) {
+    p.matches.emplace_back(static_cast<int>(p.current.size()), static_cast<int>(p.previous.size()), 0.f);
+    p.previous.emplace_back(project(x), 31.f);
+    p.current.emplace_back(project(x + motion + camera), 31.f);
+    p.on_patch.push_back(on_mover);
+    previous_labels.push_back(on_mover ? Label::kDynamic : Label::kStatic);
+  };
+  cv::RNG rng(7);
+  for (int n = 0; n < 200; ++n) add({rng.uniform(-0.5, 0.5), rng.uniform(-0.4, 0.4), kPatch}, mover, true);
+  for (int n = 0; n < 80; ++n) {
+    const double x = rng.uniform(1.4, 1.9) * (n % 2 ? 1 : -1);  // beside the panel, both sides
+    add({x, rng.uniform(-1.2, 1.2), kWall}, {0, 0, 0}, false);
+  }
+  FilterOptions options;
+  options.variant = Variant::kDoePlus;
+  options.camera = cam;
+  FilterInput input;
+  input.current = &p.current;
+  input.previous = &p.previous;
+  input.matches = &p.matches;
+  // Depths from the geometry: each keypoint's own depth at its pixel in both frames.
+  for (size_t i = 0; i < p.current.size(); ++i) {
+    const float z = static_cast<float>(p.on_patch[i] ? kPatch : kWall);
+    const cv::Point prev(cvRound(p.previous[i].pt.x), cvRound(p.previous[i].pt.y)), cur(cvRound(p.current[i].pt.x), cvRound(p.current[i].pt.y));
+    cv::rectangle(p.previous_depth, cv::Rect(prev - cv::Point(1, 1), cv::Size(3, 3)), cv::Scalar(z), cv::FILLED);
+    cv::rectangle(p.current_depth, cv::Rect(cur - cv::Point(1, 1), cv::Size(3, 3)),
+                  cv::Scalar(p.on_patch[i] ? kPatch - 0.10 : kWall), cv::FILLED);
+  }
+  input.current_depth = &p.current_depth;
+  input.previous_depth = &p.previous_depth;
+  const auto [mover_without, wall_without] = Removed(p, DynamicFilter(options).Run(input));
+  EXPECT_EQ(mover_without, 0) << "without the history the pose follows the majority, the mover";
+  EXPECT_GE(wall_without, 40) << "... and flags much of the wall";
+  input.previous_labels = &previous_labels;
+  const auto [mover_with, wall_with] = Removed(p, DynamicFilter(options).Run(input));
+  EXPECT_EQ(mover_with, 200);
+  EXPECT_EQ(wall_with, 0);
 }
 
 TEST(DepthMotion, NeedsTheCamera) {
