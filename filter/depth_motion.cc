@@ -153,7 +153,7 @@ void RunDepthMotion(const FilterInput& input, const FilterOptions& options, Filt
       const cv::Point2f a = GeometryPoint(*input.previous, input.previous_points, j);
       const cv::Point3f x(static_cast<float>((a.x - cam.cx) / cam.fx * z), static_cast<float>((a.y - cam.cy) / cam.fy * z), z);
       int tier = report.keypoints[i].in_box ? 2 : 1;
-      if (tier == 1 && input.previous_labels && static_cast<size_t>(j) < input.previous_labels->size() &&
+      if (options.plus_history && input.previous_labels && static_cast<size_t>(j) < input.previous_labels->size() &&
           (*input.previous_labels)[static_cast<size_t>(j)] == Label::kStatic)
         tier = 0;
       candidates.push_back({i, x, GeometryPoint(current, input.current_points, static_cast<int>(i)), tier});
@@ -183,7 +183,7 @@ void RunDepthMotion(const FilterInput& input, const FilterOptions& options, Filt
   // prediction) into the previous image: a static point is found where predicted, a moving one away
   // from it (pixels), or at another depth. Without the pyramids, the matched previous keypoints are
   // moved into the current frame instead.
-  const bool track = report.has_geometry && have_previous && input.current_pyramid && input.previous_pyramid &&
+  const bool track = options.plus_tracking && report.has_geometry && have_previous && input.current_pyramid && input.previous_pyramid &&
                      !input.current_pyramid->empty() && !input.previous_pyramid->empty();
   if (track) {
     // Hypotheses: the keypoint's reliable depth, or on a depth edge the nearest and the farthest of
@@ -348,7 +348,7 @@ void RunDepthMotion(const FilterInput& input, const FilterOptions& options, Filt
   std::vector<bool> behind(current.size(), false);       // in a region box, clearly behind its layer
   std::vector<bool> in_region_box(current.size(), false);
   std::vector<bool> foreground(current.size(), false);   // in a box without evidence, on its near layer
-  for (size_t b = 0; b < boxes.size(); ++b) {
+  for (size_t b = 0; b < (options.plus_regions ? boxes.size() : 0); ++b) {
     const cv::Rect2d& box = boxes[b];
     auto inside = [&](const cv::Point2f& p) {
       return p.x >= box.x && p.x < box.x + box.width && p.y >= box.y && p.y < box.y + box.height;
@@ -397,7 +397,7 @@ void RunDepthMotion(const FilterInput& input, const FilterOptions& options, Filt
       d.reason = in_region_box[i] && behind[i] && !tested[i].moving ? Reason::kBackground : Reason::kMotion3d;
     } else if (in_region_box[i] && behind[i]) {
       d.label = Label::kStatic, d.reason = Reason::kBackground;
-    } else if (foreground[i]) {
+    } else if (foreground[i] || (!options.plus_regions && d.in_box)) {
       d.label = Label::kDynamic, d.reason = Reason::kUntested;
     } else {
       d.label = Label::kStatic, d.reason = Reason::kUntested;
@@ -422,7 +422,7 @@ void RunDepthMotion(const FilterInput& input, const FilterOptions& options, Filt
   std::vector<Label> voted(current.size());
   for (size_t i = 0; i < current.size(); ++i) {
     voted[i] = report.keypoints[i].label;
-    if (region_of[i] >= 0 || tested[i].depth <= 0 || report.keypoints[i].reason == Reason::kBackground) continue;
+    if (!options.plus_vote || region_of[i] >= 0 || tested[i].depth <= 0 || report.keypoints[i].reason == Reason::kBackground) continue;
     int moving = 0, still = 0, cx, cy;
     cell_of(current[i].pt, &cx, &cy);
     for (int gy = std::max(cy - 1, 0); gy <= std::min(cy + 1, rows - 1); ++gy)

@@ -4,9 +4,9 @@
 //
 //   1. The pose. The relative camera pose is fitted (PnP with USAC, seeded) on the ORB matches whose
 //      previous keypoint has a reliable depth (its 3x3 neighbourhood free of a depth edge): on those
-//      outside the boxes whose previous keypoint doe+ kept as static, else on those outside the
-//      boxes, else on all. The history is what keeps the pose on the background when a mover of no
-//      detector class fills most of the view; the boxes keep a person mistaken once out of it.
+//      whose previous keypoint doe+ kept as static (in a box or not), else on those outside the
+//      boxes, else on all. The history is what keeps the pose on the background when a mover fills
+//      most of the view - and what can keep it on a mover once a frame got it wrong (see README).
 //   2. The 3-D motion test, for every keypoint with a depth, matched or not. It is back-projected,
 //      moved into the previous frame by the pose (the static hypothesis) and looked up there:
 //      - the previous depth there is nearer: the point was hidden, no verdict;

@@ -1,15 +1,15 @@
 #include "filter/dynamic_filter.h"
 
-#include "filter/depth_motion.h"
-
 #include <algorithm>
 #include <cmath>
+#include <sstream>
 
 #include <opencv2/calib3d.hpp>
 
 #include "core/enum_names.h"
 #include "core/error.h"
 #include "core/text.h"
+#include "filter/depth_motion.h"
 
 namespace doe::filter {
 
@@ -82,6 +82,31 @@ void FilterOptions::Check() const {
   if (!(surface_base > 0 && surface_quadratic >= 0)) fail("the surface tolerance's base must be positive, its quadratic term >= 0");
   if (region_min < 1 || !(region_share >= 0 && region_share <= 1)) fail("region_min must be >= 1, region_share in [0, 1]");
   if (!(layer_m > 0 && propagate_px > 0 && propagate_m > 0)) fail("layer_m, propagate_px and propagate_m must be positive");
+}
+
+namespace {
+const std::pair<const char*, bool FilterOptions::*> kDoePlusParts[] = {{"tracking", &FilterOptions::plus_tracking},
+                                                                      {"history", &FilterOptions::plus_history},
+                                                                      {"regions", &FilterOptions::plus_regions},
+                                                                      {"vote", &FilterOptions::plus_vote}};
+}  // namespace
+
+void SwitchOffDoePlusParts(const std::string& list, FilterOptions& options) {
+  std::stringstream stream(list);
+  std::string name;
+  while (std::getline(stream, name, ',')) {
+    bool found = false;
+    for (const auto& [part, member] : kDoePlusParts)
+      if (name == part) options.*member = false, found = true;
+    if (!found) throw InputError("doe+ has no part '" + name + "' (tracking, history, regions, vote)");
+  }
+}
+
+std::vector<std::string> DoePlusPartsOff(const FilterOptions& options) {
+  std::vector<std::string> off;
+  for (const auto& [part, member] : kDoePlusParts)
+    if (!(options.*member)) off.emplace_back(part);
+  return off;
 }
 
 double EpipolarDistance(const cv::Matx33d& f, const cv::Point2f& p1, const cv::Point2f& p2) {

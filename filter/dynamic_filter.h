@@ -79,6 +79,11 @@ struct FilterOptions {
   double region_share = 0.15;                    // ... and their share of the box's tested keypoints
   double layer_m = 0.35;                         // half-thickness of a region's depth layer (m)
   double propagate_px = 48, propagate_m = 0.3;   // propagation radius (pixels) and depth window (m)
+  // doe+'s parts, each of which can be switched off for an ablation (`doe filter --without`).
+  bool plus_tracking = true;                     // every keypoint tracked in the images (else the matches alone)
+  bool plus_history = true;                      // the pose fitted on what was static in the previous frame
+  bool plus_regions = true;                      // boxes as depth regions (else: untested in a box = dynamic)
+  bool plus_vote = true;                         // the neighbours' vote
   void Check() const;                            // throws InputError
 };
 
@@ -136,6 +141,11 @@ class DynamicFilter {
  private:
   FilterOptions options_;
 };
+
+// Switches off the doe+ parts named in `list` (comma-separated: tracking, history, regions, vote);
+// InputError naming an unknown part. DoePlusPartsOff lists those switched off, in that order.
+void SwitchOffDoePlusParts(const std::string& list, FilterOptions& options);
+std::vector<std::string> DoePlusPartsOff(const FilterOptions& options);
 
 // The boxes of `detections` that count as priors: a dynamic class and at least the minimum confidence.
 std::vector<cv::Rect2d> SelectDynamicBoxes(const std::vector<Detection>& detections, const FilterOptions& options);

@@ -43,6 +43,7 @@ void WriteFilterSummaryJson(const FilterSummary& s, nlohmann::json& m) {
   m["theta"] = s.fixed_theta ? nlohmann::json(*s.fixed_theta) : nlohmann::json("mean");
   m["keypoints"] = s.keypoints;
   m["removed"] = s.removed;
+  if (!s.without.empty()) m["without"] = s.without;
   m["degenerate_frames"] = nlohmann::json::object();
   for (Degeneracy d : kDegenerateCases) m["degenerate_frames"][DegeneracyName(d)] = s.degenerate[d];
   if (!s.evaluation) return;
@@ -61,6 +62,9 @@ FilterSummary FilterSummaryFromJson(const nlohmann::json& m, const std::string& 
   if (m.contains("theta") && m["theta"].is_number()) s.fixed_theta = m["theta"].get<double>();
   s.keypoints = JsonCount(m, "keypoints", where);
   s.removed = JsonCount(m, "removed", where);
+  if (m.contains("without") && m["without"].is_array())
+    for (const auto& part : m["without"])
+      if (part.is_string()) s.without.push_back(part.get<std::string>());
   if (m.contains("degenerate_frames"))
     for (Degeneracy d : kDegenerateCases)
       s.degenerate[d] = JsonCount(m["degenerate_frames"], DegeneracyName(d), where + ": degenerate_frames");
@@ -83,6 +87,7 @@ VariantFilter::VariantFilter(const FilterOptions& options, Outputs outputs)
     : filter_(options), outputs_(std::move(outputs)) {
   summary_.variant = options.variant;
   summary_.fixed_theta = options.fixed_theta;
+  summary_.without = DoePlusPartsOff(options);
 }
 
 const FilterReport& VariantFilter::Step(const PipelineFrame& s) {

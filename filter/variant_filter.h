@@ -37,6 +37,7 @@ struct FilterSummary {
   EnumCounts<Degeneracy, kDegeneracyCount> degenerate;  // frames per case
   std::optional<Evaluation> evaluation;  // with ground truth
   double ms_filter = 0;                 // total milliseconds of the decisions (DynamicFilter::Run)
+  std::vector<std::string> without;     // doe+'s parts switched off (an ablation)
 };
 
 // FilterSummary as metrics.json writes it (the "filter" object holds the evaluation), and back.

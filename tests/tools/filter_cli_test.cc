@@ -226,6 +226,21 @@ TEST_F(FilterCliBadInput, UnknownVariantDetectorAndFlags) {
   EXPECT_FALSE(std::filesystem::exists(Out()));
 }
 
+TEST_F(FilterCliBadInput, DoePlusAblationNamesItsPartsAndIsRecorded) {
+  auto r = RunDoe({"filter", Walking().string(), "--variant", "doe+", "--without", "tracking,magic", "-o", Out()});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.err, HasSubstr("doe+ has no part 'magic' (tracking, history, regions, vote)"));
+  EXPECT_FALSE(std::filesystem::exists(Out()));
+  r = RunDoe({"filter", Walking().string(), "--variant", "doe", "--without", "vote", "-o", Out()});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.err, HasSubstr("--without switches off parts of doe+"));
+  r = RunDoe({"filter", Walking().string(), "--variant", "doe+", "--without", "vote,regions", "-o", Out(), "-q"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::ifstream in(dir_.path() / "out" / "metrics.json");
+  const nlohmann::json m = nlohmann::json::parse(in);
+  EXPECT_EQ(m["without"], nlohmann::json::array({"regions", "vote"}));
+}
+
 TEST_F(FilterCliBadInput, BadOrMismatchedDetectionsFiles) {
   const auto bad = dir_.path() / "bad.json";
   std::ofstream(bad) << R"({"frames": [{"timestamp": "0.000000", "detections": [{"class": "person", "box": [1, 2]}]}]})";
