@@ -13,7 +13,10 @@
 namespace doe::filter {
 
 namespace {
+// Lucas-Kanade: window (pixels), pyramid levels above the finest, iterations per level.
 constexpr int kLkWindow = 9, kLkLevels = 2, kLkIterations = 10;
+// The finest level alone explains a track at the prediction when its patch error is at most
+// ratio x the free search's + slack (grey levels).
 constexpr double kExplainedRatio = 1.2, kExplainedSlack = 1.0;
 }  // namespace
 

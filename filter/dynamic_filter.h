@@ -6,7 +6,9 @@
 //   doe        Algorithm 1: inside a box, D > theta -> dynamic, else static ("recovered"); outside every
 //              box, the epipolar test alone; unmatched keypoints: inside a box dynamic, outside static;
 //   oracle     the ground truth: a keypoint is dynamic where the moving mask is set;
-//   doe+       depth: a 3-D motion test, boxes as depth regions, propagation (filter/depth_motion.h).
+//   doe+       depth and the images: every keypoint tested against the static hypothesis (a pose fitted
+//              on what was static, Lucas-Kanade tracks, depth), boxes as depth regions, a neighbour vote
+//              (filter/depth_motion.h).
 // F is estimated robustly (OpenCV's USAC MAGSAC, seeded) from the matches outside the boxes, falling
 // back to all matches when fewer than `min_matches_for_f` lie outside. D is the distance of the
 // current keypoint to the epipolar line of its previous match (Eq. 2, pixels); theta is the mean D
