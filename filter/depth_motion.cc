@@ -137,13 +137,13 @@ void RunDepthMotion(const FilterInput& input, const FilterOptions& options, Filt
   std::vector<Tested> tested(current.size());
   for (size_t i = 0; i < current.size(); ++i) tested[i].depth = ReliableDepth(*input.current_depth, current[i].pt);
 
-  // 1. The relative pose, from the matches with a reliable previous depth: on those outside the boxes
-  // whose previous keypoint was static, else outside the boxes, else on all.
+  // 1. The relative pose, from the matches with a reliable previous depth: on those whose previous
+  // keypoint was static (in a box or not), else on those outside the boxes, else on all.
   struct Candidate {
     size_t current;
     cv::Point3f previous_point;  // in the previous camera frame
     cv::Point2f image;           // current geometry position
-    int tier;                    // 0 outside and previously static, 1 outside, 2 in a box
+    int tier;                    // 0 previously static, 1 outside the boxes, 2 in a box
   };
   std::vector<Candidate> candidates;
   const bool have_previous = input.previous && input.previous_depth && !input.previous_depth->empty();
@@ -162,14 +162,14 @@ void RunDepthMotion(const FilterInput& input, const FilterOptions& options, Filt
       candidates.push_back({i, x, GeometryPoint(current, input.current_points, static_cast<int>(i)), tier});
     }
   }
-  int tiers[3] = {0, 0, 0};
-  for (const Candidate& c : candidates) ++tiers[c.tier];
+  int tiers[3] = {0, 0, 0}, outside = 0;
+  for (const Candidate& c : candidates) ++tiers[c.tier], outside += !report.keypoints[c.current].in_box;
   const int max_tier = tiers[0] >= options.min_matches_for_f ? 0 : tiers[0] + tiers[1] >= options.min_matches_for_f ? 1 : 2;
   std::vector<cv::Point3f> object;
   std::vector<cv::Point2f> image;
   for (const Candidate& c : candidates)
     if (c.tier <= max_tier) object.push_back(c.previous_point), image.push_back(c.image);
-  report.matches_outside_boxes = tiers[0] + tiers[1];
+  report.matches_outside_boxes = outside;
   report.f_from_all_matches = max_tier == 2;
   cv::Vec3d rvec, tvec;
   report.inliers = FitPose(object, image, k, options, &rvec, &tvec);
