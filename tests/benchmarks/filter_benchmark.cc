@@ -44,13 +44,8 @@ Frame MakeFrame() {
   return f;
 }
 
-void BM_FilterStage(benchmark::State& state) {
-  cv::setNumThreads(1);
-  const Frame f = MakeFrame();
-  FilterOptions options;
-  options.variant = static_cast<Variant>(state.range(0));
-  options.camera = PinholeCamera{};
-  const DynamicFilter filter(options);
+// The filter's input for frame f (no image pyramids).
+FilterInput Input(const Frame& f) {
   FilterInput input;
   input.current = &f.current;
   input.previous = &f.previous;
@@ -58,6 +53,17 @@ void BM_FilterStage(benchmark::State& state) {
   input.detections = &f.detections;
   input.current_depth = &f.current_depth;
   input.previous_depth = &f.previous_depth;
+  return input;
+}
+
+void BM_FilterStage(benchmark::State& state) {
+  cv::setNumThreads(1);
+  const Frame f = MakeFrame();
+  FilterOptions options;
+  options.variant = static_cast<Variant>(state.range(0));
+  options.camera = PinholeCamera{};
+  const DynamicFilter filter(options);
+  const FilterInput input = Input(f);
   for (auto _ : state) benchmark::DoNotOptimize(filter.Run(input));
   state.SetLabel(VariantName(options.variant));
 }
@@ -79,13 +85,7 @@ void BM_DoePlusTracked(benchmark::State& state) {
   const DynamicFilter filter(options);
   const cv::Mat previous_image = Noise(1), current_image = Noise(2);
   const std::vector<cv::Mat> previous_pyramid = LkPyramid(previous_image);
-  FilterInput input;
-  input.current = &f.current;
-  input.previous = &f.previous;
-  input.matches = &f.matches;
-  input.detections = &f.detections;
-  input.current_depth = &f.current_depth;
-  input.previous_depth = &f.previous_depth;
+  FilterInput input = Input(f);
   input.previous_pyramid = &previous_pyramid;
   for (auto _ : state) {
     const std::vector<cv::Mat> pyramid = LkPyramid(current_image);
