@@ -69,6 +69,8 @@ void DepthMotionHistory::Prepare(const cv::Mat& image, const cv::Mat1f& depth, b
   input.current_pyramid = &pyramid_;
   input.previous_pyramid = previous ? &previous_pyramid_ : nullptr;
   input.previous_labels = previous ? &previous_labels_ : nullptr;
+  input.previous_motion = previous && has_previous_motion_ ? &previous_motion_ : nullptr;
+  input.previous_coasting = previous ? previous_coasting_ : 0;
 }
 
 void DepthMotionHistory::Keep(const FilterReport& report) {
@@ -77,12 +79,22 @@ void DepthMotionHistory::Keep(const FilterReport& report) {
   pyramid_.clear();
   previous_labels_.resize(report.keypoints.size());
   for (size_t i = 0; i < report.keypoints.size(); ++i) previous_labels_[i] = report.keypoints[i].label;
+  previous_motion_ = report.motion;
+  has_previous_motion_ = report.has_geometry;
+  previous_coasting_ = report.coasting;
 }
 
 namespace {
 
 constexpr int kMinimumForPose = 6;
-constexpr double kRefineRadius = 1.5;  // pixels: the tracks that refine the pose
+// Frames in a row the previous motion may stand in for a pose the images do not give (1 s at 30 Hz).
+constexpr int kMaxCoasting = 30;
+constexpr double kRefineRadii[] = {1.5, 0.8, 0.5};  // pixels: the tracks that refine a pose, in turn
+
+// [r | t] as a 4x4 matrix.
+cv::Matx44d Motion(const cv::Matx33d& r, const cv::Vec3d& t) {
+  return cv::Matx44d(r(0, 0), r(0, 1), r(0, 2), t[0], r(1, 0), r(1, 1), r(1, 2), t[1], r(2, 0), r(2, 1), r(2, 2), t[2], 0, 0, 0, 1);
+}
 
 struct Tested {
   bool tested = false;   // matched, with a reliable depth in the previous frame, and a pose
@@ -174,9 +186,20 @@ void RunDepthMotion(const FilterInput& input, const FilterOptions& options, Filt
   cv::Vec3d rvec, tvec;
   report.inliers = FitPose(object, image, k, options, &rvec, &tvec);
   report.has_geometry = report.inliers > 0;
-  if (!report.has_geometry) report.degeneracy = Degeneracy::kTooFewMatches;
   cv::Matx33d r = cv::Matx33d::eye();
   if (report.has_geometry) cv::Rodrigues(rvec, r);
+  // Without a fit (the view full of a mover, or of nothing), the previous motion stands in for a while.
+  const bool have_prior = options.plus_prior && input.previous_motion != nullptr;
+  const bool may_coast = have_prior && input.previous_coasting < kMaxCoasting;
+  if (!report.has_geometry && may_coast) {
+    const cv::Matx44d& m = *input.previous_motion;
+    r = m.get_minor<3, 3>(0, 0);
+    tvec = cv::Vec3d(m(0, 3), m(1, 3), m(2, 3));
+    report.has_geometry = true;
+    report.coasting = input.previous_coasting + 1;
+  }
+  if (!report.has_geometry) report.degeneracy = Degeneracy::kTooFewMatches;
+  report.motion = Motion(r, tvec);
   auto depth_moves = [&](double predicted, double measured) {
     return std::abs(predicted - measured) > options.depth_base + options.depth_quadratic * measured * measured;
   };
@@ -235,12 +258,30 @@ void RunDepthMotion(const FilterInput& input, const FilterOptions& options, Filt
       if (nearest > z + tolerance) return There::kFreeSpace;
       return There::kSameSurface;
     };
+    // A point's previous pixel under a pose previous_from_current (false when behind or outside).
+    auto project = [&](const cv::Matx33d& rot, const cv::Vec3d& trans, const cv::Point3f& x, cv::Point2f* q) {
+      const cv::Vec3d xp = rot * cv::Vec3d(x.x, x.y, x.z) + trans;
+      if (xp[2] <= 0.05) return false;
+      const Eigen::Vector2d p = cam.Project(Eigen::Vector3d(xp[0], xp[1], xp[2]));
+      *q = cv::Point2f(static_cast<float>(p.x()), static_cast<float>(p.y()));
+      return cam.InImage(p, 1.0);
+    };
+    // The previous frame's motion (constant velocity) as previous_from_current, and its translation
+    // current_from_previous.
+    const cv::Vec3d prior_translation = have_prior ? cv::Vec3d((*input.previous_motion)(0, 3), (*input.previous_motion)(1, 3), (*input.previous_motion)(2, 3)) : cv::Vec3d();
+    const cv::Matx33d rp = have_prior ? cv::Matx33d(input.previous_motion->get_minor<3, 3>(0, 0)).t() : cv::Matx33d::eye();
+    const cv::Vec3d tp = -(rp * prior_translation);
     predict();
+    // Lucas-Kanade starts at the prediction of the prior where there is one (it converges on the
+    // image either way; the prior is what a static point follows when the fit went to a mover).
     std::vector<size_t> which;  // hypotheses tracked
     std::vector<cv::Point2f> from, to;
-    for (size_t n = 0; n < hypotheses.size(); ++n)
-      if (visible[n])
-        which.push_back(n), from.push_back(current[hypotheses[n].keypoint].pt), to.push_back(prediction[n]);
+    for (size_t n = 0; n < hypotheses.size(); ++n) {
+      if (!visible[n]) continue;
+      cv::Point2f start = prediction[n];
+      if (have_prior) project(rp, tp, hypotheses[n].point, &start);
+      which.push_back(n), from.push_back(current[hypotheses[n].keypoint].pt), to.push_back(start);
+    }
     std::vector<uchar> status;
     std::vector<float> error;
     if (!which.empty()) {
@@ -249,26 +290,55 @@ void RunDepthMotion(const FilterInput& input, const FilterOptions& options, Filt
                                cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, kLkIterations, 0.01),
                                cv::OPTFLOW_USE_INITIAL_FLOW);
     }
-    // The tracks are denser and finer than the ORB matches: the pose is refined on those that agree
-    // with it, which also reaches the background seen between the boxes.
-    {
-      std::vector<cv::Point3f> agreeing;
-      std::vector<cv::Point2f> found;
-      for (size_t m = 0; m < which.size(); ++m) {
-        const size_t n = which[m];
-        if (!status[m] || !visible[n] || cv::norm(to[m] - prediction[n]) > kRefineRadius) continue;
-        agreeing.push_back(hypotheses[n].point), found.push_back(to[m]);
-      }
-      if (static_cast<int>(agreeing.size()) >= options.min_matches_for_f) {
+    // The tracks are denser and finer than the ORB matches: a pose is refined on those that agree with
+    // it, within radii that shrink (the last is near the tracks' precision, where a mover's motion and
+    // the camera's part even where far background cannot tell a rotation from a translation). The
+    // support is the number agreeing at the last radius.
+    auto refine = [&](cv::Matx33d& rot, cv::Vec3d& trans) {
+      size_t support = 0;
+      for (double radius : kRefineRadii) {
+        std::vector<cv::Point3f> agreeing;
+        std::vector<cv::Point2f> found;
+        for (size_t m = 0; m < which.size(); ++m) {
+          cv::Point2f q;
+          if (!status[m] || !project(rot, trans, hypotheses[which[m]].point, &q) || cv::norm(to[m] - q) > radius) continue;
+          agreeing.push_back(hypotheses[which[m]].point), found.push_back(to[m]);
+        }
+        support = agreeing.size();
+        if (static_cast<int>(support) < options.min_matches_for_f) break;
         cv::Vec3d rv;
-        cv::Rodrigues(rb, rv);
-        cv::Mat rm(rv), tm(tb);
+        cv::Rodrigues(rot, rv);
+        cv::Mat rm(rv), tm(trans);
         cv::solvePnPRefineLM(agreeing, found, cv::Mat(k), cam.DistortionCv(), rm, tm);
-        cv::Rodrigues(rm, rb);
-        tb = cv::Vec3d(tm.ptr<double>());
-        predict();
+        cv::Rodrigues(rm, rot);
+        trans = cv::Vec3d(tm.ptr<double>());
+      }
+      return support;
+    };
+    const size_t support = refine(rb, tb);
+    // The fit against the prior: the prior wins with more support, or when the fit would be a jump in
+    // velocity no hand-held or robot camera makes in one frame (a mover's motion) and the prior keeps
+    // some support (the background is still seen). Where it has none, the prior itself stands in for
+    // up to kMaxCoasting frames.
+    if (have_prior && report.coasting == 0) {
+      cv::Matx33d rq = rp;
+      cv::Vec3d tq = tp;
+      const size_t prior_support = refine(rq, tq);
+      auto jumps = [&](const cv::Matx33d& rot, const cv::Vec3d& trans) {  // (rot, trans): previous_from_current
+        return cv::norm(-(rot.t() * trans) - prior_translation) > options.velocity_jump_m;
+      };
+      // The prior is seen when enough tracks agree with it and refining on them did not carry it
+      // off to the fit's motion (a mover filling the view also agrees with the prior near its centre).
+      const bool jump = jumps(rb, tb), prior_seen = static_cast<int>(prior_support) >= options.min_matches_for_f && !jumps(rq, tq);
+      if (!jump ? prior_support > support : prior_seen) {
+        rb = rq, tb = tq;
+      } else if (jump && may_coast) {
+        rb = rp, tb = tp;
+        report.coasting = input.previous_coasting + 1;
       }
     }
+    report.motion = Motion(rb.t(), -(rb.t() * tb));
+    predict();
     // The static hypothesis on its own, for the tracks found away from the prediction: Lucas-Kanade on
     // the finest level only, from the prediction (it can move a few pixels at most). Where it finds
     // the patch as well as the free search did, the keypoint is static - the free search can be

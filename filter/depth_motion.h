@@ -6,7 +6,12 @@
 //      previous keypoint has a reliable depth (its 3x3 neighbourhood free of a depth edge): on those
 //      whose previous keypoint doe+ kept as static (in a box or not), else on those outside the
 //      boxes, else on all. The history is what keeps the pose on the background when a mover fills
-//      most of the view - and what can keep it on a mover once a frame got it wrong (see README).
+//      most of the view. The fit is then refined on the image tracks (step 2) that agree with it, and
+//      so is the previous frame's motion (constant velocity, the prior): the prior wins with more
+//      tracks at 0.5 px, or when the fit differs from it by more than `velocity_jump_m` of translation
+//      in one frame (a mover's motion: no hand-held or robot camera changes its velocity that fast)
+//      while tracks still agree with it. Where none do (a mover fills the view) or no pose can be
+//      fitted, the prior itself stands in, for up to 30 frames in a row (FilterReport::coasting).
 //   2. The 3-D motion test, for every keypoint with a depth, matched or not. It is back-projected,
 //      moved into the previous frame by the pose (the static hypothesis) and looked up there:
 //      - the previous depth there is nearer: the point was hidden, no verdict;
@@ -69,6 +74,9 @@ class DepthMotionHistory {
   cv::Mat1f depth_, previous_depth_;
   std::vector<cv::Mat> pyramid_, previous_pyramid_;
   std::vector<Label> previous_labels_;
+  cv::Matx44d previous_motion_ = cv::Matx44d::eye();
+  bool has_previous_motion_ = false;
+  int previous_coasting_ = 0;
 };
 
 }  // namespace doe::filter

@@ -82,13 +82,15 @@ void FilterOptions::Check() const {
   if (!(surface_base > 0 && surface_quadratic >= 0)) fail("the surface tolerance's base must be positive, its quadratic term >= 0");
   if (region_min < 1 || !(region_share >= 0 && region_share <= 1)) fail("region_min must be >= 1, region_share in [0, 1]");
   if (!(layer_m > 0 && propagate_px > 0 && propagate_m > 0)) fail("layer_m, propagate_px and propagate_m must be positive");
+  if (!(velocity_jump_m > 0)) fail("velocity_jump_m must be positive");
 }
 
 namespace {
 const std::pair<const char*, bool FilterOptions::*> kDoePlusParts[] = {{"tracking", &FilterOptions::plus_tracking},
                                                                       {"history", &FilterOptions::plus_history},
                                                                       {"regions", &FilterOptions::plus_regions},
-                                                                      {"vote", &FilterOptions::plus_vote}};
+                                                                      {"vote", &FilterOptions::plus_vote},
+                                                                      {"prior", &FilterOptions::plus_prior}};
 }  // namespace
 
 void SwitchOffDoePlusParts(const std::string& list, FilterOptions& options) {
@@ -98,7 +100,7 @@ void SwitchOffDoePlusParts(const std::string& list, FilterOptions& options) {
     bool found = false;
     for (const auto& [part, member] : kDoePlusParts)
       if (name == part) options.*member = false, found = true;
-    if (!found) throw InputError("doe+ has no part '" + name + "' (tracking, history, regions, vote)");
+    if (!found) throw InputError("doe+ has no part '" + name + "' (tracking, history, regions, vote, prior)");
   }
 }
 

@@ -81,11 +81,13 @@ struct FilterOptions {
   double region_share = 0.15;                    // ... and their share of the box's tested keypoints
   double layer_m = 0.35;                         // half-thickness of a region's depth layer (m)
   double propagate_px = 48, propagate_m = 0.3;   // propagation radius (pixels) and depth window (m)
+  double velocity_jump_m = 0.012;                // a change of the camera's translation per frame beyond it is a mover's motion
   // doe+'s parts, each of which can be switched off for an ablation (`doe filter --without`).
   bool plus_tracking = true;                     // every keypoint tracked in the images (else the matches alone)
   bool plus_history = true;                      // the pose fitted on what was static in the previous frame
   bool plus_regions = true;                      // boxes as depth regions (else: untested in a box = dynamic)
   bool plus_vote = true;                         // the neighbours' vote
+  bool plus_prior = true;                        // the previous frame's motion competes with the fit (constant velocity)
   void Check() const;                            // throws InputError
 };
 
@@ -112,6 +114,10 @@ struct FilterInput {
   const std::vector<cv::Mat>* current_pyramid = nullptr;
   const std::vector<cv::Mat>* previous_pyramid = nullptr;
   const std::vector<Label>* previous_labels = nullptr;
+  // doe+, optional: the previous frame's pose (its previous_from... see FilterReport::motion), the
+  // constant-velocity prior that decides between two rigid motions.
+  const cv::Matx44d* previous_motion = nullptr;
+  int previous_coasting = 0;                             // the previous report's coasting
 };
 
 struct KeypointDecision {
@@ -132,6 +138,9 @@ struct FilterReport {
   double theta = 0.0;          // the threshold used (pixels)
   int matches = 0, matches_outside_boxes = 0, inliers = 0;  // inliers of F (doe, geometric) or of the pose (doe+)
   int static_count = 0, dynamic_count = 0;
+  // doe+: the relative pose fitted (current_from_previous, metres), when has_geometry.
+  cv::Matx44d motion = cv::Matx44d::eye();
+  int coasting = 0;  // doe+: frames in a row (this one included) whose pose is the previous motion, unseen
 };
 
 class DynamicFilter {
@@ -144,7 +153,7 @@ class DynamicFilter {
   FilterOptions options_;
 };
 
-// Switches off the doe+ parts named in `list` (comma-separated: tracking, history, regions, vote);
+// Switches off the doe+ parts named in `list` (comma-separated: tracking, history, regions, vote, prior);
 // InputError naming an unknown part. DoePlusPartsOff lists those switched off, in that order.
 void SwitchOffDoePlusParts(const std::string& list, FilterOptions& options);
 std::vector<std::string> DoePlusPartsOff(const FilterOptions& options);

@@ -300,6 +300,133 @@ TEST(DepthMotion, PreviousLabelsKeepThePoseOnTheBackgroundWhenAMoverIsTheMajorit
   EXPECT_EQ(wall_with, 0);
 }
 
+// Two textured planes rendered by ray casting: the wall z = kWall and a panel (its own texture,
+// `panel_half` metres half-wide and half-high, centred on the optical axis at z = kPatch before it
+// moves by `panel_offset`), seen by a camera at `camera` without rotation. 200 texture pixels per metre.
+struct PlaneScene {
+  cv::Mat wall = Texture(3, cv::Size(1600, 1200)), panel = Texture(4, cv::Size(1600, 1200));
+  cv::Vec2d panel_half;
+  void Render(const PinholeCamera& cam, const cv::Vec3d& camera, const cv::Vec3d& panel_offset, cv::Mat* image, cv::Mat1f* depth,
+              cv::Mat1b* on_panel) const {
+    cv::Mat1f wall_x(cam.height, cam.width), wall_y(cam.height, cam.width), panel_x(cam.height, cam.width), panel_y(cam.height, cam.width);
+    *depth = cv::Mat1f(cam.height, cam.width);
+    *on_panel = cv::Mat1b(cam.height, cam.width);
+    const double panel_z = kPatch + panel_offset[2] - camera[2];
+    for (int v = 0; v < cam.height; ++v)
+      for (int u = 0; u < cam.width; ++u) {
+        const double rx = (u - cam.cx) / cam.fx, ry = (v - cam.cy) / cam.fy;
+        const double px = camera[0] + rx * panel_z - panel_offset[0], py = camera[1] + ry * panel_z - panel_offset[1];
+        const double wz = kWall - camera[2];
+        const bool hit = std::abs(px) <= panel_half[0] && std::abs(py) <= panel_half[1];
+        wall_x(v, u) = static_cast<float>((camera[0] + rx * wz) * 200 + wall.cols / 2);
+        wall_y(v, u) = static_cast<float>((camera[1] + ry * wz) * 200 + wall.rows / 2);
+        panel_x(v, u) = static_cast<float>(px * 200 + panel.cols / 2);
+        panel_y(v, u) = static_cast<float>(py * 200 + panel.rows / 2);
+        (*depth)(v, u) = static_cast<float>(hit ? panel_z : wz);
+        (*on_panel)(v, u) = hit ? 255 : 0;
+      }
+    cv::Mat from_wall, from_panel;
+    cv::remap(wall, from_wall, wall_x, wall_y, cv::INTER_LINEAR, cv::BORDER_REFLECT);
+    cv::remap(panel, from_panel, panel_x, panel_y, cv::INTER_LINEAR, cv::BORDER_REFLECT);
+    *image = from_wall;
+    from_panel.copyTo(*image, *on_panel);
+  }
+};
+
+// A mover that is most of the view, while the previous frame's labels still call it static (it has
+// just started) - the history alone cannot keep the pose on the background; the previous frame's
+// motion can. The camera moves 1 cm per frame sideways, at constant velocity; the panel comes 3 cm
+// closer (0.9 m/s).
+struct PriorCase {
+  Planted planted;
+  cv::Mat previous_image, current_image;
+  std::vector<Label> previous_labels;
+  cv::Matx44d camera_motion = cv::Matx44d::eye();  // current_from_previous
+};
+
+PriorCase PlantPrior(const PinholeCamera& cam, const cv::Vec2d& panel_half) {
+  PriorCase c;
+  PlaneScene scene;
+  scene.panel_half = panel_half;
+  const cv::Vec3d camera0(0, 0, 0), camera1(0.01, 0, 0), panel0(0, 0, 0), panel1(0, 0, -0.03);
+  cv::Mat1b on0, on1;
+  Planted& p = c.planted;
+  scene.Render(cam, camera0, panel0, &c.previous_image, &p.previous_depth, &on0);
+  scene.Render(cam, camera1, panel1, &c.current_image, &p.current_depth, &on1);
+  c.camera_motion(0, 3) = camera0[0] - camera1[0];
+  for (int y = 30; y < cam.height - 30; y += 16)
+    for (int x = 30; x < cam.width - 30; x += 16) {
+      const cv::Point2f a(static_cast<float>(x), static_cast<float>(y));
+      const bool panel = on0(y, x) != 0;
+      const double z = p.previous_depth(y, x);
+      const cv::Vec3d world(camera0[0] + (x - cam.cx) / cam.fx * z, camera0[1] + (y - cam.cy) / cam.fy * z, z + camera0[2]);
+      const cv::Vec3d moved = world + (panel ? panel1 - panel0 : cv::Vec3d(0, 0, 0)) - camera1;
+      const cv::Point2f b(static_cast<float>(cam.fx * moved[0] / moved[2] + cam.cx), static_cast<float>(cam.fy * moved[1] / moved[2] + cam.cy));
+      if (b.x < 30 || b.y < 30 || b.x >= cam.width - 30 || b.y >= cam.height - 30) continue;
+      // Clear of the panel's edge in both frames (a keypoint there sees both planes).
+      const cv::Rect around_a(x - 6, y - 6, 13, 13), around_b(cvRound(b.x) - 6, cvRound(b.y) - 6, 13, 13);
+      const double share_a = cv::mean(on0(around_a))[0] / 255, share_b = cv::mean(on1(around_b))[0] / 255;
+      if ((share_a > 0 && share_a < 1) || (share_b > 0 && share_b < 1) || (share_b == 1) != panel) continue;
+      p.matches.emplace_back(static_cast<int>(p.current.size()), static_cast<int>(p.previous.size()), 0.f);
+      p.previous.emplace_back(a, 31.f);
+      p.current.emplace_back(b, 31.f);
+      p.on_patch.push_back(panel);
+      c.previous_labels.push_back(Label::kStatic);
+    }
+  return c;
+}
+
+FilterReport FilterPrior(const PriorCase& c, const PinholeCamera& cam, bool with_prior) {
+  FilterOptions options;
+  options.variant = Variant::kDoePlus;
+  options.camera = cam;
+  options.plus_prior = with_prior;
+  const std::vector<cv::Mat> previous = LkPyramid(c.previous_image), current = LkPyramid(c.current_image);
+  FilterInput input;
+  input.current = &c.planted.current;
+  input.previous = &c.planted.previous;
+  input.matches = &c.planted.matches;
+  input.current_depth = &c.planted.current_depth;
+  input.previous_depth = &c.planted.previous_depth;
+  input.current_pyramid = &current;
+  input.previous_pyramid = &previous;
+  input.previous_labels = &c.previous_labels;
+  input.previous_motion = &c.camera_motion;
+  return DynamicFilter(options).Run(input);
+}
+
+TEST(DepthMotion, PreviousMotionKeepsThePoseOnTheBackgroundWhenAMoverTakesTheFit) {
+  const PinholeCamera cam;
+  // The panel covers about two thirds of the view: 1.5 m x 1.1 m at 1.5 m.
+  const PriorCase c = PlantPrior(cam, {0.75, 0.55});
+  const int panel = PatchCount(c.planted), wall = static_cast<int>(c.planted.current.size()) - panel;
+  ASSERT_GT(panel, 3 * wall / 2) << "the mover is the majority";
+  ASSERT_GE(wall, 60);
+  const auto [panel_without, wall_without] = Removed(c.planted, FilterPrior(c, cam, false));
+  EXPECT_LE(panel_without, panel / 10) << "without the prior the fit follows the majority, the mover";
+  EXPECT_GE(wall_without, wall / 2) << "... and flags the wall";
+  const FilterReport with = FilterPrior(c, cam, true);
+  const auto [panel_with, wall_with] = Removed(c.planted, with);
+  EXPECT_EQ(panel_with, panel);
+  EXPECT_EQ(wall_with, 0);
+  EXPECT_EQ(with.coasting, 0) << "the background is seen: the prior is refined on it";
+  EXPECT_NEAR(with.motion(0, 3), c.camera_motion(0, 3), 1e-3);
+  EXPECT_NEAR(with.motion(2, 3), 0.0, 1e-3);
+}
+
+TEST(DepthMotion, PreviousMotionStandsInWhileAMoverFillsTheView) {
+  const PinholeCamera cam;
+  // The panel covers the whole view: no background to fit the pose on.
+  const PriorCase c = PlantPrior(cam, {2.0, 2.0});
+  ASSERT_EQ(PatchCount(c.planted), static_cast<int>(c.planted.current.size()));
+  ASSERT_GE(PatchCount(c.planted), 300);
+  EXPECT_EQ(Removed(c.planted, FilterPrior(c, cam, false)).first, 0) << "without the prior the mover is the camera";
+  const FilterReport with = FilterPrior(c, cam, true);
+  EXPECT_EQ(Removed(c.planted, with).first, PatchCount(c.planted));
+  EXPECT_EQ(with.coasting, 1);
+  EXPECT_NEAR(with.motion(0, 3), c.camera_motion(0, 3), 1e-9) << "the previous motion itself";
+}
+
 TEST(DepthMotion, NeedsTheCamera) {
   FilterOptions options;
   options.variant = Variant::kDoePlus;

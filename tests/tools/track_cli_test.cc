@@ -146,6 +146,16 @@ TEST_F(TrackCliBadInput, UnknownTrackerAndDenseTrackerWithKeypointVariant) {
   EXPECT_FALSE(std::filesystem::exists(Out()));
 }
 
+TEST_F(TrackCliBadInput, DoePlusAblationOnlyForDoePlusAndKnownParts) {
+  auto r = RunDoe({"track", Office().string(), "-o", Out().string(), "--variant", "doe", "--without", "prior", "-q"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.err, HasSubstr("--without switches off parts of doe+; the variant is doe"));
+  r = RunDoe({"track", Office().string(), "-o", Out().string(), "--variant", "doe+", "--without", "prior,speed", "-q"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_THAT(r.err, HasSubstr("doe+ has no part 'speed'"));
+  EXPECT_FALSE(std::filesystem::exists(Out()));
+}
+
 TEST_F(TrackCliBadInput, MissingDepthImageAndNoDepthAtAll) {
   const auto data = CopyDataset(Office(), dir.path() / "data");
   std::filesystem::remove(data / "depth" / "0.500000.png");

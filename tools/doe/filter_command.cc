@@ -29,11 +29,7 @@ int RunFilter(const FilterFlags& flags) {
   options.kind = slam::TrackerKind::kNone;
   options.filter.variant = filter::VariantFromName(flags.variant);
   options.filter.fixed_theta = flags.theta;
-  if (!flags.without.empty()) {
-    if (options.filter.variant != filter::Variant::kDoePlus)
-      throw InputError("--without switches off parts of doe+; the variant is " + flags.variant);
-    filter::SwitchOffDoePlusParts(flags.without, options.filter);
-  }
+  ApplyDoePlusWithout(flags.without, options.filter);
   options.pipeline.match.ratio = flags.match_ratio;
   options.pipeline.match.mutual = !flags.no_mutual;
   options.pipeline.detections = DetectionSourceFromFlags(flags.detections, flags.detector);
@@ -76,8 +72,7 @@ Command AddFilterCommand(CLI::App& root) {
   app->add_option("--match-ratio", flags->match_ratio, "matching ratio test, best / second best (default 0.8)")
       ->check(CLI::Range(0.01, 1.0));
   app->add_flag("--no-mutual", flags->no_mutual, "matching without the mutual (cross) check");
-  app->add_option("--without", flags->without,
-                  "doe+ ablation: parts switched off, comma-separated (tracking, history, regions, vote)");
+  app->add_option("--without", flags->without, kWithoutHelp);
   app->add_flag("--force", flags->force, "replace the output folder if it exists");
   app->add_flag("-q,--quiet", flags->quiet, "no progress on stderr");
   app->add_flag("--json", flags->json, "print metrics.json instead of the summary lines");

@@ -24,4 +24,11 @@ filter::DetectionSource DetectionSourceFromFlags(const std::string& detections_f
   return filter::DetectionSource::kDataset;
 }
 
+void ApplyDoePlusWithout(const std::string& without, filter::FilterOptions& options) {
+  if (without.empty()) return;
+  if (options.variant != filter::Variant::kDoePlus)
+    throw InputError(std::string("--without switches off parts of doe+; the variant is ") + filter::VariantName(options.variant));
+  filter::SwitchOffDoePlusParts(without, options);
+}
+
 }  // namespace doe::cli

@@ -20,7 +20,7 @@ namespace doe::cli {
 namespace {
 
 struct TrackFlags {
-  std::string dataset, output, variant = "doe", tracker = "doe", detections, detector, camera;
+  std::string dataset, output, variant = "doe", tracker = "doe", detections, detector, camera, without;
   std::optional<double> theta, depth_scale;
   int frames = 0;
   bool force = false, quiet = false, json = false;
@@ -30,6 +30,7 @@ int RunTrack(const TrackFlags& flags) {
   slam::SequenceOptions options;
   options.filter.variant = filter::VariantFromName(flags.variant);
   options.filter.fixed_theta = flags.theta;
+  ApplyDoePlusWithout(flags.without, options.filter);
   options.kind = slam::TrackerKindFromName(flags.tracker);
   options.force = flags.force;
   options.pipeline.max_frames = flags.frames;
@@ -75,6 +76,7 @@ Command AddTrackCommand(CLI::App& root) {
                   "preset named by a freiburg1/2/3 folder name)");
   app->add_option("--depth-scale", flags->depth_scale, "depth PNG value per metre (default 5000 or camera.yaml's)")
       ->check(CLI::PositiveNumber);
+  app->add_option("--without", flags->without, kWithoutHelp);
   app->add_option("--frames", flags->frames, "track only the first N frames (0 = all)")->check(CLI::NonNegativeNumber);
   app->add_flag("--force", flags->force, "replace the output folder if it exists");
   app->add_flag("-q,--quiet", flags->quiet, "no progress on stderr");
