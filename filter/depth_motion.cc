@@ -87,14 +87,21 @@ void DepthMotionHistory::Keep(const FilterReport& report) {
 namespace {
 
 constexpr int kMinimumForPose = 6;
+constexpr int kPoseMatches = 200;  // matches the pose is fitted on, at most
 // Frames in a row the previous motion may stand in for a pose the images do not give (1 s at 30 Hz).
 constexpr int kMaxCoasting = 30;
 constexpr double kRefineRadii[] = {1.5, 0.8, 0.5};  // pixels: the tracks that refine a pose, in turn
+constexpr size_t kRefineTracks = 200;                 // ... at most this many of them, evenly spread
+constexpr int kRefineIterations = 10;                 // Levenberg-Marquardt iterations per radius
+constexpr double kSamePriorM = 0.002, kSamePriorRad = 0.002;  // a fit this close to the prior is not compared
 
 // [r | t] as a 4x4 matrix.
 cv::Matx44d Motion(const cv::Matx33d& r, const cv::Vec3d& t) {
   return cv::Matx44d(r(0, 0), r(0, 1), r(0, 2), t[0], r(1, 0), r(1, 1), r(1, 2), t[1], r(2, 0), r(2, 1), r(2, 2), t[2], 0, 0, 0, 1);
 }
+
+// The angle (radians) of a rotation matrix.
+double RotationAngle(const cv::Matx33d& r) { return std::acos(std::clamp((cv::trace(r) - 1) / 2, -1.0, 1.0)); }
 
 struct Tested {
   bool tested = false;   // matched, with a reliable depth in the previous frame, and a pose
@@ -179,8 +186,13 @@ void RunDepthMotion(const FilterInput& input, const FilterOptions& options, Filt
   const int max_tier = tiers[0] >= options.min_matches_for_f ? 0 : tiers[0] + tiers[1] >= options.min_matches_for_f ? 1 : 2;
   std::vector<cv::Point3f> object;
   std::vector<cv::Point2f> image;
+  int eligible = 0;
+  for (const Candidate& c : candidates) eligible += c.tier <= max_tier;
+  // An even subsample of at most kPoseMatches: RANSAC's cost grows with them, its pose does not gain.
+  const int pose_stride = std::max(1, (eligible + kPoseMatches - 1) / kPoseMatches);
+  int taken = 0;
   for (const Candidate& c : candidates)
-    if (c.tier <= max_tier) object.push_back(c.previous_point), image.push_back(c.image);
+    if (c.tier <= max_tier && taken++ % pose_stride == 0) object.push_back(c.previous_point), image.push_back(c.image);
   report.matches_outside_boxes = outside;
   report.f_from_all_matches = max_tier == 2;
   cv::Vec3d rvec, tvec;
@@ -306,10 +318,15 @@ void RunDepthMotion(const FilterInput& input, const FilterOptions& options, Filt
         }
         support = agreeing.size();
         if (static_cast<int>(support) < options.min_matches_for_f) break;
+        // Refined on an even subsample: the tracks are precise, a few hundred fix six parameters.
+        const size_t stride = (agreeing.size() + kRefineTracks - 1) / kRefineTracks;
+        for (size_t a = 0; a * stride < agreeing.size(); ++a) agreeing[a] = agreeing[a * stride], found[a] = found[a * stride];
+        agreeing.resize((agreeing.size() + stride - 1) / stride), found.resize(agreeing.size());
         cv::Vec3d rv;
         cv::Rodrigues(rot, rv);
         cv::Mat rm(rv), tm(trans);
-        cv::solvePnPRefineLM(agreeing, found, cv::Mat(k), cam.DistortionCv(), rm, tm);
+        cv::solvePnPRefineLM(agreeing, found, cv::Mat(k), cam.DistortionCv(), rm, tm,
+                             cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, kRefineIterations, 1e-9));
         cv::Rodrigues(rm, rot);
         trans = cv::Vec3d(tm.ptr<double>());
       }
@@ -320,7 +337,10 @@ void RunDepthMotion(const FilterInput& input, const FilterOptions& options, Filt
     // velocity no hand-held or robot camera makes in one frame (a mover's motion) and the prior keeps
     // some support (the background is still seen). Where it has none, the prior itself stands in for
     // up to kMaxCoasting frames.
-    if (have_prior && report.coasting == 0) {
+    // A fit within a few millimetres and milliradians of the prior is the prior refined already.
+    const bool near_prior = have_prior && cv::norm(-(rb.t() * tb) - prior_translation) <= kSamePriorM &&
+                            RotationAngle(rb * rp.t()) <= kSamePriorRad;
+    if (have_prior && report.coasting == 0 && !near_prior) {
       cv::Matx33d rq = rp;
       cv::Vec3d tq = tp;
       const size_t prior_support = refine(rq, tq);

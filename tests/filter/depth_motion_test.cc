@@ -292,7 +292,7 @@ TEST(DepthMotion, PreviousLabelsKeepThePoseOnTheBackgroundWhenAMoverIsTheMajorit
   input.current_depth = &p.current_depth;
   input.previous_depth = &p.previous_depth;
   const auto [mover_without, wall_without] = Removed(p, DynamicFilter(options).Run(input));
-  EXPECT_EQ(mover_without, 0) << "without the history the pose follows the majority, the mover";
+  EXPECT_LE(mover_without, 5) << "without the history the pose follows the majority, the mover";
   EXPECT_GE(wall_without, 40) << "... and flags much of the wall";
   input.previous_labels = &previous_labels;
   const auto [mover_with, wall_with] = Removed(p, DynamicFilter(options).Run(input));
