@@ -12,6 +12,7 @@ void Evaluation::Add(const Evaluation& o) {
   dynamic_instance.Add(o.dynamic_instance);
   static_total += o.static_total, static_kept += o.static_kept;
   static_in_box_total += o.static_in_box_total, static_in_box_kept += o.static_in_box_kept;
+  static_at_silhouette += o.static_at_silhouette, fp_at_silhouette += o.fp_at_silhouette;
 }
 
 std::vector<KeypointTruth> TruthAt(const std::vector<cv::KeyPoint>& keypoints, const cv::Mat& moving,
@@ -24,6 +25,11 @@ std::vector<KeypointTruth> TruthAt(const std::vector<cv::KeyPoint>& keypoints, c
     const int x = std::clamp(static_cast<int>(std::lround(keypoints[i].pt.x)), 0, moving.cols - 1);
     const int y = std::clamp(static_cast<int>(std::lround(keypoints[i].pt.y)), 0, moving.rows - 1);
     truth[i].moving = moving.at<uint8_t>(y, x) != 0;
+    if (!truth[i].moving) {
+      const cv::Rect around = cv::Rect(x - kSilhouettePx, y - kSilhouettePx, 2 * kSilhouettePx + 1, 2 * kSilhouettePx + 1) &
+                              cv::Rect(0, 0, moving.cols, moving.rows);
+      truth[i].at_silhouette = cv::countNonZero(moving(around)) > 0;
+    }
     if (!instance.empty()) {
       const uint16_t id = instance.at<uint16_t>(y, x);
       truth[i].dynamic_instance = id < dynamic_ids.size() && dynamic_ids[id];
@@ -47,6 +53,7 @@ Evaluation Evaluate(const FilterReport& report, const std::vector<KeypointTruth>
       ++e.static_total;
       e.static_kept += !removed;
       if (report.keypoints[i].in_box) ++e.static_in_box_total, e.static_in_box_kept += !removed;
+      if (truth[i].at_silhouette) ++e.static_at_silhouette, e.fp_at_silhouette += removed;
     }
   }
   return e;

@@ -1,7 +1,9 @@
 // Per-feature evaluation of a dynamic-feature filter against the simulator's ground truth: a keypoint
 // is truly moving if the moving mask is set at its pixel (also reported: against the mask of
 // dynamic instances, i.e. every pixel of a person or mover, moving or not). A removed (dynamic)
-// keypoint is a positive.
+// keypoint is a positive. A static keypoint within kSilhouettePx of a moving pixel sits on a moving
+// silhouette: its corner may be formed by the moving body's outline against the background, so
+// the false positives among them are counted apart as well.
 #pragma once
 
 #include <cmath>
@@ -39,8 +41,11 @@ struct Evaluation {
   Confusion dynamic_instance;   // truth: the pixel belongs to a dynamic object
   long static_total = 0, static_kept = 0;              // truly static (not moving) keypoints, and kept
   long static_in_box_total = 0, static_in_box_kept = 0;  // ... of them inside a detector box
+  long static_at_silhouette = 0, fp_at_silhouette = 0;   // ... of them on a moving silhouette, and removed
   double StaticKept() const { return Ratio(static_kept, static_total); }
   double StaticInBoxKept() const { return Ratio(static_in_box_kept, static_in_box_total); }
+  // Precision with the false positives on moving silhouettes left out (neither right nor wrong).
+  double PrecisionOffSilhouettes() const { return Ratio(moving.tp, moving.tp + moving.fp - fp_at_silhouette); }
   void Add(const Evaluation& o);
 };
 
@@ -48,7 +53,10 @@ struct Evaluation {
 struct KeypointTruth {
   bool moving = false;
   bool dynamic_instance = false;
+  bool at_silhouette = false;  // not moving, but a moving pixel lies within kSilhouettePx (FAST's circle)
 };
+
+inline constexpr int kSilhouettePx = 3;
 
 // Looks up each keypoint's pixel (rounded) in the moving mask (CV_8U, non-zero = moving) and the
 // instance mask (CV_16U) with `dynamic_ids` (indexed by instance id: true for people and movers).

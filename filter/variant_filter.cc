@@ -52,6 +52,9 @@ void WriteFilterSummaryJson(const FilterSummary& s, nlohmann::json& m) {
   f["static_kept"] = e.StaticKept();
   f["static_in_box_kept"] = e.StaticInBoxKept();
   for (const auto& [key, count] : kEvaluationCounts) f[key] = e.*count;
+  f["static_at_silhouettes"] = e.static_at_silhouette;
+  f["fp_at_silhouettes"] = e.fp_at_silhouette;
+  f["precision_off_silhouettes"] = e.PrecisionOffSilhouettes();
   f["against_dynamic_instances"] = ConfusionJson(e.dynamic_instance);
   m["filter"] = f;
 }
@@ -73,6 +76,11 @@ FilterSummary FilterSummaryFromJson(const nlohmann::json& m, const std::string& 
   Evaluation e;
   e.moving = ConfusionFromJson(f, where + ": filter");
   for (const auto& [key, count] : kEvaluationCounts) e.*count = JsonCount(f, key, where + ": filter");
+  // Written since the silhouette counts were added; older files read as none.
+  if (f.contains("fp_at_silhouettes")) {
+    e.static_at_silhouette = JsonCount(f, "static_at_silhouettes", where + ": filter");
+    e.fp_at_silhouette = JsonCount(f, "fp_at_silhouettes", where + ": filter");
+  }
   if (!f.contains("against_dynamic_instances")) throw InputError(where + ": filter: 'against_dynamic_instances' is missing");
   e.dynamic_instance = ConfusionFromJson(f["against_dynamic_instances"], where + ": filter: against_dynamic_instances");
   s.evaluation = e;
@@ -80,7 +88,7 @@ FilterSummary FilterSummaryFromJson(const nlohmann::json& m, const std::string& 
 }
 
 const char* FeaturesCsvHeader() {
-  return "timestamp,x,y,octave,label,reason,distance,in_box,matched,truth_moving,truth_dynamic_instance\n";
+  return "timestamp,x,y,octave,label,reason,distance,in_box,matched,truth_moving,truth_dynamic_instance,truth_silhouette\n";
 }
 
 VariantFilter::VariantFilter(const FilterOptions& options, Outputs outputs)
@@ -143,8 +151,9 @@ void VariantFilter::WriteFeatureRows(const PipelineFrame& s) const {
                   d.label == Label::kDynamic ? "dynamic" : "static", ReasonName(d.reason), d.distance, d.in_box ? 1 : 0,
                   d.previous >= 0 ? 1 : 0);
     csv << row;
-    if (s.has_ground_truth) csv << (s.truth[i].moving ? 1 : 0) << "," << (s.truth[i].dynamic_instance ? 1 : 0);
-    else csv << ",";
+    if (s.has_ground_truth)
+      csv << (s.truth[i].moving ? 1 : 0) << "," << (s.truth[i].dynamic_instance ? 1 : 0) << "," << (s.truth[i].at_silhouette ? 1 : 0);
+    else csv << ",,";
     csv << "\n";
   }
 }

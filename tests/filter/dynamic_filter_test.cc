@@ -328,6 +328,28 @@ TEST(Evaluation, CountsAgainstTheMasks) {
   EXPECT_DOUBLE_EQ(e.StaticKept(), 0.5);
 }
 
+TEST(Evaluation, StaticKeypointsNextToAMovingOutlineCountApart) {
+  // A moving body covers x < 20 (its last pixel column is 19). Static keypoints 2, 3 and 5 px from it, and one on it.
+  std::vector<cv::KeyPoint> keypoints = {{21.f, 10.f, 31.f}, {22.f, 10.f, 31.f}, {24.f, 10.f, 31.f}, {19.f, 10.f, 31.f}};
+  cv::Mat moving(40, 40, CV_8UC1, cv::Scalar(0));
+  moving(cv::Rect(0, 0, 20, 40)).setTo(255);
+  const auto truth = TruthAt(keypoints, moving, cv::Mat(), {});
+  EXPECT_TRUE(truth[0].at_silhouette);
+  EXPECT_TRUE(truth[1].at_silhouette) << "within FAST's circle (3 px)";
+  EXPECT_FALSE(truth[2].at_silhouette);
+  EXPECT_TRUE(truth[3].moving);
+  EXPECT_FALSE(truth[3].at_silhouette) << "a moving keypoint is not a silhouette one";
+  FilterReport report;
+  report.keypoints.resize(4);
+  for (auto& d : report.keypoints) d.label = Label::kDynamic;  // all removed: TP 1, FP 3, 2 of them at the outline
+  const Evaluation e = Evaluate(report, truth);
+  EXPECT_EQ(e.moving.fp, 3);
+  EXPECT_EQ(e.static_at_silhouette, 2);
+  EXPECT_EQ(e.fp_at_silhouette, 2);
+  EXPECT_DOUBLE_EQ(e.moving.Precision(), 0.25);
+  EXPECT_DOUBLE_EQ(e.PrecisionOffSilhouettes(), 0.5);
+}
+
 // instances.json: found by tests/fuzz (instances) - an id of 1e300 went through an undefined cast to int.
 TEST(InstancesJson, IdsMustBeIntegersInRange) {
   const std::vector<bool> d =

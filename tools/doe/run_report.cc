@@ -452,6 +452,8 @@ int RunOneVariant(const TumDataset& dataset, const slam::SequenceOptions& option
                   c.fn, c.tn);
       std::printf("  static features kept %s, static features inside boxes kept %s\n", Fixed(e->StaticKept(), 3).c_str(),
                   Fixed(e->StaticInBoxKept(), 3).c_str());
+      std::printf("  on moving silhouettes (within %d px of a moving pixel): %ld of the %ld false positives; precision without them %s\n",
+                  filter::kSilhouettePx, e->fp_at_silhouette, c.fp, Fixed(e->PrecisionOffSilhouettes(), 3).c_str());
     }
   }
   if (m.dynamic_share) std::printf("  %s\n", DynamicShareLine(*m.dynamic_share).c_str());
