@@ -333,6 +333,12 @@ void RunDepthMotion(const FilterInput& input, const FilterOptions& options, Filt
       return support;
     };
     const size_t support = refine(rb, tb);
+    auto jumps = [&](const cv::Matx33d& rot, const cv::Vec3d& trans) {  // (rot, trans): previous_from_current
+      return cv::norm(-(rot.t() * trans) - prior_translation) > options.velocity_jump_m;
+    };
+    // Standing in for a missing fit, the prior must not be carried off to a mover's motion by the
+    // tracks it is refined on (a mover filling the view agrees with it near its centre).
+    if (report.coasting > 0 && jumps(rb, tb)) rb = rp, tb = tp;
     // The fit against the prior: the prior wins with more support, or when the fit would be a jump in
     // velocity no hand-held or robot camera makes in one frame (a mover's motion) and the prior keeps
     // some support (the background is still seen). Where it has none, the prior itself stands in for
@@ -344,9 +350,6 @@ void RunDepthMotion(const FilterInput& input, const FilterOptions& options, Filt
       cv::Matx33d rq = rp;
       cv::Vec3d tq = tp;
       const size_t prior_support = refine(rq, tq);
-      auto jumps = [&](const cv::Matx33d& rot, const cv::Vec3d& trans) {  // (rot, trans): previous_from_current
-        return cv::norm(-(rot.t() * trans) - prior_translation) > options.velocity_jump_m;
-      };
       // The prior is seen when enough tracks agree with it and refining on them did not carry it
       // off to the fit's motion (a mover filling the view also agrees with the prior near its centre).
       const bool jump = jumps(rb, tb), prior_seen = static_cast<int>(prior_support) >= options.min_matches_for_f && !jumps(rq, tq);

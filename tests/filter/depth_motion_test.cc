@@ -376,7 +376,7 @@ PriorCase PlantPrior(const PinholeCamera& cam, const cv::Vec2d& panel_half) {
   return c;
 }
 
-FilterReport FilterPrior(const PriorCase& c, const PinholeCamera& cam, bool with_prior) {
+FilterReport FilterPrior(const PriorCase& c, const PinholeCamera& cam, bool with_prior, bool with_matches = true) {
   FilterOptions options;
   options.variant = Variant::kDoePlus;
   options.camera = cam;
@@ -385,7 +385,8 @@ FilterReport FilterPrior(const PriorCase& c, const PinholeCamera& cam, bool with
   FilterInput input;
   input.current = &c.planted.current;
   input.previous = &c.planted.previous;
-  input.matches = &c.planted.matches;
+  const std::vector<cv::DMatch> none;
+  input.matches = with_matches ? &c.planted.matches : &none;
   input.current_depth = &c.planted.current_depth;
   input.previous_depth = &c.planted.previous_depth;
   input.current_pyramid = &current;
@@ -425,6 +426,13 @@ TEST(DepthMotion, PreviousMotionStandsInWhileAMoverFillsTheView) {
   EXPECT_EQ(Removed(c.planted, with).first, PatchCount(c.planted));
   EXPECT_EQ(with.coasting, 1);
   EXPECT_NEAR(with.motion(0, 3), c.camera_motion(0, 3), 1e-9) << "the previous motion itself";
+  // Without any match no pose is fitted at all: the prior stands in, and the tracks (all on the
+  // mover) do not carry it off to the mover's motion.
+  const FilterReport unmatched = FilterPrior(c, cam, true, false);
+  EXPECT_EQ(Removed(c.planted, unmatched).first, PatchCount(c.planted));
+  EXPECT_EQ(unmatched.coasting, 1);
+  EXPECT_NEAR(unmatched.motion(2, 3), 0.0, 1e-9);
+  EXPECT_FALSE(FilterPrior(c, cam, false, false).has_geometry) << "without the prior there is no pose";
 }
 
 TEST(DepthMotion, NeedsTheCamera) {
