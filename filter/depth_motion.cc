@@ -333,9 +333,9 @@ void RunDepthMotion(const FilterInput& input, const FilterOptions& options, Filt
       return support;
     };
     const size_t support = refine(rb, tb);
-    auto jumps = [&](const cv::Matx33d& rot, const cv::Vec3d& trans) {  // (rot, trans): previous_from_current
-      return cv::norm(-(rot.t() * trans) - prior_translation) > options.velocity_jump_m;
-    };
+    // How far a pose's translation (rot, trans: previous_from_current) is from the prior's, in metres.
+    auto off_prior = [&](const cv::Matx33d& rot, const cv::Vec3d& trans) { return cv::norm(-(rot.t() * trans) - prior_translation); };
+    auto jumps = [&](const cv::Matx33d& rot, const cv::Vec3d& trans) { return off_prior(rot, trans) > options.velocity_jump_m; };
     // Standing in for a missing fit, the prior must not be carried off to a mover's motion by the
     // tracks it is refined on (a mover filling the view agrees with it near its centre).
     if (report.coasting > 0 && jumps(rb, tb)) rb = rp, tb = tp;
@@ -344,7 +344,7 @@ void RunDepthMotion(const FilterInput& input, const FilterOptions& options, Filt
     // some support (the background is still seen). Where it has none, the prior itself stands in for
     // up to kMaxCoasting frames.
     // A fit within a few millimetres and milliradians of the prior is the prior refined already.
-    const bool near_prior = have_prior && cv::norm(-(rb.t() * tb) - prior_translation) <= kSamePriorM &&
+    const bool near_prior = have_prior && off_prior(rb, tb) <= kSamePriorM &&
                             RotationAngle(rb * rp.t()) <= kSamePriorRad;
     if (have_prior && report.coasting == 0 && !near_prior) {
       cv::Matx33d rq = rp;

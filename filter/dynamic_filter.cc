@@ -100,8 +100,14 @@ void SwitchOffDoePlusParts(const std::string& list, FilterOptions& options) {
     bool found = false;
     for (const auto& [part, member] : kDoePlusParts)
       if (name == part) options.*member = false, found = true;
-    if (!found) throw InputError("doe+ has no part '" + name + "' (tracking, history, regions, vote, prior)");
+    if (!found) throw InputError("doe+ has no part '" + name + "' (" + DoePlusPartNames() + ")");
   }
+}
+
+std::string DoePlusPartNames() {
+  std::string names;
+  for (const auto& [part, member] : kDoePlusParts) names += (names.empty() ? "" : ", ") + std::string(part);
+  return names;
 }
 
 std::vector<std::string> DoePlusPartsOff(const FilterOptions& options) {

@@ -114,7 +114,7 @@ struct FilterInput {
   const std::vector<cv::Mat>* current_pyramid = nullptr;
   const std::vector<cv::Mat>* previous_pyramid = nullptr;
   const std::vector<Label>* previous_labels = nullptr;
-  // doe+, optional: the previous frame's pose (its previous_from... see FilterReport::motion), the
+  // doe+, optional: the previous frame's FilterReport::motion (current_from_previous), the
   // constant-velocity prior that decides between two rigid motions.
   const cv::Matx44d* previous_motion = nullptr;
   int previous_coasting = 0;                             // the previous report's coasting
@@ -153,9 +153,10 @@ class DynamicFilter {
   FilterOptions options_;
 };
 
-// Switches off the doe+ parts named in `list` (comma-separated: tracking, history, regions, vote, prior);
-// InputError naming an unknown part. DoePlusPartsOff lists those switched off, in that order.
+// Switches off the doe+ parts named in `list` (comma-separated, from DoePlusPartNames); InputError
+// naming an unknown part. DoePlusPartsOff lists those switched off, in that order.
 void SwitchOffDoePlusParts(const std::string& list, FilterOptions& options);
+std::string DoePlusPartNames();  // "tracking, history, regions, vote, prior"
 std::vector<std::string> DoePlusPartsOff(const FilterOptions& options);
 
 // The boxes of `detections` that count as priors: a dynamic class and at least the minimum confidence.

@@ -72,7 +72,7 @@ Command AddFilterCommand(CLI::App& root) {
   app->add_option("--match-ratio", flags->match_ratio, "matching ratio test, best / second best (default 0.8)")
       ->check(CLI::Range(0.01, 1.0));
   app->add_flag("--no-mutual", flags->no_mutual, "matching without the mutual (cross) check");
-  app->add_option("--without", flags->without, kWithoutHelp);
+  app->add_option("--without", flags->without, WithoutHelp());
   app->add_flag("--force", flags->force, "replace the output folder if it exists");
   app->add_flag("-q,--quiet", flags->quiet, "no progress on stderr");
   app->add_flag("--json", flags->json, "print metrics.json instead of the summary lines");

@@ -24,6 +24,10 @@ filter::DetectionSource DetectionSourceFromFlags(const std::string& detections_f
   return filter::DetectionSource::kDataset;
 }
 
+std::string WithoutHelp() {
+  return "doe+ ablation: parts switched off, comma-separated (" + filter::DoePlusPartNames() + ")";
+}
+
 void ApplyDoePlusWithout(const std::string& without, filter::FilterOptions& options) {
   if (without.empty()) return;
   if (options.variant != filter::Variant::kDoePlus)

@@ -22,6 +22,6 @@ filter::DetectionSource DetectionSourceFromFlags(const std::string& detections_f
 void ApplyDoePlusWithout(const std::string& without, filter::FilterOptions& options);
 
 // The --without option's help text.
-inline constexpr const char* kWithoutHelp = "doe+ ablation: parts switched off, comma-separated (tracking, history, regions, vote, prior)";
+std::string WithoutHelp();
 
 }  // namespace doe::cli

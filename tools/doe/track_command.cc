@@ -76,7 +76,7 @@ Command AddTrackCommand(CLI::App& root) {
                   "preset named by a freiburg1/2/3 folder name)");
   app->add_option("--depth-scale", flags->depth_scale, "depth PNG value per metre (default 5000 or camera.yaml's)")
       ->check(CLI::PositiveNumber);
-  app->add_option("--without", flags->without, kWithoutHelp);
+  app->add_option("--without", flags->without, WithoutHelp());
   app->add_option("--frames", flags->frames, "track only the first N frames (0 = all)")->check(CLI::NonNegativeNumber);
   app->add_flag("--force", flags->force, "replace the output folder if it exists");
   app->add_flag("-q,--quiet", flags->quiet, "no progress on stderr");
