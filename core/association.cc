@@ -74,6 +74,34 @@ std::vector<Match> AssociateStamps(const std::vector<double>& first, const std::
   return matches;
 }
 
+std::vector<Match> AssociateStampsEvo(const std::vector<double>& first, const std::vector<double>& second,
+                                      double offset, double max_difference) {
+  DOE_CHECK(std::is_sorted(first.begin(), first.end()) && std::is_sorted(second.begin(), second.end()),
+            "AssociateStampsEvo needs sorted stamps");
+  std::vector<Match> matches;
+  if (first.empty() || second.empty()) return matches;
+  // evo: short = the shorter trajectory (the second when both are as long), long = the other, whose
+  // stamps get the offset (+offset for the estimate, -offset for the ground truth).
+  const bool second_longer = second.size() > first.size();
+  const std::vector<double>& short_stamps = second_longer ? first : second;
+  std::vector<double> long_stamps = second_longer ? second : first;
+  const double long_offset = second_longer ? offset : -offset;
+  for (double& t : long_stamps) t += long_offset;  // evo: stamps_2 += offset_2 (still sorted)
+  const size_t n = long_stamps.size();
+  for (size_t s = 0; s < short_stamps.size(); ++s) {
+    const double t = short_stamps[s];
+    auto difference = [&](size_t k) { return std::abs(long_stamps[k] - t); };
+    // |long - t| falls, then rises along the sorted list: its minimum is next to t's insertion point;
+    // of equal differences numpy's argmin takes the first.
+    size_t k = static_cast<size_t>(std::lower_bound(long_stamps.begin(), long_stamps.end(), t) - long_stamps.begin());
+    if (k == n || (k > 0 && difference(k - 1) <= difference(k))) k = k == n ? n - 1 : k - 1;
+    while (k > 0 && difference(k - 1) == difference(k)) --k;
+    if (!(difference(k) <= max_difference)) continue;
+    matches.push_back(second_longer ? Match{s, k} : Match{k, s});
+  }
+  return matches;
+}
+
 size_t FindClosestIndex(const std::vector<double>& sorted, double t) {
   DOE_CHECK(!sorted.empty(), "FindClosestIndex needs a non-empty list");
   size_t begin = 0, end = sorted.size(), best = 0;

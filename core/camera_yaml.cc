@@ -1,5 +1,6 @@
 #include "core/camera_yaml.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -10,30 +11,69 @@
 
 namespace doe {
 
+namespace {
+
+// A value ORB-SLAM3 v1.0 reads as a float: its settings reader (Settings::readParameter<float>) stops on
+// a node that cv::FileStorage does not type as real, so "0" or "5000" must be written "0.0", "5000.0".
+std::string Real(double v) {
+  char buffer[64];
+  std::snprintf(buffer, sizeof(buffer), "%.9g", v);
+  std::string text = buffer;
+  if (text.find_first_of(".na") != std::string::npos) return text;  // has a point, or nan / inf
+  const size_t exponent = text.find('e');
+  text.insert(exponent == std::string::npos ? text.size() : exponent, ".0");
+  return text;
+}
+
+}  // namespace
+
+long CameraYamlFps(double fps) { return std::lround(std::clamp(fps, 1.0, 1e6)); }
+
 std::string FormatCameraYaml(const CameraSettings& s) {
   const PinholeCamera& c = s.camera;
-  char buffer[2048];
-  std::snprintf(buffer, sizeof(buffer),
-                "%%YAML:1.0\n"
-                "# Camera of a doe dataset, in ORB-SLAM3's RGB-D settings format.\n"
-                "File.version: \"1.0\"\n"
-                "Camera.type: \"PinHole\"\n"
-                "Camera1.fx: %.9g\nCamera1.fy: %.9g\nCamera1.cx: %.9g\nCamera1.cy: %.9g\n"
-                "Camera1.k1: %.9g\nCamera1.k2: %.9g\nCamera1.p1: %.9g\nCamera1.p2: %.9g\nCamera1.k3: %.9g\n"
-                "Camera.width: %d\nCamera.height: %d\n"
-                "Camera.fps: %.9g\n"
-                "Camera.RGB: 1\n"
-                "Stereo.ThDepth: 40.0\n"
-                "Stereo.b: 0.07732\n"
-                "RGBD.DepthMapFactor: %.9g\n"
-                "ORBextractor.nFeatures: 1000\nORBextractor.scaleFactor: 1.2\nORBextractor.nLevels: 8\n"
-                "ORBextractor.iniThFAST: 20\nORBextractor.minThFAST: 7\n"
-                "Viewer.KeyFrameSize: 0.05\nViewer.KeyFrameLineWidth: 1.0\nViewer.GraphLineWidth: 0.9\n"
-                "Viewer.PointSize: 2.0\nViewer.CameraSize: 0.08\nViewer.CameraLineWidth: 3.0\n"
-                "Viewer.ViewpointX: 0.0\nViewer.ViewpointY: -0.7\nViewer.ViewpointZ: -1.8\nViewer.ViewpointF: 500.0\n",
-                c.fx, c.fy, c.cx, c.cy, c.distortion.k1, c.distortion.k2, c.distortion.p1, c.distortion.p2,
-                c.distortion.k3, c.width, c.height, s.fps, s.depth_scale);
-  return buffer;
+  // Camera.fps is an integer for ORB-SLAM3 (readParameter<int>); a fractional rate is kept in a comment.
+  const long fps = CameraYamlFps(s.fps);
+  std::string text =
+      "%YAML:1.0\n"
+      "# Camera of a doe dataset, in ORB-SLAM3's RGB-D settings format (File.version 1.0, ORB-SLAM3 v1.0):\n"
+      "# every value ORB-SLAM3 reads as a float is written as a real, every integer as an integer.\n"
+      "File.version: \"1.0\"\n"
+      "Camera.type: \"PinHole\"\n";
+  auto real = [&text](const char* key, double v) { text += std::string(key) + ": " + Real(v) + "\n"; };
+  auto integer = [&text](const char* key, long v) { text += std::string(key) + ": " + std::to_string(v) + "\n"; };
+  real("Camera1.fx", c.fx);
+  real("Camera1.fy", c.fy);
+  real("Camera1.cx", c.cx);
+  real("Camera1.cy", c.cy);
+  real("Camera1.k1", c.distortion.k1);
+  real("Camera1.k2", c.distortion.k2);
+  real("Camera1.p1", c.distortion.p1);
+  real("Camera1.p2", c.distortion.p2);
+  real("Camera1.k3", c.distortion.k3);
+  integer("Camera.width", c.width);
+  integer("Camera.height", c.height);
+  if (static_cast<double>(fps) != s.fps) text += "# the frame rate is " + Real(s.fps) + " frames/s; ORB-SLAM3 reads an integer\n";
+  integer("Camera.fps", fps);
+  integer("Camera.RGB", 1);
+  real("Stereo.ThDepth", 40.0);
+  real("Stereo.b", 0.07732);
+  real("RGBD.DepthMapFactor", s.depth_scale);
+  integer("ORBextractor.nFeatures", 1000);
+  real("ORBextractor.scaleFactor", 1.2);
+  integer("ORBextractor.nLevels", 8);
+  integer("ORBextractor.iniThFAST", 20);
+  integer("ORBextractor.minThFAST", 7);
+  real("Viewer.KeyFrameSize", 0.05);
+  real("Viewer.KeyFrameLineWidth", 1.0);
+  real("Viewer.GraphLineWidth", 0.9);
+  real("Viewer.PointSize", 2.0);
+  real("Viewer.CameraSize", 0.08);
+  real("Viewer.CameraLineWidth", 3.0);
+  real("Viewer.ViewpointX", 0.0);
+  real("Viewer.ViewpointY", -0.7);
+  real("Viewer.ViewpointZ", -1.8);
+  real("Viewer.ViewpointF", 500.0);
+  return text;
 }
 
 void WriteCameraYaml(const std::filesystem::path& path, const CameraSettings& settings) {

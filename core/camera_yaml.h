@@ -16,7 +16,11 @@ struct CameraSettings {
   double depth_scale = 5000.0;  // RGBD.DepthMapFactor: PNG value per metre
 };
 
+// Every value ORB-SLAM3 v1.0 reads as a float is written as a real ("0.0", "5000.0"), every one it reads
+// as an integer as an integer; Camera.fps is an integer there: CameraYamlFps(settings.fps).
 std::string FormatCameraYaml(const CameraSettings& settings);
+// The frame rate as camera.yaml writes it: rounded, within [1, 1000000].
+long CameraYamlFps(double fps);
 void WriteCameraYaml(const std::filesystem::path& path, const CameraSettings& settings);
 // Reads Camera1.* (or the older Camera.fx ...), Camera.width/height, Camera.fps and
 // RGBD.DepthMapFactor; InputError naming the file for anything missing or out of range.

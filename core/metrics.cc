@@ -66,6 +66,8 @@ const char* AlignmentName(Alignment alignment) {
   return "?";
 }
 
+const char* ConventionName(Convention convention) { return convention == Convention::kEvo ? "evo" : "tum"; }
+
 void AteOptions::Check() const {
   if (!(std::isfinite(max_difference) && max_difference > 0))
     throw InputError("max difference must be a positive number of seconds, got " +
@@ -79,14 +81,19 @@ void RpeOptions::Check() const {
   if (unit == DeltaUnit::kFrames && delta != std::floor(delta))
     throw InputError("delta in frames must be a whole number, got " + FormatNumber(delta));
   if (!std::isfinite(offset)) throw InputError("offset must be finite");
+  if (convention == Convention::kEvo && unit != DeltaUnit::kFrames)
+    throw InputError("the evo convention measures the RPE delta in frames (evo_rpe --delta_unit f): use --delta-unit f");
+  if (convention == Convention::kEvo && !(std::isfinite(max_difference) && max_difference > 0))
+    throw InputError("max difference must be a positive number of seconds, got " + FormatNumber(max_difference));
 }
 
 AteResult ComputeAte(const Trajectory& ground_truth, const Trajectory& estimate,
                      const AteOptions& options) {
   options.Check();
   AteResult result;
-  result.matches = AssociateStamps(ground_truth.stamps, estimate.stamps, options.offset,
-                                   options.max_difference);
+  result.matches = options.convention == Convention::kEvo
+                       ? AssociateStampsEvo(ground_truth.stamps, estimate.stamps, options.offset, options.max_difference)
+                       : AssociateStamps(ground_truth.stamps, estimate.stamps, options.offset, options.max_difference);
   if (result.matches.empty()) {
     throw InputError("no estimated timestamp lies within " + FormatSeconds(options.max_difference) +
                      " of a ground-truth timestamp (ground truth " +
@@ -127,9 +134,60 @@ AteResult ComputeAte(const Trajectory& ground_truth, const Trajectory& estimate,
   return result;
 }
 
+namespace {
+
+// The relative pose error of one pair. TUM (evaluate_rpe.py, ominus(a, b) = a^-1 b):
+// ominus(ominus(E_j, E_i), ominus(G_j, G_i)) = (E_j^-1 E_i)^-1 (G_j^-1 G_i). evo (RPE.rpe_base):
+// (G_i^-1 G_j)^-1 (E_i^-1 E_j). The two have the same rotation angle (they are conjugate) but not the
+// same translation once the camera turns.
+RpePair PairError(const Trajectory& ground_truth, const Trajectory& estimate, size_t i, size_t j, size_t gi,
+                  size_t gj, Convention convention) {
+  const Pose error =
+      convention == Convention::kEvo
+          ? Ominus(Ominus(ground_truth.poses[gi], ground_truth.poses[gj]), Ominus(estimate.poses[i], estimate.poses[j]))
+          : Ominus(Ominus(estimate.poses[j], estimate.poses[i]), Ominus(ground_truth.poses[gj], ground_truth.poses[gi]));
+  RpePair pair;
+  pair.estimate_i = i, pair.estimate_j = j, pair.gt_i = gi, pair.gt_j = gj;
+  pair.translation = error.translation().norm();
+  pair.rotation_deg = RotationAngle(error.linear()) * 180.0 / std::numbers::pi;
+  return pair;
+}
+
+void Summarise(RpeResult& result) {
+  std::vector<double> translations, rotations;
+  translations.reserve(result.pairs.size()), rotations.reserve(result.pairs.size());
+  for (const RpePair& p : result.pairs) translations.push_back(p.translation), rotations.push_back(p.rotation_deg);
+  result.translation = ErrorStats::Of(std::move(translations));
+  result.rotation_deg = ErrorStats::Of(std::move(rotations));
+}
+
+// evo_rpe: associate, then the consecutive pairs (0, d), (d, 2d), ... of the associated poses.
+RpeResult ComputeRpeEvo(const Trajectory& ground_truth, const Trajectory& estimate, const RpeOptions& options) {
+  const std::vector<Match> matches =
+      AssociateStampsEvo(ground_truth.stamps, estimate.stamps, options.offset, options.max_difference);
+  if (matches.empty())
+    throw InputError("RPE: no estimated timestamp lies within " + FormatSeconds(options.max_difference) +
+                     " of a ground-truth timestamp: are they of the same sequence?");
+  const size_t d = static_cast<size_t>(options.delta);
+  RpeResult result;
+  for (size_t a = 0; a + d < matches.size(); a += d) {
+    const Match &i = matches[a], &j = matches[a + d];
+    result.pairs.push_back(PairError(ground_truth, estimate, i.second, j.second, i.first, j.first, Convention::kEvo));
+  }
+  if (result.pairs.size() < 2) {
+    throw InputError("RPE: fewer than 2 pose pairs at delta " + FormatNumber(options.delta) + " frames among " +
+                     std::to_string(matches.size()) + " associated poses; try a smaller --delta");
+  }
+  Summarise(result);
+  return result;
+}
+
+}  // namespace
+
 RpeResult ComputeRpe(const Trajectory& ground_truth, const Trajectory& estimate,
                      const RpeOptions& options) {
   options.Check();
+  if (options.convention == Convention::kEvo) return ComputeRpeEvo(ground_truth, estimate, options);
   if (ground_truth.size() < 2) throw InputError("RPE needs at least 2 ground-truth poses");
   const std::vector<double>& gt_stamps = ground_truth.stamps;
   const std::vector<double>& est_stamps = estimate.stamps;
@@ -170,13 +228,7 @@ RpeResult ComputeRpe(const Trajectory& ground_truth, const Trajectory& estimate,
     const size_t gj = FindClosestIndex(gt_stamps, tj);
     if (std::abs(gt_stamps[gi] - ti) > max_gt_gap || std::abs(gt_stamps[gj] - tj) > max_gt_gap) continue;
 
-    const Pose error = Ominus(Ominus(estimate.poses[j], estimate.poses[i]),
-                              Ominus(ground_truth.poses[gj], ground_truth.poses[gi]));
-    RpePair pair;
-    pair.estimate_i = i, pair.estimate_j = j, pair.gt_i = gi, pair.gt_j = gj;
-    pair.translation = error.translation().norm();
-    pair.rotation_deg = RotationAngle(error.linear()) * 180.0 / std::numbers::pi;
-    result.pairs.push_back(pair);
+    result.pairs.push_back(PairError(ground_truth, estimate, i, j, gi, gj, Convention::kTum));
   }
   if (result.pairs.size() < 2) {
     throw InputError("RPE: fewer than 2 pose pairs at delta " + FormatNumber(options.delta) +
@@ -184,11 +236,7 @@ RpeResult ComputeRpe(const Trajectory& ground_truth, const Trajectory& estimate,
                      " have ground truth (estimate spans " +
                      FormatSeconds(est_stamps.back() - est_stamps.front()) + "); try a smaller --delta");
   }
-  std::vector<double> translations, rotations;
-  translations.reserve(result.pairs.size()), rotations.reserve(result.pairs.size());
-  for (const RpePair& p : result.pairs) translations.push_back(p.translation), rotations.push_back(p.rotation_deg);
-  result.translation = ErrorStats::Of(std::move(translations));
-  result.rotation_deg = ErrorStats::Of(std::move(rotations));
+  Summarise(result);
   return result;
 }
 

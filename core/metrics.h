@@ -7,6 +7,11 @@
 //   rejected if farther than 2 x the median ground-truth interval; error =
 //   ominus(ominus(E_j, E_i), ominus(G_j, G_i)). All pairs are used (the tool's --max_pairs 0),
 //   so no random subsampling.
+// With Convention::kEvo both follow evo (evo_ape -a / evo_rpe, github.com/MichaelGrupp/evo) instead:
+//  its association (AssociateStampsEvo, default window 0.01 s), the same closed-form alignment, and for
+//  the RPE the consecutive pairs (0, d), (d, 2d), ... of the associated poses, d in frames (evo's
+//  default, not all pairs), every one kept; the error (G_i^-1 G_j)^-1 (E_i^-1 E_j), whose translation
+//  differs from TUM's (E_j^-1 E_i)^-1 (G_j^-1 G_i) once the camera turns (the rotation angle does not).
 #pragma once
 
 #include <string>
@@ -34,9 +39,14 @@ struct ErrorStats {
 enum class Alignment { kSe3, kSim3, kNone };
 const char* AlignmentName(Alignment alignment);
 
+// Whose definitions: the TUM benchmark tools' (the default) or evo's.
+enum class Convention { kTum, kEvo };
+const char* ConventionName(Convention convention);
+
 struct AteOptions {
+  Convention convention = Convention::kTum;
   Alignment alignment = Alignment::kSe3;  // se3 = the TUM tool; sim3 = evo -as; none
-  double max_difference = kTumMaxDifference;  // seconds, association window (strict <)
+  double max_difference = kTumMaxDifference;  // seconds, association window (strict < for tum, <= for evo)
   double offset = 0.0;                        // seconds added to the estimate's stamps
   void Check() const;                         // throws InputError
 };
@@ -56,8 +66,10 @@ AteResult ComputeAte(const Trajectory& ground_truth, const Trajectory& estimate,
 enum class DeltaUnit { kSeconds, kFrames };
 
 struct RpeOptions {
+  Convention convention = Convention::kTum;
   double delta = 1.0;                   // > 0; a whole number of frames for kFrames
-  DeltaUnit unit = DeltaUnit::kSeconds;  // papers quote RPE per 1 s
+  DeltaUnit unit = DeltaUnit::kSeconds;  // papers quote RPE per 1 s; evo: frames only
+  double max_difference = kEvoMaxDifference;  // seconds, evo's association window (unused for tum)
   double offset = 0.0;                  // seconds added to the estimate's stamps
   void Check() const;                   // throws InputError
 };

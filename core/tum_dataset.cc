@@ -133,7 +133,8 @@ void TumDatasetWriter::Finish(const std::optional<Trajectory>& groundtruth,
                               const std::string& header_comment) {
   if (groundtruth) WriteTumTrajectory(root_ / "groundtruth.txt", *groundtruth, header_comment);
   WriteTextFileAtomic(root_ / "depth.txt", FormatTumList(depth_, header_comment));
-  std::string associations = "# " + header_comment + "\n# rgb_timestamp rgb_file depth_timestamp depth_file\n";
+  // As TUM's associate.py writes it: no comment lines (ORB-SLAM3's rgbd_tum reads every line as a frame).
+  std::string associations;
   for (size_t k = 0; k < rgb_.size(); ++k) {
     associations += FormatStamp(rgb_[k].stamp) + " " + rgb_[k].path + " " + FormatStamp(depth_[k].stamp) +
                     " " + depth_[k].path + "\n";

@@ -6,6 +6,7 @@ doe_add_library(filter
     depth_motion.cc
     dynamic_filter.cc
     evaluation.cc
+    external_score.cc
     frame_inputs.cc
     hog_detector.cc
     matcher.cc

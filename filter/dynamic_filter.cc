@@ -17,12 +17,6 @@ namespace {
 
 constexpr int kMinimumForF = 8;
 
-bool InBox(const cv::Point2f& p, const std::vector<cv::Rect2d>& boxes) {
-  for (const cv::Rect2d& b : boxes)
-    if (p.x >= b.x && p.x < b.x + b.width && p.y >= b.y && p.y < b.y + b.height) return true;
-  return false;
-}
-
 double TransferDistance(const cv::Matx33d& h, const cv::Point2f& p1, const cv::Point2f& p2) {
   const cv::Vec3d q = h * cv::Vec3d(p1.x, p1.y, 1.0);
   if (std::abs(q[2]) < 1e-12) return 1e9;
@@ -299,6 +293,12 @@ void LabelKeypoint(const FilterInput& input, const FilterOptions& options, const
 }
 
 }  // namespace
+
+bool InBox(const cv::Point2f& p, const std::vector<cv::Rect2d>& boxes) {
+  for (const cv::Rect2d& b : boxes)
+    if (p.x >= b.x && p.x < b.x + b.width && p.y >= b.y && p.y < b.y + b.height) return true;
+  return false;
+}
 
 FilterReport DynamicFilter::Run(const FilterInput& input) const {
   DOE_CHECK(input.current != nullptr, "the filter needs the current keypoints");

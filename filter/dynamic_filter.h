@@ -161,6 +161,8 @@ std::vector<std::string> DoePlusPartsOff(const FilterOptions& options);
 
 // The boxes of `detections` that count as priors: a dynamic class and at least the minimum confidence.
 std::vector<cv::Rect2d> SelectDynamicBoxes(const std::vector<Detection>& detections, const FilterOptions& options);
+// Whether p lies in one of the boxes (x in [left, left + width), y likewise): KeypointDecision::in_box.
+bool InBox(const cv::Point2f& p, const std::vector<cv::Rect2d>& boxes);
 
 // Shared by the variants' robust fits (doe's F, doe+'s pose).
 // The position the geometry works on: `points`' (undistorted) one where given, else the keypoint's.

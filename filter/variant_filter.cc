@@ -46,8 +46,10 @@ void WriteFilterSummaryJson(const FilterSummary& s, nlohmann::json& m) {
   if (!s.without.empty()) m["without"] = s.without;
   m["degenerate_frames"] = nlohmann::json::object();
   for (Degeneracy d : kDegenerateCases) m["degenerate_frames"][DegeneracyName(d)] = s.degenerate[d];
-  if (!s.evaluation) return;
-  const Evaluation& e = *s.evaluation;
+  if (s.evaluation) m["filter"] = EvaluationJson(*s.evaluation);
+}
+
+nlohmann::json EvaluationJson(const Evaluation& e) {
   nlohmann::json f = ConfusionJson(e.moving);
   f["static_kept"] = e.StaticKept();
   f["static_in_box_kept"] = e.StaticInBoxKept();
@@ -56,7 +58,7 @@ void WriteFilterSummaryJson(const FilterSummary& s, nlohmann::json& m) {
   f["fp_at_silhouettes"] = e.fp_at_silhouette;
   f["precision_off_silhouettes"] = e.PrecisionOffSilhouettes();
   f["against_dynamic_instances"] = ConfusionJson(e.dynamic_instance);
-  m["filter"] = f;
+  return f;
 }
 
 FilterSummary FilterSummaryFromJson(const nlohmann::json& m, const std::string& where) {
@@ -147,7 +149,8 @@ void VariantFilter::WriteFeatureRows(const PipelineFrame& s) const {
   for (size_t i = 0; i < s.current->keypoints.size(); ++i) {
     const KeypointDecision& d = report_.keypoints[i];
     const cv::KeyPoint& p = s.current->keypoints[i];
-    std::snprintf(row, sizeof(row), "%s,%.2f,%.2f,%d,%s,%s,%.4f,%d,%d,", stamp.c_str(), p.pt.x, p.pt.y, p.octave,
+    // %.9g: the keypoint's float position exactly (doe score looks the same pixel up again).
+    std::snprintf(row, sizeof(row), "%s,%.9g,%.9g,%d,%s,%s,%.4f,%d,%d,", stamp.c_str(), p.pt.x, p.pt.y, p.octave,
                   d.label == Label::kDynamic ? "dynamic" : "static", ReasonName(d.reason), d.distance, d.in_box ? 1 : 0,
                   d.previous >= 0 ? 1 : 0);
     csv << row;

@@ -45,6 +45,9 @@ struct FilterSummary {
 void WriteFilterSummaryJson(const FilterSummary& summary, nlohmann::json& metrics);
 FilterSummary FilterSummaryFromJson(const nlohmann::json& metrics, const std::string& where);
 nlohmann::json ConfusionJson(const Confusion& c);
+// The "filter" object of metrics.json: precision, recall, F1, the counts, static kept (in boxes), the
+// silhouette counts and the same against dynamic instances (`doe score` writes it too).
+nlohmann::json EvaluationJson(const Evaluation& e);
 Confusion ConfusionFromJson(const nlohmann::json& j, const std::string& where);
 
 // The header line of features.csv (one row per keypoint and frame).

@@ -90,7 +90,7 @@ doe_add_gtest(filter_test
 doe_add_gtest(cli_test
   SOURCES tools/eval_cli_test.cc tools/render_cli_test.cc tools/render_osmesa_cli_test.cc tools/filter_cli_test.cc
           tools/track_cli_test.cc tools/run_cli_test.cc tools/sweep_cli_test.cc tools/degenerate_cli_test.cc
-          tools/interrupt_cli_test.cc tools/limits_cli_test.cc tools/dynamic_scene_test.cc
+          tools/interrupt_cli_test.cc tools/limits_cli_test.cc tools/dynamic_scene_test.cc tools/score_cli_test.cc
           tools/cli_runner.cc
   DEPS doe::core opencv_imgproc opencv_imgcodecs
   LABELS cli)
@@ -110,8 +110,13 @@ if(DOE_DEBIAN_PYTHON)
            COMMAND ${DOE_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/reference/check_tum_agreement.py
                    $<TARGET_FILE:doe> --cases 36 --shared ${DOE_SHARED_DIR})
   set_tests_properties(tum_reference_agreement PROPERTIES SKIP_RETURN_CODE 77 LABELS "reference" TIMEOUT 300)
+  # evo itself, installed from PyPI into build/interop (skipped when no registry is reachable).
+  add_test(NAME evo_interop
+           COMMAND ${DOE_DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/interop/evo_agreement.py $<TARGET_FILE:doe>
+                   --scenes ${PROJECT_SOURCE_DIR}/scenes --work ${CMAKE_BINARY_DIR}/interop)
+  set_tests_properties(evo_interop PROPERTIES SKIP_RETURN_CODE 77 LABELS "interop" TIMEOUT 900)
 else()
-  message(WARNING "python3 not found: the TUM reference agreement test is not registered")
+  message(WARNING "python3 not found: the TUM reference agreement and evo interop tests are not registered")
 endif()
 
 if(DOE_BUILD_BENCHMARKS)

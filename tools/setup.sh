@@ -17,6 +17,8 @@ packages=(
   googletest libgtest-dev libgmock-dev libbenchmark-dev
   # reference checks and reports (Debian's python3, not a pyenv one)
   python3 python3-numpy python3-matplotlib
+  # the evo interop test's virtual environment (evo itself comes from PyPI when it is reachable)
+  python3-venv
 )
 
 if [ "$(id -u)" -eq 0 ]; then

@@ -110,6 +110,64 @@ TEST(AssociateStamps, EqualsBruteForceOnRandomStreams) {
   }
 }
 
+// evo.core.sync.matching_time_indices literally: for each stamp of the shorter list, numpy's argmin
+// over all stamps of the longer one (offset added to those), kept if the difference is <= max_diff.
+std::vector<Match> EvoBruteForce(const std::vector<double>& first, const std::vector<double>& second, double offset,
+                                 double max_difference) {
+  const bool second_longer = second.size() > first.size();
+  const std::vector<double>& short_list = second_longer ? first : second;
+  std::vector<double> long_list = second_longer ? second : first;
+  for (double& t : long_list) t += second_longer ? offset : -offset;
+  std::vector<Match> out;
+  for (size_t s = 0; s < short_list.size(); ++s) {
+    size_t best = 0;
+    for (size_t k = 1; k < long_list.size(); ++k)
+      if (std::abs(long_list[k] - short_list[s]) < std::abs(long_list[best] - short_list[s])) best = k;
+    if (std::abs(long_list[best] - short_list[s]) <= max_difference)
+      out.push_back(second_longer ? Match{s, best} : Match{best, s});
+  }
+  return out;
+}
+
+TEST(AssociateStampsEvo, ClosestOfTheLongerListWithinAnInclusiveWindow) {
+  // The estimate (second) is shorter: each of its stamps takes the closest ground-truth stamp, which
+  // may serve twice; the window is inclusive and 0.01 s by default.
+  const std::vector<double> gt = {1.0, 1.01, 1.02, 1.03, 1.04}, est = {1.004, 1.0049, 1.03 + 0.01};
+  const auto m = AssociateStampsEvo(gt, est);
+  ASSERT_EQ(m.size(), 3u);
+  EXPECT_EQ(m[0].first, 0u);
+  EXPECT_EQ(m[1].first, 0u);  // 1.0 again
+  EXPECT_EQ(m[2].first, 4u);
+  EXPECT_EQ(m[2].second, 2u);
+  EXPECT_EQ(AssociateStampsEvo({1.0}, {1.0 + 0.0099}).size(), 1u);
+  EXPECT_EQ(AssociateStampsEvo({1.0}, {1.0 + 0.0101}).size(), 0u);
+  // Equally close: the first (smaller) stamp, as argmin.
+  const auto tie = AssociateStampsEvo({1.0, 2.0, 3.0}, {1.5}, 0.0, 1.0);
+  ASSERT_EQ(tie.size(), 1u);
+  EXPECT_EQ(tie[0].first, 0u);
+  EXPECT_TRUE(AssociateStampsEvo({}, {1.0}).empty());
+}
+
+TEST(AssociateStampsEvo, EqualsTheLiteralAlgorithmOnRandomStreams) {
+  std::mt19937 rng(5);
+  for (int trial = 0; trial < 200; ++trial) {
+    std::uniform_real_distribution<double> jitter(-0.012, 0.012);
+    std::vector<double> a, b;
+    const int rate_a = trial % 2 ? 30 : 100, n = 20 + trial % 17;
+    for (int i = 0; i < n * rate_a / 30; ++i) a.push_back(100.0 + i / static_cast<double>(rate_a) + jitter(rng) / 4);
+    for (int i = 0; i < n; ++i)
+      if (rng() % 5) b.push_back(100.0 + i / 30.0 + jitter(rng));
+    std::sort(a.begin(), a.end()), std::sort(b.begin(), b.end());
+    const double offset = trial % 3 == 0 ? 0.004 : 0.0;
+    const auto ours = AssociateStampsEvo(a, b, offset, 0.01), literal = EvoBruteForce(a, b, offset, 0.01);
+    ASSERT_EQ(ours.size(), literal.size()) << trial;
+    for (size_t k = 0; k < ours.size(); ++k) {
+      EXPECT_EQ(ours[k].first, literal[k].first) << trial;
+      EXPECT_EQ(ours[k].second, literal[k].second) << trial;
+    }
+  }
+}
+
 TEST(FindClosestIndex, MatchesLinearScanWithoutTies) {
   std::mt19937 rng(1);
   std::uniform_real_distribution<double> u(0.0, 100.0);

@@ -120,6 +120,7 @@ TEST(PinholeCamera, CheckRejectsBadValues) {
 #include <fstream>
 
 #include "core/camera_yaml.h"
+#include "tests/core/orbslam3_settings.h"
 #include "tests/core/test_util.h"
 
 namespace doe {
@@ -144,6 +145,58 @@ TEST(CameraYaml, RoundTripAndOrbSlam3Keys) {
   EXPECT_EQ(back.camera.width, 320);
   EXPECT_DOUBLE_EQ(back.fps, 15.0);
   EXPECT_DOUBLE_EQ(back.depth_scale, 5000.0);
+}
+
+// ORB-SLAM3 v1.0 stops on "Camera1.k1: 0" ("parameter must be a real number"): every float it reads is
+// written as a real, every integer as an integer (tests/core/orbslam3_settings.h lists them and says where
+// the list comes from).
+TEST(CameraYaml, EveryKeyHasTheTypeOrbSlam3Reads) {
+  PinholeCamera distorted = PinholeCamera::TumFr3();
+  distorted.distortion = {-0.25, 1e-7, 0.0, -3e-12, 2.0};
+  const std::vector<std::pair<std::string, PinholeCamera>> cameras = {
+      {"fr1", PinholeCamera::TumFr1()},
+      {"fr2", PinholeCamera::TumFr2()},
+      {"fr3", PinholeCamera::TumFr3()},
+      {"distorted", distorted},
+      {"fr3 320x240", PinholeCamera::TumFr3().Resized(320, 240)},
+      {"fr1 320x240", PinholeCamera::TumFr1().Resized(320, 240)},
+  };
+  for (const auto& [name, camera] : cameras) {
+    CameraSettings s;
+    s.camera = camera;
+    const std::string text = FormatCameraYaml(s);
+    testing::ExpectOrbSlam3Loads(text, name);
+    EXPECT_THAT(text, HasSubstr("RGBD.DepthMapFactor: 5000.0\n")) << name;
+    EXPECT_THAT(text, HasSubstr("Camera.fps: 30\n")) << name;
+    const CameraSettings back = ParseCameraYaml(text, name);
+    EXPECT_NEAR(back.camera.fx, camera.fx, 1e-6 * camera.fx) << name;
+    EXPECT_NEAR(back.camera.distortion.k2, camera.distortion.k2, 1e-15) << name;
+    EXPECT_NEAR(back.camera.distortion.p2, camera.distortion.p2, 1e-20) << name;
+    EXPECT_EQ(back.camera.width, camera.width) << name;
+  }
+  // The zeros of an undistorted camera, integral intrinsics, exponents.
+  CameraSettings s;
+  s.camera = PinholeCamera::TumFr3();
+  s.camera.fx = 500;
+  s.camera.distortion = {0.0, 0.0, 0.0, 0.0, 1e-5};
+  s.depth_scale = 1000;
+  const std::string text = FormatCameraYaml(s);
+  testing::ExpectOrbSlam3Loads(text, "integral values");
+  EXPECT_THAT(text, HasSubstr("Camera1.fx: 500.0\n"));
+  EXPECT_THAT(text, HasSubstr("Camera1.k1: 0.0\n"));
+  EXPECT_THAT(text, HasSubstr("Camera1.k3: 1.0e-05\n"));
+  EXPECT_THAT(text, HasSubstr("RGBD.DepthMapFactor: 1000.0\n"));
+  EXPECT_NEAR(ParseCameraYaml(text, "x").camera.distortion.k3, 1e-5, 1e-20);
+  // ORB-SLAM3 reads the frame rate as an integer: a fractional one is rounded, and said in a comment.
+  s.fps = 29.97;
+  const std::string fractional = FormatCameraYaml(s);
+  testing::ExpectOrbSlam3Loads(fractional, "29.97 fps");
+  EXPECT_THAT(fractional, HasSubstr("Camera.fps: 30\n"));
+  EXPECT_THAT(fractional, HasSubstr("# the frame rate is 29.97 frames/s"));
+  s.fps = 0.2;
+  EXPECT_THAT(FormatCameraYaml(s), HasSubstr("Camera.fps: 1\n"));
+  EXPECT_EQ(CameraYamlFps(0.2), 1);
+  EXPECT_EQ(CameraYamlFps(1e300), 1000000);
 }
 
 TEST(CameraYaml, OldStyleKeysAndErrors) {

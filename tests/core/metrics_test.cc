@@ -179,6 +179,40 @@ TEST(Rpe, HandComputedFrames) {
   EXPECT_NEAR(r.translation.median, 0.5, 1e-12);
 }
 
+TEST(Rpe, EvoConventionUsesEveryConsecutivePair) {
+  RpeOptions options;
+  options.convention = Convention::kEvo;
+  options.unit = DeltaUnit::kFrames;
+  options.delta = 1;
+  const RpeResult r = ComputeRpe(Line(0.0), Line(0.5), options);
+  // evo_rpe: (0,1), (1,2), (2,3) and (3,4) - the last pair is kept.
+  ASSERT_EQ(r.pairs.size(), 4u);
+  EXPECT_NEAR(r.pairs[3].translation, 0.0, 1e-12);
+  EXPECT_NEAR(r.translation.rmse, std::sqrt(0.5 / 4.0), 1e-12);
+  // delta 2: the non-overlapping pairs (0,2), (2,4), as evo without --all_pairs.
+  options.delta = 2;
+  const RpeResult r2 = ComputeRpe(Line(0.0), Line(0.5), options);
+  ASSERT_EQ(r2.pairs.size(), 2u);
+  EXPECT_EQ(r2.pairs[1].estimate_i, 2u);
+  EXPECT_EQ(r2.pairs[1].estimate_j, 4u);
+  // evo has no delta in seconds.
+  options.unit = DeltaUnit::kSeconds;
+  EXPECT_THROW(ComputeRpe(Line(0.0), Line(0.5), options), InputError);
+}
+
+TEST(Ate, EvoConventionAssociatesAsEvo) {
+  // An estimate 8 ms late: inside evo's 0.01 s and TUM's 0.02 s; 15 ms late: only TUM's.
+  Trajectory gt = Line(0.0), late8, late15;
+  for (size_t i = 0; i < gt.size(); ++i) late8.Add(gt.stamps[i] + 0.008, gt.poses[i]), late15.Add(gt.stamps[i] + 0.015, gt.poses[i]);
+  AteOptions evo;
+  evo.convention = Convention::kEvo;
+  evo.max_difference = kEvoMaxDifference;
+  EXPECT_EQ(ComputeAte(gt, late8, evo).matches.size(), gt.size());
+  EXPECT_NEAR(ComputeAte(gt, late8, evo).stats.rmse, 0.0, 1e-9);
+  EXPECT_EQ(ComputeAte(gt, late15, AteOptions{}).matches.size(), gt.size());
+  EXPECT_THROW(ComputeAte(gt, late15, evo), InputError);
+}
+
 TEST(Rpe, HandComputedSeconds) {
   RpeOptions options;
   options.delta = 2.0;

@@ -1,6 +1,8 @@
 #include "core/tum_dataset.h"
 
+#include <algorithm>
 #include <fstream>
+#include <sstream>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -79,6 +81,17 @@ TEST(TumDataset, WriteThenOpenRoundTrip) {
   EXPECT_NEAR(f.depth(5, 5), 1.3f, 1e-4);
   EXPECT_TRUE(std::filesystem::exists(root / "associations.txt"));
   EXPECT_EQ(SplitDataLines(ReadTextFile(root / "associations.txt")).front().fields.size(), 4u);
+  // As associate.py writes it: one line per frame and nothing else (ORB-SLAM3's rgbd_tum reads every
+  // line as a frame).
+  std::istringstream associations(ReadTextFile(root / "associations.txt"));
+  std::string line;
+  int lines = 0;
+  while (std::getline(associations, line)) {
+    ++lines;
+    EXPECT_NE(line.rfind('#', 0), 0u) << line;
+    EXPECT_EQ(std::count(line.begin(), line.end(), ' '), 3) << line;
+  }
+  EXPECT_EQ(lines, 5);
 }
 
 TEST(TumDataset, PairsColourAndDepthLikeTheBenchmark) {

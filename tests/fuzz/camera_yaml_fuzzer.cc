@@ -39,6 +39,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
                       Close(a.distortion.p1, b.distortion.p1) && Close(a.distortion.p2, b.distortion.p2) &&
                       Close(a.distortion.k3, b.distortion.k3),
                   "distortion");
-  DOE_FUZZ_EXPECT(Close(s.fps, again.fps) && Close(s.depth_scale, again.depth_scale), "fps, depth scale");
+  // camera.yaml writes the integer frame rate ORB-SLAM3 reads.
+  DOE_FUZZ_EXPECT(static_cast<double>(doe::CameraYamlFps(s.fps)) == again.fps, "fps");
+  DOE_FUZZ_EXPECT(Close(s.depth_scale, again.depth_scale), "depth scale");
   return 0;
 }

@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """Checks `doe eval --json` against tum_reference.py on seeded random trajectory pairs: jittered
 and offset timestamps, missing poses, different rates, far-apart world frames, NaN lines, both RPE
-units and all three alignments. Exit 0 if every figure agrees within 1e-6 (m and deg), 1 if not,
+units and all three alignments; and `doe eval --convention evo` against evo_reference.py on every
+case with SE(3) alignment and no NaN lines. Exit 0 if every figure agrees within 1e-6 (m and deg), 1 if not,
 77 (ctest: skipped) if numpy is missing.
 
 usage: check_tum_agreement.py DOE_BINARY [--cases N] [--seed S]
@@ -22,6 +23,7 @@ except ImportError:
     sys.exit(77)
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import evo_reference  # noqa: E402
 import tum_reference as ref  # noqa: E402
 
 TOLERANCE = 1e-6
@@ -152,7 +154,7 @@ def main():
         cases += real_cases(rng, real)
     else:
         print("no real TUM ground truth at", real, "- only synthetic cases")
-    worst, failures = 0.0, []
+    worst, failures, evo_cases = 0.0, [], 0
     with tempfile.TemporaryDirectory() as folder:
         for k, (gt_rows, est_rows, flags) in enumerate(cases):
             gt_path, est_path = f"{folder}/gt{k}.txt", f"{folder}/est{k}.txt"
@@ -180,11 +182,41 @@ def main():
                 worst = max(worst, compare(f"rpe.trans_{key}", ours["rpe"]["trans_" + key], value, case_failures))
             for key, value in rot.items():
                 worst = max(worst, compare(f"rpe.rot_{key}_deg", ours["rpe"][f"rot_{key}_deg"], value, case_failures))
+            if flags["align"] == "se3" and k % 3 == 0:
+                evo_delta = int(flags["delta"]) if flags["unit"] == "f" else 1
+                command = [args.doe, "eval", gt_path, est_path, "--json", "--convention", "evo",
+                           "--delta", str(evo_delta), "--offset", repr(flags["offset"])]
+                run = subprocess.run(command, capture_output=True, text=True)
+                if run.returncode != 0:
+                    case_failures.append(f"{' '.join(command)} exited {run.returncode}: {run.stderr}")
+                else:
+                    ours = json.loads(run.stdout)
+                    g, e = evo_reference.read_trajectory(gt_path), evo_reference.read_trajectory(est_path)
+                    evo_pairs, evo_ate = evo_reference.ape(g, e, 0.01, flags["offset"])
+                    evo_rpe_pairs, evo_trans, evo_rot = evo_reference.rpe(g, e, evo_delta, 0.01, flags["offset"])
+                    if ours["pairs"] != evo_pairs:
+                        case_failures.append(f"evo ATE pairs: doe {ours['pairs']} vs reference {evo_pairs}")
+                    if ours["rpe"]["pairs"] != evo_rpe_pairs:
+                        case_failures.append(f"evo RPE pairs: doe {ours['rpe']['pairs']} vs reference {evo_rpe_pairs}")
+                    for key, value in evo_ate.items():
+                        worst = max(worst, compare(f"evo ate.{key}", ours["ate"][key], value, case_failures))
+                    for key, value in evo_trans.items():
+                        worst = max(worst, compare(f"evo rpe.trans_{key}", ours["rpe"]["trans_" + key], value,
+                                                   case_failures))
+                    for key, value in evo_rot.items():
+                        worst = max(worst, compare(f"evo rpe.rot_{key}_deg", ours["rpe"][f"rot_{key}_deg"], value,
+                                                   case_failures))
+                    evo_cases += 1
+                    print(f"case {k:2d} evo  delta {evo_delta} f offset {flags['offset']:g}: {evo_pairs} APE pairs, "
+                          f"{evo_rpe_pairs} RPE pairs, APE rmse {evo_ate['rmse']:.6f} m")
             failures += [f"case {k} ({flags}): {f}" for f in case_failures]
             print(f"case {k:2d} {flags['align']:4s} delta {flags['delta']:g} {flags['unit']} offset "
                   f"{flags['offset']:g}: {pairs} ATE pairs, {rpe_pairs} RPE pairs, ATE rmse {ate['rmse']:.6f} m, "
                   f"RPE rmse {trans['rmse']:.6f} m {rot['rmse']:.6f} deg")
-    print(f"largest difference over {len(cases)} cases: {worst:.3g} (tolerance {TOLERANCE:g})")
+    print(f"largest difference over {len(cases)} cases ({evo_cases} also with the evo convention): {worst:.3g} "
+          f"(tolerance {TOLERANCE:g})")
+    if evo_cases == 0:
+        failures.append("no case ran with the evo convention")
     for f in failures:
         print("FAIL", f)
     return 1 if failures else 0

@@ -101,8 +101,8 @@ TEST_F(DynamicScene, KeypointsOnMovingPixelsAtLeast30PercentOfMostFrames) {
   text << in.rdbuf();
   const auto share = nlohmann::json::parse(text.str()).at("dynamic_share").at("keypoints");
   EXPECT_EQ(share.at("frames").get<long>(), 60);
-  // features.csv rounds the positions to its printed digits: a keypoint on a mask edge may flip.
-  EXPECT_NEAR(share.at("frames_at_least_30").get<long>(), at_least_30, 1);
+  // features.csv prints the positions exactly (9 significant digits of a float): the same pixels.
+  EXPECT_EQ(share.at("frames_at_least_30").get<long>(), at_least_30);
 }
 
 // doe+ reads what a real RGB-D camera and detector give, never the ground truth: on a copy of the

@@ -15,6 +15,7 @@
 #include "core/detections.h"
 #include "core/text.h"
 #include "core/tum_dataset.h"
+#include "tests/core/orbslam3_settings.h"
 #include "tests/core/test_util.h"
 #include "tests/tools/cli_runner.h"
 
@@ -56,6 +57,8 @@ TEST(RenderCli, WritesATumDatasetThatReadsBack) {
   const CameraSettings cam = ReadCameraYaml(out / "camera.yaml");
   EXPECT_NEAR(cam.camera.fx, 535.4 / 4, 1e-6);
   EXPECT_EQ(cam.camera.width, 160);
+  testing::ExpectOrbSlam3Loads(Slurp(out / "camera.yaml"), "rendered camera.yaml");
+  EXPECT_EQ(Slurp(out / "associations.txt").find('#'), std::string::npos);
   const auto manifest = nlohmann::json::parse(Slurp(out / "manifest.json"));
   EXPECT_EQ(manifest["frames"], 6);
   EXPECT_EQ(manifest["complete"], true);

@@ -15,6 +15,7 @@ add_executable(doe
   track_command.cc
   run_command.cc
   run_report.cc
+  score_command.cc
   svg_plot.cc
   sweep_command.cc
 )

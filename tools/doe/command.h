@@ -19,5 +19,6 @@ Command AddFilterCommand(CLI::App& root);
 Command AddTrackCommand(CLI::App& root);
 Command AddRunCommand(CLI::App& root);
 Command AddSweepCommand(CLI::App& root);
+Command AddScoreCommand(CLI::App& root);
 
 }  // namespace doe::cli

@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
       doe::cli::AddTrackCommand(app),
       doe::cli::AddRunCommand(app),
       doe::cli::AddSweepCommand(app),
+      doe::cli::AddScoreCommand(app),
   };
 
   try {
