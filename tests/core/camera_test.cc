@@ -161,11 +161,18 @@ TEST(CameraYaml, EveryKeyHasTheTypeOrbSlam3Reads) {
       {"fr3 320x240", PinholeCamera::TumFr3().Resized(320, 240)},
       {"fr1 320x240", PinholeCamera::TumFr1().Resized(320, 240)},
   };
+  testing::TempDir dir;
+  // Written as a dataset's camera.yaml is, read back as ORB-SLAM3 reads it.
+  auto written = [&](const CameraSettings& s, const std::string& name) {
+    const std::filesystem::path path = dir.path() / (name + ".yaml");
+    WriteCameraYaml(path, s);
+    testing::ExpectOrbSlam3Loads(path);
+    return ReadTextFile(path);
+  };
   for (const auto& [name, camera] : cameras) {
     CameraSettings s;
     s.camera = camera;
-    const std::string text = FormatCameraYaml(s);
-    testing::ExpectOrbSlam3Loads(text, name);
+    const std::string text = written(s, name);
     EXPECT_THAT(text, HasSubstr("RGBD.DepthMapFactor: 5000.0\n")) << name;
     EXPECT_THAT(text, HasSubstr("Camera.fps: 30\n")) << name;
     const CameraSettings back = ParseCameraYaml(text, name);
@@ -180,8 +187,7 @@ TEST(CameraYaml, EveryKeyHasTheTypeOrbSlam3Reads) {
   s.camera.fx = 500;
   s.camera.distortion = {0.0, 0.0, 0.0, 0.0, 1e-5};
   s.depth_scale = 1000;
-  const std::string text = FormatCameraYaml(s);
-  testing::ExpectOrbSlam3Loads(text, "integral values");
+  const std::string text = written(s, "integral values");
   EXPECT_THAT(text, HasSubstr("Camera1.fx: 500.0\n"));
   EXPECT_THAT(text, HasSubstr("Camera1.k1: 0.0\n"));
   EXPECT_THAT(text, HasSubstr("Camera1.k3: 1.0e-05\n"));
@@ -189,8 +195,7 @@ TEST(CameraYaml, EveryKeyHasTheTypeOrbSlam3Reads) {
   EXPECT_NEAR(ParseCameraYaml(text, "x").camera.distortion.k3, 1e-5, 1e-20);
   // ORB-SLAM3 reads the frame rate as an integer: a fractional one is rounded, and said in a comment.
   s.fps = 29.97;
-  const std::string fractional = FormatCameraYaml(s);
-  testing::ExpectOrbSlam3Loads(fractional, "29.97 fps");
+  const std::string fractional = written(s, "29.97 fps");
   EXPECT_THAT(fractional, HasSubstr("Camera.fps: 30\n"));
   EXPECT_THAT(fractional, HasSubstr("# the frame rate is 29.97 frames/s"));
   s.fps = 0.2;

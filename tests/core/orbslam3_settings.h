@@ -9,6 +9,7 @@
 // readParameter<string> unless isString(). A required key that is absent stops it as well.
 #pragma once
 
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -77,10 +78,11 @@ inline const std::vector<OrbSlam3Key>& OrbSlam3RgbdKeys() {
   return keys;
 }
 
-// Checks every key of OrbSlam3RgbdKeys() in the settings text as ORB-SLAM3 v1.0 would: present if
-// required, and of its type where present; `name` labels the failures.
-inline void ExpectOrbSlam3Loads(const std::string& text, const std::string& name) {
-  cv::FileStorage fs(text, cv::FileStorage::READ | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
+// Opens the settings file as ORB-SLAM3 v1.0 does (cv::FileStorage(path, READ)) and checks every key of
+// OrbSlam3RgbdKeys(): present if required, and of its type where present.
+inline void ExpectOrbSlam3Loads(const std::filesystem::path& path) {
+  const std::string name = path.string();
+  cv::FileStorage fs(name, cv::FileStorage::READ);
   ASSERT_TRUE(fs.isOpened()) << name;
   for (const OrbSlam3Key& k : OrbSlam3RgbdKeys()) {
     const cv::FileNode node = fs[k.key];

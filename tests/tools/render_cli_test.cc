@@ -57,7 +57,7 @@ TEST(RenderCli, WritesATumDatasetThatReadsBack) {
   const CameraSettings cam = ReadCameraYaml(out / "camera.yaml");
   EXPECT_NEAR(cam.camera.fx, 535.4 / 4, 1e-6);
   EXPECT_EQ(cam.camera.width, 160);
-  testing::ExpectOrbSlam3Loads(Slurp(out / "camera.yaml"), "rendered camera.yaml");
+  testing::ExpectOrbSlam3Loads(out / "camera.yaml");
   EXPECT_EQ(Slurp(out / "associations.txt").find('#'), std::string::npos);
   const auto manifest = nlohmann::json::parse(Slurp(out / "manifest.json"));
   EXPECT_EQ(manifest["frames"], 6);
