@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
+
+#include <Eigen/Geometry>
 
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
@@ -13,8 +16,10 @@
 namespace doe::filter {
 
 namespace {
-// Lucas-Kanade: window (pixels), pyramid levels above the finest, iterations per level.
-constexpr int kLkWindow = 9, kLkLevels = 2, kLkIterations = 10;
+// Lucas-Kanade: window (pixels), pyramid levels above the finest, iterations per level and the step
+// (pixels) that ends them.
+constexpr int kLkWindow = 9, kLkLevels = 2, kLkIterations = 5;
+constexpr double kLkEpsilon = 0.03;
 // The finest level alone explains a track at the prediction when its patch error is at most
 // ratio x the free search's + slack (grey levels).
 constexpr double kExplainedRatio = 1.2, kExplainedSlack = 1.0;
@@ -32,9 +37,11 @@ float ReliableDepth(const cv::Mat1f& depth, const cv::Point2f& p) {
       if (z > 0 && std::isfinite(z)) values[static_cast<size_t>(n++)] = z;
     }
   if (n < 5) return 0.0f;
-  std::sort(values.begin(), values.begin() + n);
+  const auto [lowest, highest] = std::minmax_element(values.begin(), values.begin() + n);
+  const float spread = *highest - *lowest;
+  std::nth_element(values.begin(), values.begin() + n / 2, values.begin() + n);  // the sorted order's middle
   const float median = values[static_cast<size_t>(n / 2)];
-  if (values[static_cast<size_t>(n - 1)] - values[0] > 0.05f + 0.05f * median) return 0.0f;
+  if (spread > 0.05f + 0.05f * median) return 0.0f;
   return median;
 }
 
@@ -52,16 +59,30 @@ void DepthRange(const cv::Mat1f& depth, const cv::Point2f& p, float* nearest, fl
     }
 }
 
+namespace {
+
+// The pyramid into `pyramid`, reusing its buffers where their sizes fit (grey: a buffer for the
+// conversion from colour).
+void BuildLkPyramid(const cv::Mat& image, cv::Mat& grey, std::vector<cv::Mat>& pyramid) {
+  const cv::Mat* source = &image;
+  if (image.channels() == 3) {
+    cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
+    source = &grey;
+  }
+  cv::buildOpticalFlowPyramid(*source, pyramid, cv::Size(kLkWindow, kLkWindow), kLkLevels);
+}
+
+}  // namespace
+
 std::vector<cv::Mat> LkPyramid(const cv::Mat& image) {
-  cv::Mat grey = image;
-  if (image.channels() == 3) cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
+  cv::Mat grey;
   std::vector<cv::Mat> pyramid;
-  cv::buildOpticalFlowPyramid(grey, pyramid, cv::Size(kLkWindow, kLkWindow), kLkLevels);
+  BuildLkPyramid(image, grey, pyramid);
   return pyramid;
 }
 
 void DepthMotionHistory::Prepare(const cv::Mat& image, const cv::Mat1f& depth, bool has_previous, FilterInput& input) {
-  pyramid_ = LkPyramid(image);
+  BuildLkPyramid(image, grey_, pyramid_);  // into the buffers of the frame before last
   depth_ = depth;
   const bool previous = has_previous && !previous_depth_.empty();
   input.current_depth = &depth_;
@@ -74,9 +95,8 @@ void DepthMotionHistory::Prepare(const cv::Mat& image, const cv::Mat1f& depth, b
 }
 
 void DepthMotionHistory::Keep(const FilterReport& report) {
-  previous_depth_ = depth_.clone();
-  previous_pyramid_ = std::move(pyramid_);
-  pyramid_.clear();
+  depth_.copyTo(previous_depth_);  // into its own buffer (the caller's depth may change later)
+  std::swap(previous_pyramid_, pyramid_);  // pyramid_ keeps the old buffers for the next frame
   previous_labels_.resize(report.keypoints.size());
   for (size_t i = 0; i < report.keypoints.size(); ++i) previous_labels_[i] = report.keypoints[i].label;
   previous_motion_ = report.motion;
@@ -145,6 +165,74 @@ int FitPose(const std::vector<cv::Point3f>& object, const std::vector<cv::Point2
   return static_cast<int>(kept.size());
 }
 
+// Levenberg-Marquardt on a pose (rot, trans) that maps `points` into a camera where they were seen at
+// `seen` (normalised, undistorted image coordinates): the residuals are the reprojection errors in
+// pixels (fx, fy times the normalised ones; exactly the pixel errors without lens distortion), the
+// update is on the left, X' = exp(w) (R X + t) + v. A few hundred tracks fix the six parameters in a
+// handful of iterations; in Eigen, about ten times faster here than cv::solvePnPRefineLM.
+void RefinePose(const std::vector<cv::Point3f>& points, const std::vector<Eigen::Vector2d>& seen, double fx, double fy,
+                int iterations, cv::Matx33d& rot, cv::Vec3d& trans) {
+  Eigen::Matrix3d r;
+  Eigen::Vector3d t(trans[0], trans[1], trans[2]);
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b) r(a, b) = rot(a, b);
+  auto cost_of = [&](const Eigen::Matrix3d& rr, const Eigen::Vector3d& tt) {
+    double cost = 0;
+    for (size_t n = 0; n < points.size(); ++n) {
+      const Eigen::Vector3d x = rr * Eigen::Vector3d(points[n].x, points[n].y, points[n].z) + tt;
+      if (x.z() <= 1e-6) return std::numeric_limits<double>::infinity();
+      const double ex = fx * (x.x() / x.z() - seen[n].x()), ey = fy * (x.y() / x.z() - seen[n].y());
+      cost += ex * ex + ey * ey;
+    }
+    return cost;
+  };
+  double cost = cost_of(r, t), lambda = 1e-3;
+  for (int iteration = 0; iteration < iterations && std::isfinite(cost); ++iteration) {
+    Eigen::Matrix<double, 6, 6> h = Eigen::Matrix<double, 6, 6>::Zero();
+    Eigen::Matrix<double, 6, 1> g = Eigen::Matrix<double, 6, 1>::Zero();
+    for (size_t n = 0; n < points.size(); ++n) {
+      const Eigen::Vector3d x = r * Eigen::Vector3d(points[n].x, points[n].y, points[n].z) + t;
+      const double iz = 1.0 / x.z(), iz2 = iz * iz;
+      const Eigen::Vector2d e(fx * (x.x() * iz - seen[n].x()), fy * (x.y() * iz - seen[n].y()));
+      Eigen::Matrix<double, 2, 3> dp;  // d pixel / d X'
+      dp << fx * iz, 0, -fx * x.x() * iz2, 0, fy * iz, -fy * x.y() * iz2;
+      Eigen::Matrix3d skew;  // d X' / d w = -[X']x
+      skew << 0, x.z(), -x.y(), -x.z(), 0, x.x(), x.y(), -x.x(), 0;
+      Eigen::Matrix<double, 2, 6> j;
+      j << dp * skew, dp;
+      h.noalias() += j.transpose() * j;
+      g.noalias() += j.transpose() * e;
+    }
+    for (;;) {
+      Eigen::Matrix<double, 6, 6> damped = h;
+      damped.diagonal() *= 1.0 + lambda;
+      const Eigen::Matrix<double, 6, 1> step = damped.ldlt().solve(-g);
+      const Eigen::Vector3d w = step.head<3>();
+      const Eigen::Matrix3d dr = w.norm() > 0 ? Eigen::AngleAxisd(w.norm(), w.normalized()).toRotationMatrix()
+                                              : Eigen::Matrix3d::Identity();
+      const Eigen::Matrix3d r_new = dr * r;
+      const Eigen::Vector3d t_new = dr * t + step.tail<3>();
+      const double cost_new = cost_of(r_new, t_new);
+      if (cost_new <= cost) {
+        r = r_new, t = t_new;
+        const bool converged = step.norm() < 1e-10 || cost - cost_new <= 1e-12 * cost;
+        cost = cost_new;
+        lambda = std::max(lambda / 10, 1e-9);
+        if (converged) iteration = iterations;
+        break;
+      }
+      lambda *= 10;
+      if (lambda > 1e6) {
+        iteration = iterations;
+        break;
+      }
+    }
+  }
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b) rot(a, b) = r(a, b);
+  trans = cv::Vec3d(t.x(), t.y(), t.z());
+}
+
 }  // namespace
 
 void RunDepthMotion(const FilterInput& input, const FilterOptions& options, FilterReport& report) {
@@ -196,13 +284,15 @@ void RunDepthMotion(const FilterInput& input, const FilterOptions& options, Filt
   report.matches_outside_boxes = outside;
   report.f_from_all_matches = max_tier == 2;
   cv::Vec3d rvec, tvec;
-  report.inliers = FitPose(object, image, k, options, &rvec, &tvec);
-  report.has_geometry = report.inliers > 0;
   cv::Matx33d r = cv::Matx33d::eye();
-  if (report.has_geometry) cv::Rodrigues(rvec, r);
-  // Without a fit (the view full of a mover, or of nothing), the previous motion stands in for a while.
   const bool have_prior = options.plus_prior && input.previous_motion != nullptr;
   const bool may_coast = have_prior && input.previous_coasting < kMaxCoasting;
+  const bool can_track = options.plus_tracking && have_previous && input.current_pyramid && input.previous_pyramid &&
+                         !input.current_pyramid->empty() && !input.previous_pyramid->empty();
+  report.inliers = FitPose(object, image, k, options, &rvec, &tvec);
+  report.has_geometry = report.inliers > 0;
+  if (report.has_geometry) cv::Rodrigues(rvec, r);
+  // Without a fit (the view full of a mover, or of nothing), the previous motion stands in for a while.
   if (!report.has_geometry && may_coast) {
     const cv::Matx44d& m = *input.previous_motion;
     r = m.get_minor<3, 3>(0, 0);
@@ -221,8 +311,7 @@ void RunDepthMotion(const FilterInput& input, const FilterOptions& options, Filt
   // prediction) into the previous image: a static point is found where predicted, a moving one away
   // from it (pixels), or at another depth. Without the pyramids, the matched previous keypoints are
   // moved into the current frame instead.
-  const bool track = options.plus_tracking && report.has_geometry && have_previous && input.current_pyramid && input.previous_pyramid &&
-                     !input.current_pyramid->empty() && !input.previous_pyramid->empty();
+  const bool track = can_track && report.has_geometry;
   if (track) {
     // Hypotheses: the keypoint's reliable depth, or on a depth edge the nearest and the farthest of
     // its neighbourhood (the keypoint lies on one side: static if either side explains it).
@@ -299,7 +388,7 @@ void RunDepthMotion(const FilterInput& input, const FilterOptions& options, Filt
     if (!which.empty()) {
       cv::calcOpticalFlowPyrLK(*input.current_pyramid, *input.previous_pyramid, from, to, status, error,
                                cv::Size(kLkWindow, kLkWindow), kLkLevels,
-                               cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, kLkIterations, 0.01),
+                               cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, kLkIterations, kLkEpsilon),
                                cv::OPTFLOW_USE_INITIAL_FLOW);
     }
     // The tracks are denser and finer than the ORB matches: a pose is refined on those that agree with
@@ -322,20 +411,19 @@ void RunDepthMotion(const FilterInput& input, const FilterOptions& options, Filt
         const size_t stride = (agreeing.size() + kRefineTracks - 1) / kRefineTracks;
         for (size_t a = 0; a * stride < agreeing.size(); ++a) agreeing[a] = agreeing[a * stride], found[a] = found[a * stride];
         agreeing.resize((agreeing.size() + stride - 1) / stride), found.resize(agreeing.size());
-        cv::Vec3d rv;
-        cv::Rodrigues(rot, rv);
-        cv::Mat rm(rv), tm(trans);
-        cv::solvePnPRefineLM(agreeing, found, cv::Mat(k), cam.DistortionCv(), rm, tm,
-                             cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, kRefineIterations, 1e-9));
-        cv::Rodrigues(rm, rot);
-        trans = cv::Vec3d(tm.ptr<double>());
+        std::vector<Eigen::Vector2d> seen(found.size());
+        for (size_t a = 0; a < found.size(); ++a) {
+          const Eigen::Vector2d normalised((found[a].x - cam.cx) / cam.fx, (found[a].y - cam.cy) / cam.fy);
+          seen[a] = cam.distortion.IsZero() ? normalised : cam.distortion.Remove(normalised);
+        }
+        RefinePose(agreeing, seen, cam.fx, cam.fy, kRefineIterations, rot, trans);
       }
       return support;
     };
-    const size_t support = refine(rb, tb);
     // How far a pose's translation (rot, trans: previous_from_current) is from the prior's, in metres.
     auto off_prior = [&](const cv::Matx33d& rot, const cv::Vec3d& trans) { return cv::norm(-(rot.t() * trans) - prior_translation); };
     auto jumps = [&](const cv::Matx33d& rot, const cv::Vec3d& trans) { return off_prior(rot, trans) > options.velocity_jump_m; };
+    const size_t support = refine(rb, tb);
     // Standing in for a missing fit, the prior must not be carried off to a mover's motion by the
     // tracks it is refined on (a mover filling the view agrees with it near its centre).
     if (report.coasting > 0 && jumps(rb, tb)) rb = rp, tb = tp;
@@ -376,7 +464,7 @@ void RunDepthMotion(const FilterInput& input, const FilterOptions& options, Filt
     if (!away.empty())
       cv::calcOpticalFlowPyrLK(*input.current_pyramid, *input.previous_pyramid, away_from, local, local_status, local_error,
                                cv::Size(kLkWindow, kLkWindow), 0,
-                               cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, kLkIterations, 0.01),
+                               cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, kLkIterations, kLkEpsilon),
                                cv::OPTFLOW_USE_INITIAL_FLOW);
     std::vector<int> tracked(hypotheses.size(), -1), explained(which.size(), 0);
     for (size_t m = 0; m < which.size(); ++m) tracked[which[m]] = static_cast<int>(m);
@@ -405,9 +493,11 @@ void RunDepthMotion(const FilterInput& input, const FilterOptions& options, Filt
       // The image: found away from the prediction, unless the finest level alone explains it there;
       // no verdict from the image where the window straddles a depth edge.
       const bool image_moves = residual > options.track_px && !explained[mu];
-      float window_near = 0, window_far = 0;
-      DepthRange(*input.current_depth, from[mu], &window_near, &window_far, kLkWindow / 2);
-      if (image_moves && window_far - window_near > tolerance) continue;
+      if (image_moves) {
+        float window_near = 0, window_far = 0;
+        DepthRange(*input.current_depth, from[mu], &window_near, &window_far, kLkWindow / 2);
+        if (window_far - window_near > tolerance) continue;
+      }
       // The depth where the point was found: finer than the surface test above.
       const cv::Point2f found = image_moves ? to[mu] : prediction[n];
       const float z_previous = cam.InImage(Eigen::Vector2d(found.x, found.y)) ? ReliableDepth(*input.previous_depth, found) : 0.f;
@@ -508,27 +598,58 @@ void RunDepthMotion(const FilterInput& input, const FilterOptions& options, Filt
     *cx = std::clamp(static_cast<int>(std::floor(p.x / cell)), 0, columns - 1);
     *cy = std::clamp(static_cast<int>(std::floor(p.y / cell)), 0, rows - 1);
   };
-  std::vector<std::vector<size_t>> grid(static_cast<size_t>(columns * rows));
+  // Flat, sorted by cell (counting sort): the three cells of a grid row are one contiguous range.
+  struct Voter {
+    float x, y, z;
+    bool moving;
+    size_t index;
+  };
+  std::vector<int> cell_start(static_cast<size_t>(columns * rows + 1), 0);
+  std::vector<int> cell_index(current.size(), -1);
   for (size_t j = 0; j < current.size(); ++j) {
     if (!tested[j].tested || tested[j].depth <= 0) continue;
     int cx, cy;
     cell_of(current[j].pt, &cx, &cy);
-    grid[static_cast<size_t>(cy * columns + cx)].push_back(j);
+    cell_index[j] = cy * columns + cx;
+    ++cell_start[static_cast<size_t>(cell_index[j]) + 1];
   }
+  std::vector<int> moving_in_cell(static_cast<size_t>(columns * rows), 0);
+  for (size_t j = 0; j < current.size(); ++j)
+    if (cell_index[j] >= 0 && tested[j].moving) ++moving_in_cell[static_cast<size_t>(cell_index[j])];
+  for (size_t c = 1; c < cell_start.size(); ++c) cell_start[c] += cell_start[c - 1];
+  std::vector<Voter> voters(static_cast<size_t>(cell_start.back()));
+  {
+    std::vector<int> fill(cell_start.begin(), cell_start.end() - 1);
+    for (size_t j = 0; j < current.size(); ++j)
+      if (cell_index[j] >= 0)
+        voters[static_cast<size_t>(fill[static_cast<size_t>(cell_index[j])]++)] = {current[j].pt.x, current[j].pt.y, tested[j].depth,
+                                                                                    tested[j].moving, j};
+  }
+  const float radius2f = static_cast<float>(radius2), depth_window = static_cast<float>(options.propagate_m);
   std::vector<Label> voted(current.size());
   for (size_t i = 0; i < current.size(); ++i) {
     voted[i] = report.keypoints[i].label;
     if (!options.plus_vote || region_of[i] >= 0 || tested[i].depth <= 0 || report.keypoints[i].reason == Reason::kBackground) continue;
     int moving = 0, still = 0, cx, cy;
     cell_of(current[i].pt, &cx, &cy);
-    for (int gy = std::max(cy - 1, 0); gy <= std::min(cy + 1, rows - 1); ++gy)
-      for (int gx = std::max(cx - 1, 0); gx <= std::min(cx + 1, columns - 1); ++gx)
-        for (size_t j : grid[static_cast<size_t>(gy * columns + gx)]) {
-          if (j == i) continue;
-          const cv::Point2f d = current[j].pt - current[i].pt;
-          if (d.dot(d) > radius2 || std::abs(tested[j].depth - tested[i].depth) > options.propagate_m) continue;
-          (tested[j].moving ? moving : still) += 1;
-        }
+    const float xi = current[i].pt.x, yi = current[i].pt.y, zi = tested[i].depth;
+    const int gx0 = std::max(cx - 1, 0), gx1 = std::min(cx + 1, columns - 1);
+    // Without a moving voter around, only a moving keypoint's label can change (to static).
+    if (!(tested[i].tested && tested[i].moving)) {
+      int around = 0;
+      for (int gy = std::max(cy - 1, 0); gy <= std::min(cy + 1, rows - 1); ++gy)
+        for (int gx = gx0; gx <= gx1; ++gx) around += moving_in_cell[static_cast<size_t>(gy * columns + gx)];
+      if (around == 0) continue;
+    }
+    for (int gy = std::max(cy - 1, 0); gy <= std::min(cy + 1, rows - 1); ++gy) {
+      const int end = cell_start[static_cast<size_t>(gy * columns + gx1 + 1)];
+      for (int v = cell_start[static_cast<size_t>(gy * columns + gx0)]; v < end; ++v) {
+        const Voter& o = voters[static_cast<size_t>(v)];
+        const float dx = o.x - xi, dy = o.y - yi;
+        if (dx * dx + dy * dy > radius2f || std::abs(o.z - zi) > depth_window || o.index == i) continue;
+        (o.moving ? moving : still) += 1;
+      }
+    }
     if (!tested[i].tested) {
       if (moving >= 2 && moving >= still) voted[i] = Label::kDynamic;
     } else if (!tested[i].moving) {

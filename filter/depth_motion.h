@@ -72,6 +72,7 @@ class DepthMotionHistory {
 
  private:
   cv::Mat1f depth_, previous_depth_;
+  cv::Mat grey_;
   std::vector<cv::Mat> pyramid_, previous_pyramid_;
   std::vector<Label> previous_labels_;
   cv::Matx44d previous_motion_ = cv::Matx44d::eye();

@@ -13,7 +13,8 @@ target_link_libraries(doe_bench_orb PRIVATE doe::filter benchmark::benchmark)
 doe_set_warnings(doe_bench_orb)
 
 add_executable(doe_bench_filter filter_benchmark.cc)
-target_link_libraries(doe_bench_filter PRIVATE doe::filter benchmark::benchmark)
+target_link_libraries(doe_bench_filter PRIVATE doe::filter doe::sim benchmark::benchmark TBB::tbb)
+target_compile_definitions(doe_bench_filter PRIVATE DOE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 doe_set_warnings(doe_bench_filter)
 
 add_executable(doe_bench_track track_benchmark.cc)

@@ -2,7 +2,11 @@
 // the decisions, for 1000 keypoints with about 800 matches (10 % pushed off their epipolar lines) and
 // two person boxes; doe+ with each point's depth around it in both frames, without images (the
 // matches alone are tested) and with them (BM_DoePlusTracked: every keypoint is tracked, the frame's
-// image pyramid built as part of the cost). Run: build/bin/doe_bench_filter
+// image pyramid built as part of the cost); and on real frames (BM_FilterStageRendered: the first 150
+// frames of a rendered scene, ORB and matching done beforehand, the stage timed as `doe filter` times
+// it - doe+'s history, pyramid and decisions). Run: build/bin/doe_bench_filter
+#include <chrono>
+#include <ctime>
 #include <random>
 
 #include <benchmark/benchmark.h>
@@ -11,6 +15,9 @@
 
 #include "filter/depth_motion.h"
 #include "filter/dynamic_filter.h"
+#include "filter/matcher.h"
+#include "filter/orb_extractor.h"
+#include "tests/benchmarks/rendered_sequence.h"
 
 namespace doe::filter {
 namespace {
@@ -95,6 +102,53 @@ void BM_DoePlusTracked(benchmark::State& state) {
   state.SetLabel("doe+ tracked");
 }
 BENCHMARK(BM_DoePlusTracked)->Unit(benchmark::kMillisecond);
+
+// Real frames: ORB and matches of every frame first, then the filter stage alone over the sequence,
+// in order (doe+ carries its history from frame to frame). ms_per_frame: the stage's mean.
+const char* const kRenderedScenes[] = {"walking_xyz.yaml", "dynamic_approach.yaml", "dynamic_trolley.yaml"};
+
+void BM_FilterStageRendered(benchmark::State& state) {
+  cv::setNumThreads(1);
+  const bench::RenderedSequence& data = bench::Rendered(kRenderedScenes[state.range(1)], 150);
+  const OrbExtractor orb;
+  std::vector<Features> features;
+  std::vector<std::vector<cv::DMatch>> matches;
+  for (size_t k = 0; k < data.frames.size(); ++k) {
+    features.push_back(orb.Extract(data.frames[k].color));
+    matches.push_back(k ? MatchFeatures(features[k - 1], features[k]) : std::vector<cv::DMatch>{});
+  }
+  FilterOptions options;
+  options.variant = static_cast<Variant>(state.range(0));
+  options.camera = data.camera;
+  const DynamicFilter filter(options);
+  double seconds = 0, cpu_seconds = 0, frames = 0;
+  for (auto _ : state) {
+    DepthMotionHistory history;
+    for (size_t k = 0; k < data.frames.size(); ++k) {
+      const auto t0 = std::chrono::steady_clock::now();
+      const std::clock_t c0 = std::clock();
+      FilterInput input;
+      input.current = &features[k].keypoints;
+      input.previous = k ? &features[k - 1].keypoints : nullptr;
+      input.matches = &matches[k];
+      input.detections = &data.detections[k];
+      if (options.variant == Variant::kDoePlus) history.Prepare(data.frames[k].color, data.frames[k].depth, k > 0, input);
+      const FilterReport report = filter.Run(input);
+      if (options.variant == Variant::kDoePlus) history.Keep(report);
+      benchmark::DoNotOptimize(report);
+      seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      cpu_seconds += static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
+      ++frames;
+    }
+  }
+  // Wall time, and CPU time of this process (the honest figure when other jobs share the cores).
+  state.counters["ms_per_frame"] = 1000.0 * seconds / frames;
+  state.counters["cpu_ms_per_frame"] = 1000.0 * cpu_seconds / frames;
+  state.SetLabel(std::string(VariantName(options.variant)) + " on " + kRenderedScenes[state.range(1)]);
+}
+BENCHMARK(BM_FilterStageRendered)
+    ->ArgsProduct({{static_cast<int>(Variant::kDoePlus), static_cast<int>(Variant::kDoe)}, {0, 1, 2}})
+    ->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
 
 BENCHMARK(BM_FilterStage)->Arg(static_cast<int>(Variant::kDoePlus))->Arg(static_cast<int>(Variant::kDoe))->Arg(static_cast<int>(Variant::kGeometric))
     ->Arg(static_cast<int>(Variant::kSemantic))->Unit(benchmark::kMillisecond);

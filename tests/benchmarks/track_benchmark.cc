@@ -4,11 +4,9 @@
 // Run: build/bin/doe_bench_track
 #include <chrono>
 #include <ctime>
-#include <filesystem>
 
 #include <benchmark/benchmark.h>
 #include <opencv2/core.hpp>
-#include <tbb/global_control.h>
 
 #include "core/tum_dataset.h"
 #include "filter/depth_motion.h"
@@ -16,42 +14,12 @@
 #include "filter/frame_inputs.h"
 #include "filter/matcher.h"
 #include "filter/orb_extractor.h"
-#include "sim/dataset/render_dataset.h"
-#include "sim/scene/scene.h"
 #include "slam/sequence_runner.h"
 #include "slam/tracker.h"
+#include "tests/benchmarks/rendered_sequence.h"
 
 namespace doe {
 namespace {
-
-struct Loaded {
-  std::vector<RgbdFrame> frames;
-  std::vector<std::vector<Detection>> detections;
-  PinholeCamera camera;
-};
-
-const Loaded& Walking() {
-  static const Loaded loaded = [] {
-    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 2);
-    sim::SceneDescription scene = sim::ParseSceneFile(std::string(DOE_SOURCE_DIR) + "/scenes/walking_xyz.yaml");
-    scene.frames = 150;
-    sim::RenderDatasetOptions options;
-    options.output = std::filesystem::temp_directory_path() / "doe_bench_track_walking";
-    options.force = true;
-    sim::RenderDataset(scene, options);
-    const TumDataset dataset = TumDataset::Open(options.output);
-    const filter::DetectionProvider boxes(dataset, filter::DetectionSource::kDataset);
-    Loaded l;
-    l.camera = scene.camera;
-    for (size_t k = 0; k < dataset.size(); ++k) {
-      l.frames.push_back(dataset.LoadFrame(k));
-      l.detections.push_back(boxes.At(dataset.stamp(k), l.frames.back().color));
-    }
-    std::filesystem::remove_all(options.output);
-    return l;
-  }();
-  return loaded;
-}
 
 double Seconds(std::chrono::steady_clock::time_point a, std::chrono::steady_clock::time_point b) {
   return std::chrono::duration<double>(b - a).count();
@@ -59,7 +27,7 @@ double Seconds(std::chrono::steady_clock::time_point a, std::chrono::steady_cloc
 
 void BM_TrackWalking(benchmark::State& state) {
   cv::setNumThreads(1);
-  const Loaded& data = Walking();
+  const bench::RenderedSequence& data = bench::Rendered("walking_xyz.yaml", 150);
   filter::FilterOptions filter_options;
   filter_options.variant = static_cast<filter::Variant>(state.range(0));
   filter_options.camera = data.camera;
