@@ -187,7 +187,8 @@ void RefinePose(const std::vector<cv::Point3f>& points, const std::vector<Eigen:
     return cost;
   };
   double cost = cost_of(r, t), lambda = 1e-3;
-  for (int iteration = 0; iteration < iterations && std::isfinite(cost); ++iteration) {
+  bool done = !std::isfinite(cost);
+  for (int iteration = 0; iteration < iterations && !done; ++iteration) {
     Eigen::Matrix<double, 6, 6> h = Eigen::Matrix<double, 6, 6>::Zero();
     Eigen::Matrix<double, 6, 1> g = Eigen::Matrix<double, 6, 1>::Zero();
     for (size_t n = 0; n < points.size(); ++n) {
@@ -218,12 +219,12 @@ void RefinePose(const std::vector<cv::Point3f>& points, const std::vector<Eigen:
         const bool converged = step.norm() < 1e-10 || cost - cost_new <= 1e-12 * cost;
         cost = cost_new;
         lambda = std::max(lambda / 10, 1e-9);
-        if (converged) iteration = iterations;
+        done = converged;
         break;
       }
       lambda *= 10;
       if (lambda > 1e6) {
-        iteration = iterations;
+        done = true;  // no step lowers the cost
         break;
       }
     }

@@ -140,6 +140,22 @@ def compare(name, ours, reference, failures):
     return difference
 
 
+def compare_eval(label, ours, pairs, ate, rpe_pairs, trans, rot, failures):
+    """Every figure of one `doe eval --json` against a reference's; the largest difference."""
+    if ours["pairs"] != pairs:
+        failures.append(f"{label}ATE pairs: doe {ours['pairs']} vs reference {pairs}")
+    if ours["rpe"]["pairs"] != rpe_pairs:
+        failures.append(f"{label}RPE pairs: doe {ours['rpe']['pairs']} vs reference {rpe_pairs}")
+    worst = 0.0
+    for key, value in ate.items():
+        worst = max(worst, compare(f"{label}ate.{key}", ours["ate"][key], value, failures))
+    for key, value in trans.items():
+        worst = max(worst, compare(f"{label}rpe.trans_{key}", ours["rpe"]["trans_" + key], value, failures))
+    for key, value in rot.items():
+        worst = max(worst, compare(f"{label}rpe.rot_{key}_deg", ours["rpe"][f"rot_{key}_deg"], value, failures))
+    return worst
+
+
 def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("doe")
@@ -172,16 +188,7 @@ def main():
             pairs, ate = ref.ate(gt, est, flags["offset"], 0.02, flags["align"])
             rpe_pairs, trans, rot = ref.rpe(gt, est, flags["delta"], flags["unit"], flags["offset"])
             case_failures = []
-            if ours["pairs"] != pairs:
-                case_failures.append(f"ATE pairs: doe {ours['pairs']} vs reference {pairs}")
-            if ours["rpe"]["pairs"] != rpe_pairs:
-                case_failures.append(f"RPE pairs: doe {ours['rpe']['pairs']} vs reference {rpe_pairs}")
-            for key, value in ate.items():
-                worst = max(worst, compare(f"ate.{key}", ours["ate"][key], value, case_failures))
-            for key, value in trans.items():
-                worst = max(worst, compare(f"rpe.trans_{key}", ours["rpe"]["trans_" + key], value, case_failures))
-            for key, value in rot.items():
-                worst = max(worst, compare(f"rpe.rot_{key}_deg", ours["rpe"][f"rot_{key}_deg"], value, case_failures))
+            worst = max(worst, compare_eval("", ours, pairs, ate, rpe_pairs, trans, rot, case_failures))
             if flags["align"] == "se3" and k % 3 == 0:
                 evo_delta = int(flags["delta"]) if flags["unit"] == "f" else 1
                 command = [args.doe, "eval", gt_path, est_path, "--json", "--convention", "evo",
@@ -194,18 +201,8 @@ def main():
                     g, e = evo_reference.read_trajectory(gt_path), evo_reference.read_trajectory(est_path)
                     evo_pairs, evo_ate = evo_reference.ape(g, e, 0.01, flags["offset"])
                     evo_rpe_pairs, evo_trans, evo_rot = evo_reference.rpe(g, e, evo_delta, 0.01, flags["offset"])
-                    if ours["pairs"] != evo_pairs:
-                        case_failures.append(f"evo ATE pairs: doe {ours['pairs']} vs reference {evo_pairs}")
-                    if ours["rpe"]["pairs"] != evo_rpe_pairs:
-                        case_failures.append(f"evo RPE pairs: doe {ours['rpe']['pairs']} vs reference {evo_rpe_pairs}")
-                    for key, value in evo_ate.items():
-                        worst = max(worst, compare(f"evo ate.{key}", ours["ate"][key], value, case_failures))
-                    for key, value in evo_trans.items():
-                        worst = max(worst, compare(f"evo rpe.trans_{key}", ours["rpe"]["trans_" + key], value,
-                                                   case_failures))
-                    for key, value in evo_rot.items():
-                        worst = max(worst, compare(f"evo rpe.rot_{key}_deg", ours["rpe"][f"rot_{key}_deg"], value,
-                                                   case_failures))
+                    worst = max(worst, compare_eval("evo ", ours, evo_pairs, evo_ate, evo_rpe_pairs, evo_trans,
+                                                    evo_rot, case_failures))
                     evo_cases += 1
                     print(f"case {k:2d} evo  delta {evo_delta} f offset {flags['offset']:g}: {evo_pairs} APE pairs, "
                           f"{evo_rpe_pairs} RPE pairs, APE rmse {evo_ate['rmse']:.6f} m")

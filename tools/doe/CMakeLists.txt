@@ -14,6 +14,7 @@ add_executable(doe
   render_command.cc
   track_command.cc
   run_command.cc
+  report_table.cc
   run_report.cc
   score_command.cc
   svg_plot.cc

@@ -11,6 +11,7 @@
 #include "core/text.h"
 #include "tools/doe/number_format.h"
 #include "tools/doe/progress.h"
+#include "tools/doe/report_table.h"
 #include "tools/doe/svg_plot.h"
 
 namespace doe::cli {
@@ -88,13 +89,8 @@ std::string Improvement(const slam::VariantResult* none, double (*metric)(const 
   return none ? Percent(ImprovementPercent(metric(*none), metric(r))) : "-";
 }
 
-// The two tables of a run - trajectory error and dynamic-feature removal - as summary.md and
-// report.html both print them.
-struct Table {
-  std::vector<std::string> header;
-  std::vector<std::vector<std::string>> rows;
-};
-
+// The tables of a run - trajectory error and dynamic-feature removal - are tools/doe/report_table.h's,
+// as summary.md and report.html both print them.
 Table TrajectoryTable(const RunSummary& run) {
   const slam::VariantResult* none = Baseline(run);
   Table t{{"variant", "ATE RMSE (m)", "ATE impr.", "RPE trans. RMSE (m/s)", "RPE impr.", "RPE rot. RMSE (deg/s)",
@@ -145,30 +141,6 @@ Table DynamicShareTable(const DynamicShare& d) {
   row("moving pixels", d.pixels);
   if (d.keypoints) row("keypoints on moving pixels", *d.keypoints);
   return t;
-}
-
-std::string Markdown(const Table& t) {
-  std::string md = "|", rule = "|";
-  for (const std::string& h : t.header) md += " " + h + " |", rule += "---|";
-  md += "\n" + rule + "\n";
-  for (const auto& row : t.rows) {
-    md += "|";
-    for (const std::string& cell : row) md += " " + cell + " |";
-    md += "\n";
-  }
-  return md;
-}
-
-std::string Html(const Table& t, const std::string& id) {
-  std::string h = "<table id=\"" + id + "\"><tr>";
-  for (const std::string& head : t.header) h += "<th>" + XmlEscape(head) + "</th>";
-  h += "</tr>\n";
-  for (const auto& row : t.rows) {
-    h += "<tr>";
-    for (const std::string& cell : row) h += "<td>" + XmlEscape(cell) + "</td>";
-    h += "</tr>\n";
-  }
-  return h + "</table>\n";
 }
 
 }  // namespace

@@ -29,6 +29,7 @@
 #include "tools/doe/flags.h"
 #include "tools/doe/number_format.h"
 #include "tools/doe/progress.h"
+#include "tools/doe/report_table.h"
 #include "tools/doe/svg_plot.h"
 
 namespace doe::cli {
@@ -68,35 +69,6 @@ void ForEachFrame(size_t frames, const std::string& label, bool quiet, const std
 
 std::string Csv(double v, int digits) { return std::isfinite(v) ? Fixed(v, digits) : ""; }
 
-struct Table {
-  std::vector<std::string> header;
-  std::vector<std::vector<std::string>> rows;
-};
-
-std::string Markdown(const Table& t) {
-  std::string md = "|", rule = "|";
-  for (const std::string& h : t.header) md += " " + h + " |", rule += "---|";
-  md += "\n" + rule + "\n";
-  for (const auto& row : t.rows) {
-    md += "|";
-    for (const std::string& cell : row) md += " " + cell + " |";
-    md += "\n";
-  }
-  return md;
-}
-
-std::string Html(const Table& t) {
-  std::string h = "<table><tr>";
-  for (const std::string& head : t.header) h += "<th>" + XmlEscape(head) + "</th>";
-  h += "</tr>\n";
-  for (const auto& row : t.rows) {
-    h += "<tr>";
-    for (const std::string& cell : row) h += "<td>" + XmlEscape(cell) + "</td>";
-    h += "</tr>\n";
-  }
-  return h + "</table>\n";
-}
-
 std::string HtmlPage(const std::string& title, const std::string& intro, const std::string& body) {
   return "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>" + XmlEscape(title) +
          "</title>\n<style>body{font-family:sans-serif;max-width:1000px;margin:2em auto;color:#222}"
@@ -121,6 +93,16 @@ Series OverTime(const std::string& label, const std::string& colour, const TumDa
 void PrintOrJson(const nlohmann::json& metrics, bool json, const std::string& lines) {
   if (json) std::printf("%s\n", metrics.dump(2).c_str());
   else std::printf("%s", lines.c_str());
+}
+
+// The four outputs of a score, then the folder committed.
+void WriteScore(OutputFolder& out, const nlohmann::json& metrics, const std::string& frames_csv,
+                const std::string& summary_md, const std::string& report_html) {
+  WriteTextFileAtomic(out.path() / "metrics.json", metrics.dump(2) + "\n");
+  WriteTextFileAtomic(out.path() / "frames.csv", frames_csv);
+  WriteTextFileAtomic(out.path() / "summary.md", summary_md);
+  WriteTextFileAtomic(out.path() / "report.html", report_html);
+  out.Commit();
 }
 
 cv::Size ImageSize(const TumDataset& dataset) {
@@ -186,13 +168,9 @@ int ScoreKeypoints(const ScoreFlags& flags, const TumDataset& dataset, const fil
       OverTime("recall", "#ff7f0e", dataset, scored, [&](size_t k) { return per_frame[k].moving.Recall(); })};
   const std::string html =
       HtmlPage("doe score: keypoints", intro,
-               "<h2>Dynamic-feature removal</h2>\n" + Html(table) + "<h2>Per frame</h2>\n" +
+               "<h2>Dynamic-feature removal</h2>\n" + Html(table, "table-keypoints") + "<h2>Per frame</h2>\n" +
                    SvgLinePlot("Precision and recall per frame", "time (s)", "", series));
-  WriteTextFileAtomic(out.path() / "metrics.json", metrics.dump(2) + "\n");
-  WriteTextFileAtomic(out.path() / "frames.csv", csv);
-  WriteTextFileAtomic(out.path() / "summary.md", md);
-  WriteTextFileAtomic(out.path() / "report.html", html);
-  out.Commit();
+  WriteScore(out, metrics, csv, md, html);
   char lines[1024];
   std::snprintf(lines, sizeof(lines),
                 "keypoints: %ld in %ld of %zu frames, %ld removed\n"
@@ -290,13 +268,9 @@ int ScoreMasks(const ScoreFlags& flags, const TumDataset& dataset, const filter:
   Series dashed = series[1];
   dashed.dashed = true;
   const std::string html = HtmlPage("doe score: masks", intro,
-                                    "<h2>Pixels</h2>\n" + Html(table) + "<h2>Per frame</h2>\n" +
+                                    "<h2>Pixels</h2>\n" + Html(table, "table-masks") + "<h2>Per frame</h2>\n" +
                                         SvgLinePlot("IoU per frame", "time (s)", "", {series[0], dashed, series[2]}));
-  WriteTextFileAtomic(out.path() / "metrics.json", metrics.dump(2) + "\n");
-  WriteTextFileAtomic(out.path() / "frames.csv", csv);
-  WriteTextFileAtomic(out.path() / "summary.md", md);
-  WriteTextFileAtomic(out.path() / "report.html", html);
-  out.Commit();
+  WriteScore(out, metrics, csv, md, html);
   char lines[1024];
   std::snprintf(lines, sizeof(lines),
                 "masks: %ld of %zu frames\n"
