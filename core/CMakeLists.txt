@@ -9,6 +9,7 @@ doe_add_library(core
     error.cc
     image.cc
     output_folder.cc
+    png_writer.cc
     metrics.cc
     metrics_json.cc
     dataset_camera.cc
@@ -20,4 +21,5 @@ doe_add_library(core
     Eigen3::Eigen
     nlohmann_json::nlohmann_json
     opencv_core opencv_imgproc opencv_imgcodecs
+    PkgConfig::LIBDEFLATE
 )

@@ -17,6 +17,7 @@
 #include "core/error.h"
 #include "core/image.h"
 #include "core/output_folder.h"
+#include "core/png_writer.h"
 #include "core/text.h"
 #include "core/tum_dataset.h"
 #include "sim/dataset/detector.h"
@@ -199,12 +200,24 @@ struct FrameRecords {
   nlohmann::json boxes_frames = nlohmann::json::array(), detection_frames = nlohmann::json::array();
 };
 
+// How each image kind is encoded: the measured encodings (core/png_writer.h), with the scene's
+// `output.png_compression` applied.
+struct PngEncodings {
+  explicit PngEncodings(int zlib_level)
+      : color(WithCompression(ColorPngEncoding(), zlib_level)),
+        depth(WithCompression(DepthPngEncoding(), zlib_level)),
+        label(WithCompression(LabelPngEncoding(), zlib_level)),
+        mask(WithCompression(MaskPngEncoding(), zlib_level)) {}
+  PngEncoding color, depth, label, mask;
+};
+
 // A ring of frames in flight: frame k is rendered into slot k % kSlots while the PNGs of the previous
 // frames are encoded as separate tasks on the same TBB pool.
 class FrameRing {
  public:
-  FrameRing(const std::filesystem::path& folder, float moving_threshold, int png_compression)
-      : folder_(folder), threshold_(moving_threshold), png_params_{cv::IMWRITE_PNG_COMPRESSION, png_compression} {}
+  // write_depth_gt: false when the depth images are the clean depth (depth_gt.txt then lists depth/).
+  FrameRing(const std::filesystem::path& folder, float moving_threshold, int png_compression, bool write_depth_gt)
+      : folder_(folder), threshold_(moving_threshold), png_(png_compression), write_depth_gt_(write_depth_gt) {}
 
   // Frame k's slot, once the frame that used it before is on disk (its buffers may be reused).
   SensorFrame& Slot(int k) {
@@ -212,24 +225,25 @@ class FrameRing {
     return frames_[k % kSlots];
   }
 
-  // Encodes frame k's images as `name` in rgb/, depth/, depth_gt/, mask/ and moving/, and counts the
-  // moving mask's pixels into `moving` (valid after WaitAll).
+  // Encodes frame k's images as `name` in rgb/, depth/, depth_gt/ (unless the depth is clean), mask/
+  // and moving/, and counts the moving mask's pixels into `moving` (valid after WaitAll).
   void Encode(int k, const std::string& name, ShareCount* moving) {
     const int slot = k % kSlots;
     tbb::task_group& encoder = encoders_[slot];
     encoder.run([this, name, slot, moving] {
       const cv::Mat mask = MovingMask(frames_[slot].truth.displacement, threshold_);
       *moving = {cv::countNonZero(mask), static_cast<long>(mask.total())};
-      WriteImage(folder_ / "moving" / name, mask, png_params_);
+      WritePng(folder_ / "moving" / name, mask, png_.mask);
     });
-    encoder.run([this, name, slot] { WriteImage(folder_ / "rgb" / name, frames_[slot].color, png_params_); });
+    encoder.run([this, name, slot] { WritePng(folder_ / "rgb" / name, frames_[slot].color, png_.color); });
     encoder.run([this, name, slot] {
-      WriteDepthImage(folder_ / "depth" / name, frames_[slot].depth, kTumDepthScale, png_params_);
+      WritePng(folder_ / "depth" / name, DepthToPngValues(frames_[slot].depth, kTumDepthScale), png_.depth);
     });
-    encoder.run([this, name, slot] {
-      WriteDepthImage(folder_ / "depth_gt" / name, frames_[slot].truth.depth, kTumDepthScale, png_params_);
-    });
-    encoder.run([this, name, slot] { WriteImage(folder_ / "mask" / name, frames_[slot].truth.instance, png_params_); });
+    if (write_depth_gt_)
+      encoder.run([this, name, slot] {
+        WritePng(folder_ / "depth_gt" / name, DepthToPngValues(frames_[slot].truth.depth, kTumDepthScale), png_.depth);
+      });
+    encoder.run([this, name, slot] { WritePng(folder_ / "mask" / name, frames_[slot].truth.instance, png_.label); });
   }
 
   void WaitAll() {
@@ -240,7 +254,8 @@ class FrameRing {
   static constexpr int kSlots = 3;
   std::filesystem::path folder_;
   float threshold_;
-  std::vector<int> png_params_;
+  PngEncodings png_;
+  bool write_depth_gt_;
   SensorFrame frames_[kSlots];
   tbb::task_group encoders_[kSlots];
 };
@@ -270,7 +285,7 @@ double RenderFrames(const SceneDescription& scene, RenderSetup& setup, TumDatase
       records->groundtruth.Add(stamp, world_from_camera);
       writer.ListFrame(stamp);
       const std::string name = TumDatasetWriter::FileName(stamp);
-      records->depth_gt_list.push_back({stamp, "depth_gt/" + name});
+      records->depth_gt_list.push_back({stamp, (setup.capture.CleanDepth() ? "depth/" : "depth_gt/") + name});
       const std::vector<GroundTruthBox> truth = DynamicBoxes(setup.world, setup.actors, *setup.renderer,
                                                              setup.capture.camera(), world_from_camera,
                                                              frame.truth.instance);
@@ -328,9 +343,10 @@ RenderDatasetReport RenderDataset(const SceneDescription& scene, const RenderDat
   const double setup_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   TumDatasetWriter writer(partial);
   folder.Subfolder("mask");
-  folder.Subfolder("depth_gt");
+  if (!setup.capture.CleanDepth()) folder.Subfolder("depth_gt");
   folder.Subfolder("moving");
-  FrameRing ring(partial, static_cast<float>(scene.ground_truth.moving_threshold), scene.output.png_compression);
+  FrameRing ring(partial, static_cast<float>(scene.ground_truth.moving_threshold), scene.output.png_compression,
+                 !setup.capture.CleanDepth());
   FrameRecords records;
   const double render_seconds = RenderFrames(scene, setup, writer, ring, &records, progress, cancel, output);
   WriteDatasetFiles(scene, options, setup, records, writer, partial);

@@ -7,7 +7,8 @@
 //   sim/dataset/detector.h for both formats), camera.yaml (ORB-SLAM3 settings), scene.yaml, manifest.json
 //   (the options, and "dynamic_share": the moving masks' share of pixels over the frames, core/dynamic_share.h).
 // With a sensor profile (scene `sensor:`, sim/dataset/sensor.h) rgb/ and depth/ hold the sensor's images; the
-// clean depth is always in depth_gt/<ts>.png (listed in depth_gt.txt, same stamps), and mask/,
+// clean depth is listed in depth_gt.txt (same stamps): depth_gt/<ts>.png when the sensor changes depth
+// (a depth model or dropouts), otherwise depth/<ts>.png itself (no copy is written), and mask/,
 // moving/, boxes.json describe the clean geometry on the sensor's pixel grid (after distortion and
 // rolling shutter; the mid-exposure render under motion blur). groundtruth.txt: the mid-exposure pose.
 // Everything is written into a hidden temporary folder beside the output and renamed into place at

@@ -130,6 +130,8 @@ class SensorCapture {
   // The camera the renderer draws with (pinhole when the sensor distorts).
   const PinholeCamera& render_camera() const { return render_camera_; }
   bool NeedsNormals() const { return depth_noise_.NeedsNormals(); }
+  // True when the depth images are the clean depth itself (no depth model, no dropouts).
+  bool CleanDepth() const { return !depth_noise_.active(); }
   bool temporal() const { return desc_.blur_samples > 1 || desc_.readout > 0; }
 
   // Makes the renderer's state that at time `current`, with `previous` as the state before (for the

@@ -30,3 +30,8 @@ doe_set_warnings(doe_bench_sensor)
 add_executable(doe_bench_assets assets_benchmark.cc)
 target_link_libraries(doe_bench_assets PRIVATE doe::sim benchmark::benchmark)
 doe_set_warnings(doe_bench_assets)
+
+add_executable(doe_bench_png png_benchmark.cc)
+target_link_libraries(doe_bench_png PRIVATE doe::sim benchmark::benchmark TBB::tbb)
+target_compile_definitions(doe_bench_png PRIVATE DOE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+doe_set_warnings(doe_bench_png)

@@ -153,6 +153,48 @@ BENCHMARK(BM_RenderDataset60)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTim
 void BM_RenderDataset60Osmesa(benchmark::State& state) { Dataset60(state, "osmesa"); }
 BENCHMARK(BM_RenderDataset60Osmesa)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(2);
 
+// Issue 19's ratio, in one run: a scene file's first 300 frames rendered only (people staged, colour,
+// depth, ids and displacement; no silhouettes, sensor or files), then written as a whole `doe render`
+// dataset (everything: ground-truth boxes, detections, PNGs, metadata), alternately, twice each.
+// Counters: frames/s of each (the dataset's after its set-up, as `doe render` prints it) and their ratio.
+void EndToEnd(benchmark::State& state, const std::string& scene_file) {
+  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<size_t>(state.range(0)));
+  SceneDescription scene = ParseSceneFile(std::string(DOE_SOURCE_DIR) + "/scenes/" + scene_file);
+  scene.frames = 300;
+  RenderDatasetOptions options;
+  options.output = std::filesystem::temp_directory_path() / "doe_bench_render_end_to_end";
+  options.force = true;
+  std::vector<std::unique_ptr<Actor>> actors;
+  const World world = BuildWorld(scene, &actors);
+  const auto renderer = MakeRenderer(scene.render.backend, world, RenderOptions{});
+  const auto motion = BuildCameraMotion(scene);
+  RenderedFrame frame;
+  double render_only = 0, end_to_end = 0;
+  for (auto _ : state) {
+    for (int round = 0; round < 2; ++round) {
+      const auto start = std::chrono::steady_clock::now();
+      for (int k = 0; k < scene.frames; ++k) {
+        const double t = k / scene.fps;
+        for (const auto& a : actors) a->Stage(t, renderer.get());
+        renderer->AdvanceFrame();
+        renderer->Render(scene.camera, motion->WorldFromCamera(t), &frame);
+      }
+      render_only += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      const RenderDatasetReport report = RenderDataset(scene, options);
+      end_to_end += report.seconds - report.setup_seconds;
+    }
+  }
+  std::filesystem::remove_all(options.output);
+  const double frames = 2.0 * static_cast<double>(state.iterations()) * scene.frames;
+  state.counters["render_only_fps"] = frames / render_only;
+  state.counters["end_to_end_fps"] = frames / end_to_end;
+  state.counters["ratio"] = render_only / end_to_end;
+}
+void BM_RenderEndToEndOffice(benchmark::State& state) { EndToEnd(state, "office_xyz.yaml"); }
+BENCHMARK(BM_RenderEndToEndOffice)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
+void BM_RenderEndToEndWalking(benchmark::State& state) { EndToEnd(state, "walking_xyz.yaml"); }
+BENCHMARK(BM_RenderEndToEndWalking)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
+
 }  // namespace
 }  // namespace doe::sim
 

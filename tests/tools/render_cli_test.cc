@@ -23,6 +23,7 @@ namespace doe {
 namespace {
 
 using ::testing::HasSubstr;
+using ::testing::Not;
 using testing::RunDoe;
 using testing::Slurp;
 
@@ -138,7 +139,8 @@ TEST(RenderCli, OneAndTwoThreadsGiveByteIdenticalDatasets) {
     ASSERT_EQ(Slurp(e.path()), Slurp(dir.path() / "two" / relative)) << relative;
     ++compared;
   }
-  EXPECT_EQ(compared, 11u + 4u * 5u);  // metadata files, and rgb, depth, depth_gt, mask and moving per frame
+  // Metadata files, and rgb, depth, mask and moving per frame (the sensor is clean: depth_gt.txt lists depth/).
+  EXPECT_EQ(compared, 11u + 4u * 4u);
 }
 
 TEST(RenderCli, SensorProfileIsDeterministicAndOverridesTheScene) {
@@ -159,11 +161,16 @@ TEST(RenderCli, SensorProfileIsDeterministicAndOverridesTheScene) {
   EXPECT_EQ(compared, 11u + 2u * 5u);
   EXPECT_THAT(Slurp(dir.path() / "one" / "manifest.json"), HasSubstr("\"profile\": \"full\""));
   EXPECT_THAT(Slurp(dir.path() / "one" / "camera.yaml"), HasSubstr("Camera1.k1: 0.2624"));
-  // The sensor's depth differs from the clean depth beside it; with --sensor clean they are equal.
+  // The sensor's depth differs from the clean depth beside it; with --sensor clean the depth is the
+  // clean depth, and depth_gt.txt lists depth/ instead of a copy.
   EXPECT_NE(Slurp(dir.path() / "one" / "depth" / "0.000000.png"), Slurp(dir.path() / "one" / "depth_gt" / "0.000000.png"));
+  EXPECT_THAT(Slurp(dir.path() / "one" / "depth_gt.txt"), HasSubstr(" depth_gt/0.000000.png\n"));
   ASSERT_EQ(run("clean", "2", "clean").exit_code, 0);
-  EXPECT_EQ(Slurp(dir.path() / "clean" / "depth" / "0.000000.png"),
-            Slurp(dir.path() / "clean" / "depth_gt" / "0.000000.png"));
+  EXPECT_FALSE(std::filesystem::exists(dir.path() / "clean" / "depth_gt"));
+  const std::string clean_list = Slurp(dir.path() / "clean" / "depth_gt.txt");
+  EXPECT_THAT(clean_list, HasSubstr("0.000000 depth/0.000000.png\n"));
+  EXPECT_THAT(clean_list, HasSubstr("0.033333 depth/0.033333.png\n"));
+  EXPECT_THAT(clean_list, Not(HasSubstr("depth_gt/")));
   const auto bad = run("bad", "2", "kinect_v2");
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_THAT(bad.err, HasSubstr("unknown sensor profile 'kinect_v2' (known: clean, kinect_v1"));

@@ -45,7 +45,7 @@ TEST(RenderOsmesaCli, WritesTheSameDatasetLayoutAsEmbreeWithAgreeingGroundTruth)
   }
   const auto gl = dir.path() / "osmesa", rt = dir.path() / "embree";
   EXPECT_EQ(Files(gl), Files(rt));
-  EXPECT_EQ(Files(gl).size(), 11u + 8u * 5u);  // 11 top-level files; rgb, depth, depth_gt, mask, moving per frame
+  EXPECT_EQ(Files(gl).size(), 11u + 8u * 4u);  // 11 top-level files; rgb, depth, mask, moving per frame
   EXPECT_EQ(nlohmann::json::parse(Slurp(gl / "manifest.json"))["backend"], "osmesa");
   EXPECT_EQ(Slurp(gl / "groundtruth.txt"), Slurp(rt / "groundtruth.txt"));
   EXPECT_EQ(Slurp(gl / "instances.json"), Slurp(rt / "instances.json"));
@@ -81,7 +81,7 @@ TEST(RenderOsmesaCli, OneAndTwoThreadsGiveByteIdenticalDatasets) {
     ASSERT_EQ(Slurp(dir.path() / "one" / f), Slurp(dir.path() / "two" / f)) << f;
     ++compared;
   }
-  EXPECT_EQ(compared, 11u + 3u * 5u);
+  EXPECT_EQ(compared, 11u + 3u * 4u);  // rgb, depth, mask, moving per frame (clean sensor: no depth_gt/)
 }
 
 TEST(RenderOsmesaCli, ShadowsAreRefusedWithAClearMessage) {

@@ -71,7 +71,8 @@ Command AddRenderCommand(CLI::App& root) {
       "Render SCENE (a YAML scene file, see scenes/README.md) into a TUM RGB-D dataset folder: rgb/, depth/,\n"
       "mask/ (instance ids), rgb.txt, depth.txt, associations.txt, groundtruth.txt, instances.json,\n"
       "camera.yaml (ORB-SLAM3 settings), scene.yaml and manifest.json. The folder appears only when complete.\n"
-      "With a sensor profile, rgb/ and depth/ are the sensor's images; depth_gt/ always holds the clean depth.");
+      "With a sensor profile, rgb/ and depth/ are the sensor's images; depth_gt.txt lists the clean depth\n"
+      "(depth_gt/ when the sensor changes depth, otherwise depth/ itself).");
   app->add_option("SCENE", flags->scene, "scene file")->required();
   app->add_option("-o,--output", flags->output, "dataset folder to create")->required();
   app->add_option("--frames", flags->frames, "number of frames (overrides the scene's frames/duration)")

@@ -1,0 +1,178 @@
+#include "core/png_writer.h"
+
+#include <libdeflate.h>
+
+#include <array>
+#include <cstdio>
+#include <cstring>
+#include <memory>
+#include <string>
+
+#include "core/error.h"
+#include "core/text.h"
+
+namespace doe {
+
+void PngEncoding::Check() const {
+  if (level < 0 || level > 12) throw InputError("PNG compression level must be 0-12, got " + std::to_string(level));
+  if (static_cast<uint8_t>(filter) > 4) throw InputError("unknown PNG filter " + std::to_string(static_cast<int>(filter)));
+}
+
+// Chosen with png_benchmark.cc on rendered 640x480 frames (README, "Throughput"): per kind, the
+// fastest filter and level whose file is no larger than OpenCV's imwrite at zlib level 1 (what doe
+// render wrote before). Colour and depth: Up, level 1 (the rendered surfaces are coherent from row to
+// row); instance ids: Sub, level 2 (long runs along the row); moving masks: no filter, level 2.
+PngEncoding ColorPngEncoding() { return {PngFilter::kUp, 1}; }
+PngEncoding DepthPngEncoding() { return {PngFilter::kUp, 1}; }
+PngEncoding LabelPngEncoding() { return {PngFilter::kSub, 2}; }
+PngEncoding MaskPngEncoding() { return {PngFilter::kNone, 2}; }
+
+PngEncoding WithCompression(PngEncoding base, int zlib_level) {
+  if (zlib_level < 0 || zlib_level > 9)
+    throw InputError("PNG compression must be 0-9 (zlib's scale), got " + std::to_string(zlib_level));
+  if (zlib_level == 0) base.level = 0;
+  else if (zlib_level > 1) base.level = base.level + (12 - base.level) * (zlib_level - 1) / 8;
+  return base;
+}
+
+namespace {
+
+// One compressor per thread and level: libdeflate's compressors are not shared between threads, and
+// allocating one per image costs more than compressing a mask.
+libdeflate_compressor* Compressor(int level) {
+  struct Cache {
+    std::array<libdeflate_compressor*, 13> compressors{};
+    ~Cache() {
+      for (libdeflate_compressor* c : compressors)
+        if (c) libdeflate_free_compressor(c);
+    }
+  };
+  thread_local Cache cache;
+  libdeflate_compressor*& c = cache.compressors[static_cast<size_t>(level)];
+  if (!c) c = libdeflate_alloc_compressor(level);
+  if (!c) throw std::bad_alloc();
+  return c;
+}
+
+void PutBe32(uint8_t* p, uint32_t v) {
+  p[0] = static_cast<uint8_t>(v >> 24), p[1] = static_cast<uint8_t>(v >> 16), p[2] = static_cast<uint8_t>(v >> 8),
+  p[3] = static_cast<uint8_t>(v);
+}
+
+// Appends a chunk of `type` whose `size` data bytes are already at the end of `png` (after the room
+// left for the length and type), then its CRC over type and data.
+void CloseChunk(std::vector<uint8_t>& png, size_t start, const char* type, size_t size) {
+  PutBe32(&png[start], static_cast<uint32_t>(size));
+  std::memcpy(&png[start + 4], type, 4);
+  const uint32_t crc = libdeflate_crc32(0, &png[start + 4], 4 + size);
+  png.resize(start + 8 + size + 4);
+  PutBe32(&png[start + 8 + size], crc);
+}
+
+// Row y of the image in PNG's byte order: RGB from BGR, 16-bit values big-endian.
+void RawRow(const cv::Mat& image, int y, uint8_t* out) {
+  const int n = image.cols;
+  switch (image.type()) {
+    case CV_8UC1:
+      std::memcpy(out, image.ptr<uint8_t>(y), static_cast<size_t>(n));
+      break;
+    case CV_8UC3: {
+      const uint8_t* in = image.ptr<uint8_t>(y);
+      for (int x = 0; x < n; ++x, in += 3, out += 3) out[0] = in[2], out[1] = in[1], out[2] = in[0];
+      break;
+    }
+    default: {  // CV_16UC1
+      const uint16_t* in = image.ptr<uint16_t>(y);
+      for (int x = 0; x < n; ++x, out += 2) out[0] = static_cast<uint8_t>(in[x] >> 8), out[1] = static_cast<uint8_t>(in[x]);
+      break;
+    }
+  }
+}
+
+uint8_t Paeth(int a, int b, int c) {
+  const int p = a + b - c, pa = std::abs(p - a), pb = std::abs(p - b), pc = std::abs(p - c);
+  return static_cast<uint8_t>(pa <= pb && pa <= pc ? a : (pb <= pc ? b : c));
+}
+
+// Filters one raw row (`prior`: the row above, zeros for the first) into `out` (n bytes, after the
+// filter-type byte that the caller writes).
+void FilterRow(PngFilter filter, const uint8_t* row, const uint8_t* prior, size_t n, size_t bpp, uint8_t* out) {
+  switch (filter) {
+    case PngFilter::kNone:
+      std::memcpy(out, row, n);
+      break;
+    case PngFilter::kSub:
+      for (size_t i = 0; i < n; ++i) out[i] = static_cast<uint8_t>(row[i] - (i >= bpp ? row[i - bpp] : 0));
+      break;
+    case PngFilter::kUp:
+      for (size_t i = 0; i < n; ++i) out[i] = static_cast<uint8_t>(row[i] - prior[i]);
+      break;
+    case PngFilter::kAverage:
+      for (size_t i = 0; i < n; ++i)
+        out[i] = static_cast<uint8_t>(row[i] - (((i >= bpp ? row[i - bpp] : 0) + prior[i]) >> 1));
+      break;
+    case PngFilter::kPaeth:
+      for (size_t i = 0; i < n; ++i)
+        out[i] = static_cast<uint8_t>(
+            row[i] - (i >= bpp ? Paeth(row[i - bpp], prior[i], prior[i - bpp]) : Paeth(0, prior[i], 0)));
+      break;
+  }
+}
+
+}  // namespace
+
+std::vector<uint8_t> EncodePng(const cv::Mat& image, const PngEncoding& encoding) {
+  encoding.Check();
+  const int type = image.type();
+  if (image.empty() || image.dims != 2 || (type != CV_8UC1 && type != CV_8UC3 && type != CV_16UC1))
+    throw InputError("PNG: can encode 8-bit grey, 8-bit BGR or 16-bit grey images, not type " + std::to_string(type) +
+                     " of " + std::to_string(image.cols) + "x" + std::to_string(image.rows));
+  const size_t bpp = image.elemSize(), row_bytes = bpp * static_cast<size_t>(image.cols);
+  const size_t rows = static_cast<size_t>(image.rows);
+
+  // The filtered scanlines, each a filter-type byte and the filtered row.
+  std::vector<uint8_t> filtered(rows * (row_bytes + 1));
+  std::vector<uint8_t> raw[2] = {std::vector<uint8_t>(row_bytes, 0), std::vector<uint8_t>(row_bytes, 0)};
+  for (size_t y = 0; y < rows; ++y) {
+    std::vector<uint8_t>& row = raw[y % 2];
+    const std::vector<uint8_t>& prior = raw[(y + 1) % 2];  // zeros before the first row
+    RawRow(image, static_cast<int>(y), row.data());
+    uint8_t* out = &filtered[y * (row_bytes + 1)];
+    out[0] = static_cast<uint8_t>(encoding.filter);
+    FilterRow(encoding.filter, row.data(), prior.data(), row_bytes, bpp, out + 1);
+  }
+
+  libdeflate_compressor* compressor = Compressor(encoding.level);
+  const size_t bound = libdeflate_zlib_compress_bound(compressor, filtered.size());
+  static const uint8_t kSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  std::vector<uint8_t> png(8 + (12 + 13) + (12 + bound) + 12);
+  std::memcpy(png.data(), kSignature, 8);
+  // IHDR: width, height, bit depth, colour type (0 grey, 2 RGB), compression, filter, interlace.
+  size_t at = 8;
+  uint8_t* ihdr = &png[at + 8];
+  PutBe32(ihdr, static_cast<uint32_t>(image.cols));
+  PutBe32(ihdr + 4, static_cast<uint32_t>(image.rows));
+  ihdr[8] = type == CV_16UC1 ? 16 : 8;
+  ihdr[9] = type == CV_8UC3 ? 2 : 0;
+  ihdr[10] = ihdr[11] = ihdr[12] = 0;
+  CloseChunk(png, at, "IHDR", 13);
+  at = png.size();
+  png.resize(at + 8 + bound + 12);
+  const size_t compressed = libdeflate_zlib_compress(compressor, filtered.data(), filtered.size(), &png[at + 8], bound);
+  DOE_CHECK(compressed > 0, "libdeflate's bound holds the compressed scanlines");
+  CloseChunk(png, at, "IDAT", compressed);
+  at = png.size();
+  png.resize(at + 12);
+  CloseChunk(png, at, "IEND", 0);
+  return png;
+}
+
+void WritePng(const std::filesystem::path& path, const cv::Mat& image, const PngEncoding& encoding) {
+  const std::vector<uint8_t> png = EncodePng(image, encoding);
+  std::unique_ptr<FILE, int (*)(FILE*)> file(std::fopen(path.c_str(), "wb"), &std::fclose);
+  bool ok = file && std::fwrite(png.data(), 1, png.size(), file.get()) == png.size();
+  ok = file && std::fclose(file.release()) == 0 && ok;
+  if (!ok) throw InputError(path.string() + ": cannot write image: " + WriteFailureReason(path));
+}
+
+}  // namespace doe
