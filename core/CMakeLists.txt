@@ -9,6 +9,7 @@ doe_add_library(core
     error.cc
     image.cc
     output_folder.cc
+    png_reader.cc
     png_writer.cc
     metrics.cc
     metrics_json.cc

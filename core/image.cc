@@ -8,6 +8,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "core/error.h"
+#include "core/png_reader.h"
 #include "core/text.h"
 
 namespace doe {
@@ -58,7 +59,7 @@ cv::Mat ReadImageOrThrow(const std::filesystem::path& path, int flags) {
   CheckImageFile(path);
   cv::Mat image;
   try {
-    image = cv::imread(path.string(), flags);
+    image = ReadImageFile(path, flags);
   } catch (const cv::Exception& e) {
     throw InputError(path.string() + ": cannot decode image: " + e.what());
   }

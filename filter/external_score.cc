@@ -8,6 +8,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/error.h"
+#include "core/png_reader.h"
 #include "core/image.h"
 #include "core/text.h"
 #include "filter/dynamic_filter.h"
@@ -187,7 +188,7 @@ std::vector<std::filesystem::path> ListFrameMasks(const std::filesystem::path& f
 
 cv::Mat ReadPredictedMask(const std::filesystem::path& file, cv::Size size) {
   CheckImageFile(file);  // missing, too large (names the file)
-  const cv::Mat raw = cv::imread(file.string(), cv::IMREAD_UNCHANGED);
+  const cv::Mat raw = ReadImageFile(file, cv::IMREAD_UNCHANGED);
   if (raw.empty()) throw InputError(file.string() + ": not a readable PNG (corrupt or another format)");
   if (raw.depth() != CV_8U)
     throw InputError(file.string() + ": not an 8-bit mask (" + std::to_string(8 * raw.elemSize1()) + "-bit)");

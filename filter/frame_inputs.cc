@@ -8,6 +8,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "core/error.h"
+#include "core/png_reader.h"
 #include "core/text.h"
 
 namespace doe::filter {
@@ -80,11 +81,11 @@ void GroundTruthMasks::Load(size_t frame, cv::Size size, cv::Mat* moving, cv::Ma
   const std::string name =
       std::filesystem::path(dataset_->rgb()[dataset_->frames()[frame].first].path).filename().string();
   const auto moving_path = dataset_->root() / "moving" / name, instance_path = dataset_->root() / "mask" / name;
-  *moving = cv::imread(moving_path.string(), cv::IMREAD_UNCHANGED);
+  *moving = ReadImageFile(moving_path, cv::IMREAD_UNCHANGED);
   if (moving->type() != CV_8UC1 || moving->size() != size)
     throw InputError(moving_path.string() + ": missing or not an 8-bit mask of the image size");
   if (instance) {
-    *instance = cv::imread(instance_path.string(), cv::IMREAD_UNCHANGED);
+    *instance = ReadImageFile(instance_path, cv::IMREAD_UNCHANGED);
     if (!instance->empty() && (instance->type() != CV_16UC1 || instance->size() != size))
       throw InputError(instance_path.string() + ": not a 16-bit mask of the image size");
   }

@@ -2,10 +2,13 @@
 
 #include <algorithm>
 #include <chrono>
+#include <exception>
+#include <memory>
 
 #include <opencv2/calib3d.hpp>
 #include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_pipeline.h>
 
 #include "core/error.h"
 #include "core/text.h"
@@ -68,27 +71,71 @@ void SequencePipeline::LoadInputs(size_t k, PipelineFrame& s) const {
   s.name = std::filesystem::path(dataset_.rgb()[dataset_.frames()[k].first].path).filename().string();
 }
 
+namespace {
+
+// One frame in flight: its inputs and features, read and extracted ahead of the frame being consumed,
+// with the time each took, or the error its reading raised (raised again when the frame's turn comes,
+// so that the error reported is the earliest frame's whatever the thread count).
+struct FrameInFlight {
+  size_t index = 0;
+  PipelineFrame frame;
+  Features features;
+  double io_ms = 0, orb_ms = 0;
+  std::exception_ptr error;
+};
+
+}  // namespace
+
 PipelineTimings SequencePipeline::Run(const std::vector<FrameConsumer*>& consumers,
                                       const std::function<void(int)>& progress, const std::atomic<bool>* cancel,
                                       const std::string& what) {
   const OrbExtractor orb(options_.orb);
-  Features previous, current;
+  Features previous;
   PipelineTimings t;
   tbb::global_control parallelism(tbb::global_control::max_allowed_parallelism, static_cast<size_t>(options_.threads));
-  for (size_t k = 0; k < frames_; ++k) {
+  // Three stages: frames handed out in order; read and ORB-extracted in parallel, up to `tokens`
+  // frames ahead (bounded memory); matched and consumed in order. Everything a frame's consumers see
+  // is computed from that frame and its predecessor alone, so the results do not depend on the
+  // thread count or on how far ahead the reading runs.
+  const size_t tokens = static_cast<size_t>(options_.threads) + 2;
+  size_t next = 0;
+  using Item = std::shared_ptr<FrameInFlight>;
+  auto hand_out = [&](tbb::flow_control& control) -> Item {
+    if (next >= frames_) {
+      control.stop();
+      return nullptr;
+    }
+    auto item = std::make_shared<FrameInFlight>();
+    item->index = next++;
+    return item;
+  };
+  auto read = [&](Item item) -> Item {
+    try {
+      const auto t0 = Clock::now();
+      LoadInputs(item->index, item->frame);
+      const auto t1 = Clock::now();
+      if (options_.features) {
+        item->features = orb.Extract(item->frame.images.color);
+        if (options_.camera) Undistort(item->features, *options_.camera);
+      }
+      item->io_ms = Ms(t0, t1), item->orb_ms = Ms(t1, Clock::now());
+    } catch (...) {
+      item->error = std::current_exception();
+    }
+    return item;
+  };
+  auto consume = [&](Item item) {
     if (cancel && cancel->load()) throw InputError("interrupted: " + what + " not written");
-    PipelineFrame s;
-    const auto t0 = Clock::now();
-    LoadInputs(k, s);
-    const auto t1 = Clock::now();
+    if (item->error) std::rethrow_exception(item->error);
+    PipelineFrame& s = item->frame;
+    Features& current = item->features;
+    const size_t k = item->index;
+    const auto t2 = Clock::now();
     std::vector<cv::DMatch> matches;
     if (options_.features) {
-      current = orb.Extract(s.images.color);
-      if (options_.camera) Undistort(current, *options_.camera);
-      const auto t2 = Clock::now();
       if (k > 0) matches = MatchFeatures(previous, current, options_.match);
       const auto t3 = Clock::now();
-      t.orb += Ms(t1, t2), t.match += Ms(t2, t3);
+      t.match += Ms(t2, t3);
       s.current = &current;
       s.previous = k > 0 ? &previous : nullptr;
       s.matches = &matches;
@@ -100,12 +147,15 @@ PipelineTimings SequencePipeline::Run(const std::vector<FrameConsumer*>& consume
       }
       t.io += Ms(t3, Clock::now());
     }
-    t.io += Ms(t0, t1);
+    t.io += item->io_ms, t.orb += item->orb_ms;
     tbb::parallel_for(size_t{0}, consumers.size(), [&](size_t i) { consumers[i]->Consume(s); });
-    if (options_.features) std::swap(previous, current);
+    if (options_.features) previous = std::move(current);
     ++t.frames;
     if (progress) progress(t.frames);
-  }
+  };
+  tbb::parallel_pipeline(tokens, tbb::make_filter<void, Item>(tbb::filter_mode::serial_in_order, hand_out) &
+                                     tbb::make_filter<Item, Item>(tbb::filter_mode::parallel, read) &
+                                     tbb::make_filter<Item, void>(tbb::filter_mode::serial_in_order, consume));
   const double n = std::max(1, t.frames);
   t.io /= n, t.orb /= n, t.match /= n;
   return t;

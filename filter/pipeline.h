@@ -89,8 +89,10 @@ class SequencePipeline {
   const std::string& detections() const { return boxes_.description(); }
   size_t frames() const { return frames_; }  // the frames a run processes (max_frames applied)
 
-  // Runs every frame through the consumers. `progress` gets the number of frames done; a set
-  // `cancel` stops the run with InputError("interrupted: <what> ...").
+  // Runs every frame through the consumers, in order; the next frames' inputs are read and their
+  // ORB features extracted meanwhile on the other threads (options.threads + 2 frames in flight).
+  // `progress` gets the number of frames done; a set `cancel` stops the run with
+  // InputError("interrupted: <what> ..."). A bad input raises the error of the earliest bad frame.
   PipelineTimings Run(const std::vector<FrameConsumer*>& consumers, const std::function<void(int)>& progress = {},
                       const std::atomic<bool>* cancel = nullptr, const std::string& what = "the output");
 

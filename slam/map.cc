@@ -12,8 +12,11 @@ KeyFrame& Map::AddKeyFrame(KeyFrame keyframe) {
 
 MapPoint& Map::AddPoint(MapPoint point) {
   point.id = next_point_id_++;
-  auto [it, inserted] = points_.emplace(point.id, std::make_unique<MapPoint>(std::move(point)));
-  return *it->second;
+  points_.resize(static_cast<size_t>(next_point_id_));
+  std::unique_ptr<MapPoint>& slot = points_[static_cast<size_t>(point.id)];
+  slot = std::make_unique<MapPoint>(std::move(point));
+  ++point_count_;
+  return *slot;
 }
 
 KeyFrame* Map::FindKeyFrame(long id) {
@@ -23,8 +26,13 @@ KeyFrame* Map::FindKeyFrame(long id) {
 }
 
 MapPoint* Map::FindPoint(long id) {
-  auto it = points_.find(id);
-  return it == points_.end() ? nullptr : it->second.get();
+  return id >= 0 && static_cast<size_t>(id) < points_.size() ? points_[static_cast<size_t>(id)].get() : nullptr;
+}
+
+void Map::RemovePoint(long id) {
+  if (FindPoint(id) == nullptr) return;
+  points_[static_cast<size_t>(id)].reset();
+  --point_count_;
 }
 
 void Map::Observe(long id, KeyFrame* kf, int index) {
@@ -35,11 +43,11 @@ void Map::Observe(long id, KeyFrame* kf, int index) {
 }
 
 void Map::ErasePoint(long id) {
-  auto it = points_.find(id);
-  if (it == points_.end()) return;
-  for (const auto& [kf_id, index] : it->second->observations)
+  const MapPoint* p = FindPoint(id);
+  if (!p) return;
+  for (const auto& [kf_id, index] : p->observations)
     if (KeyFrame* kf = FindKeyFrame(kf_id)) kf->points[static_cast<size_t>(index)] = -1;
-  points_.erase(it);
+  RemovePoint(id);
 }
 
 void Map::EraseOldestKeyFrame(const std::vector<long>& protect) {
@@ -51,7 +59,7 @@ void Map::EraseOldestKeyFrame(const std::vector<long>& protect) {
       MapPoint* p = FindPoint(pid);
       if (!p) continue;
       p->observations.erase(id);
-      if (p->observations.empty()) points_.erase(pid);
+      if (p->observations.empty()) RemovePoint(pid);
     }
     keyframes_.erase(it);
     return;
@@ -65,9 +73,9 @@ std::vector<std::pair<long, int>> Map::Covisible(long id, int min_shared) const 
   if (it == keyframes_.end() || (*it)->id != id) return {};
   for (long pid : (*it)->points) {
     if (pid < 0) continue;
-    auto p = points_.find(pid);
-    if (p == points_.end()) continue;
-    for (const auto& [other, index] : p->second->observations)
+    const MapPoint* p = FindPoint(pid);
+    if (!p) continue;
+    for (const auto& [other, index] : p->observations)
       if (other != id) ++shared[other];
   }
   std::vector<std::pair<long, int>> out;
@@ -81,7 +89,8 @@ std::vector<std::pair<long, int>> Map::Covisible(long id, int min_shared) const 
 
 void Map::Clear() {
   keyframes_.clear();
-  points_.clear();
+  for (auto& p : points_) p.reset();
+  point_count_ = 0;
 }
 
 }  // namespace doe::slam

@@ -52,7 +52,7 @@ class Map {
   const KeyFrame* FindKeyFrame(long id) const { return const_cast<Map*>(this)->FindKeyFrame(id); }
   const MapPoint* FindPoint(long id) const { return const_cast<Map*>(this)->FindPoint(id); }
   const std::deque<std::unique_ptr<KeyFrame>>& keyframes() const { return keyframes_; }
-  size_t point_count() const { return points_.size(); }
+  size_t point_count() const { return point_count_; }
   long next_point_id() const { return next_point_id_; }
   long next_keyframe_id() const { return next_keyframe_id_; }
 
@@ -67,8 +67,13 @@ class Map {
   void Clear();
 
  private:
+  void RemovePoint(long id);  // the point alone (its observations are the caller's)
+
   std::deque<std::unique_ptr<KeyFrame>> keyframes_;   // by id, oldest first
-  std::map<long, std::unique_ptr<MapPoint>> points_;  // ordered by id: iteration is deterministic
+  // Indexed by id (ids are handed out in sequence and never reused): a lookup is one load, where a
+  // std::map's was a tree walk that cost 5 % of a run (issue 19's profile). Erased points are null.
+  std::vector<std::unique_ptr<MapPoint>> points_;
+  size_t point_count_ = 0;
   long next_point_id_ = 0, next_keyframe_id_ = 0;
 };
 

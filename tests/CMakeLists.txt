@@ -23,6 +23,7 @@ doe_add_gtest(core_test
     core/dynamic_share_test.cc
     core/image_test.cc
     core/metrics_test.cc
+    core/png_reader_test.cc
     core/png_writer_test.cc
     core/pose_test.cc
     core/text_test.cc

@@ -5,6 +5,7 @@
 // MB/s of raw pixels; the choice per kind (ColorPngEncoding() etc.) is the one with the best time at
 // a size no larger than imwrite's. A decode check runs once per case: the decoded pixels must equal
 // the input, or the benchmark stops with an error.
+// Decoding: OpenCV's imdecode against doe's reader (core/png_reader.h).
 // Run: build/bin/doe_bench_png [--benchmark_filter=Color]
 #include <filesystem>
 #include <map>
@@ -16,6 +17,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <tbb/global_control.h>
 
+#include "core/png_reader.h"
 #include "core/png_writer.h"
 #include "core/tum_dataset.h"
 #include "sim/dataset/render_dataset.h"
@@ -116,7 +118,8 @@ BENCHMARK(BM_EncodePngLibdeflate)
     ->ArgsProduct({{0, 1, 2, 3, 4}, {0, 1, 2, 4}, {1, 2, 4, 6}})
     ->Unit(benchmark::kMillisecond);
 
-// Decoding as the pipeline reads frames (cv::imread's libpng path), of doe's chosen encodings.
+// Decoding of doe's chosen encodings: range(1) 0 = OpenCV's imdecode (libpng + zlib), 1 = doe's reader
+// (core/png_reader.h, libdeflate), as the pipeline reads frames.
 void BM_DecodePng(benchmark::State& state) {
   const int kind = static_cast<int>(state.range(0));
   const cv::Mat& image = Kind(kind);
@@ -125,13 +128,13 @@ void BM_DecodePng(benchmark::State& state) {
   const std::vector<uint8_t> png = EncodePng(image, encodings[kind]);
   cv::Mat decoded;
   for (auto _ : state) {
-    decoded = cv::imdecode(png, cv::IMREAD_UNCHANGED);
+    decoded = state.range(1) == 0 ? cv::imdecode(png, cv::IMREAD_UNCHANGED) : DecodeImage(png, cv::IMREAD_UNCHANGED);
     benchmark::DoNotOptimize(decoded.data);
   }
   if (!SamePixels(decoded, image)) state.SkipWithError("decoded pixels differ");
   Report(state, image, png.size());
 }
-BENCHMARK(BM_DecodePng)->DenseRange(0, 4)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_DecodePng)->ArgsProduct({{0, 1, 2, 3, 4}, {0, 1}})->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace doe
