@@ -66,7 +66,13 @@ std::optional<cv::Mat> DecodeCommonPng(const uint8_t* data, size_t size, int fla
   // Chunks: IHDR first, then anything; IDATs consecutive; IEND last. Every CRC is checked.
   uint32_t width = 0, height = 0;
   int bit_depth = 0, colour_type = -1;
-  std::vector<uint8_t> idat;
+  // The compressed stream: the one IDAT chunk's data in place, or several chunks' copied together.
+  // Buffers are kept per thread: a frame's worth of fresh pages costs more than decoding a mask.
+  thread_local std::vector<uint8_t> joined;
+  joined.clear();
+  const uint8_t* idat = nullptr;
+  size_t idat_size = 0;
+  int idat_chunks = 0;
   bool seen_ihdr = false, seen_iend = false;
   size_t at = 8;
   while (at + 12 <= size && !seen_iend) {
@@ -84,7 +90,10 @@ std::optional<cv::Mat> DecodeCommonPng(const uint8_t* data, size_t size, int fla
     } else if (!seen_ihdr) {
       return std::nullopt;
     } else if (std::memcmp(type, "IDAT", 4) == 0) {
-      idat.insert(idat.end(), body, body + length);
+      if (idat_chunks++ == 1) joined.assign(idat, idat + idat_size);
+      if (idat_chunks == 1) idat = body;
+      else joined.insert(joined.end(), body, body + length);
+      idat_size += length;
     } else if (std::memcmp(type, "IEND", 4) == 0) {
       seen_iend = true;
     } else if (critical || std::memcmp(type, "tRNS", 4) == 0 || std::memcmp(type, "eXIf", 4) == 0) {
@@ -92,7 +101,8 @@ std::optional<cv::Mat> DecodeCommonPng(const uint8_t* data, size_t size, int fla
     }
     at += 12 + length;
   }
-  if (!seen_iend || idat.empty() || width == 0 || height == 0 || width > 65535 || height > 65535) return std::nullopt;
+  if (idat_chunks > 1) idat = joined.data();
+  if (!seen_iend || idat_size == 0 || width == 0 || height == 0 || width > 65535 || height > 65535) return std::nullopt;
   const bool grey = colour_type == 0, rgb = colour_type == 2;
   if (!((grey && (bit_depth == 8 || bit_depth == 16)) || (rgb && bit_depth == 8))) return std::nullopt;
   // What imdecode makes of it with these flags; anything that needs a conversion beyond grey to BGR
@@ -107,9 +117,10 @@ std::optional<cv::Mat> DecodeCommonPng(const uint8_t* data, size_t size, int fla
 
   const size_t channels = rgb ? 3 : 1, bpp = channels * static_cast<size_t>(bit_depth / 8);
   const size_t row_bytes = bpp * width, rows = height;
-  std::vector<uint8_t> raw(rows * (row_bytes + 1));
+  thread_local std::vector<uint8_t> raw;
+  raw.resize(rows * (row_bytes + 1));
   size_t produced = 0;
-  if (libdeflate_zlib_decompress(Decompressor(), idat.data(), idat.size(), raw.data(), raw.size(), &produced) !=
+  if (libdeflate_zlib_decompress(Decompressor(), idat, idat_size, raw.data(), raw.size(), &produced) !=
           LIBDEFLATE_SUCCESS ||
       produced != raw.size())
     return std::nullopt;
@@ -151,14 +162,24 @@ cv::Mat DecodeImage(const std::vector<uint8_t>& bytes, int flags) {
   return cv::imdecode(bytes, flags);
 }
 
-cv::Mat ReadImageFile(const std::filesystem::path& path, int flags) {
+namespace {
+
+// The file's bytes into `bytes` (reused); false when it cannot be read or is empty.
+bool ReadFileBytes(const std::filesystem::path& path, std::vector<uint8_t>* bytes) {
   std::ifstream in(path, std::ios::binary | std::ios::ate);
-  if (!in) return {};
+  if (!in) return false;
   const std::streamoff size = in.tellg();
-  if (size <= 0) return {};
-  std::vector<uint8_t> bytes(static_cast<size_t>(size));
+  if (size <= 0) return false;
+  bytes->resize(static_cast<size_t>(size));
   in.seekg(0);
-  if (!in.read(reinterpret_cast<char*>(bytes.data()), size)) return {};
+  return static_cast<bool>(in.read(reinterpret_cast<char*>(bytes->data()), size));
+}
+
+}  // namespace
+
+cv::Mat ReadImageFile(const std::filesystem::path& path, int flags) {
+  thread_local std::vector<uint8_t> bytes;
+  if (!ReadFileBytes(path, &bytes)) return {};
   return DecodeImage(bytes, flags);
 }
 

@@ -5,6 +5,7 @@
 // length of a sequence.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <deque>
 #include <map>
@@ -19,6 +20,34 @@
 
 namespace doe::slam {
 
+// A map point's observations, keyframe id -> keypoint index, in keyframe-id order (as the std::map it
+// replaces iterated them): a sorted vector, since a point has a handful of observations and the
+// tracker walks them for every local point of every frame.
+class Observations {
+ public:
+  using value_type = std::pair<long, int>;
+  // The index stored for keyframe `kf`, inserted (0) when there is none.
+  int& operator[](long kf) {
+    auto it = Find(kf);
+    if (it == items_.end() || it->first != kf) it = items_.insert(it, {kf, 0});
+    return it->second;
+  }
+  void erase(long kf) {
+    const auto it = Find(kf);
+    if (it != items_.end() && it->first == kf) items_.erase(it);
+  }
+  bool empty() const { return items_.empty(); }
+  size_t size() const { return items_.size(); }
+  std::vector<value_type>::const_iterator begin() const { return items_.begin(); }
+  std::vector<value_type>::const_iterator end() const { return items_.end(); }
+
+ private:
+  std::vector<value_type>::iterator Find(long kf) {
+    return std::lower_bound(items_.begin(), items_.end(), kf, [](const value_type& o, long id) { return o.first < id; });
+  }
+  std::vector<value_type> items_;
+};
+
 struct MapPoint {
   long id = 0;
   Eigen::Vector3d position = Eigen::Vector3d::Zero();  // world frame
@@ -28,7 +57,7 @@ struct MapPoint {
   long first_keyframe = 0;
   int visible = 0;                                     // frames it was projected into
   int found = 0;                                       // frames it was matched in
-  std::map<long, int> observations;                    // keyframe id -> keypoint index
+  Observations observations;                           // keyframe id -> keypoint index
   bool bad = false;
 };
 

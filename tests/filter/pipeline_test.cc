@@ -180,5 +180,29 @@ TEST(SequencePipeline, BadOptionsAndImageSizesAreInputErrors) {
   EXPECT_THROW(stopped.Run({&r}, {}, &cancel), InputError);
 }
 
+// Frames are read ahead of the one being consumed: with two bad frames, the error is the earlier
+// one's and the frames before it were all consumed, whatever the thread count.
+TEST(SequencePipeline, TheEarliestBadFrameIsReportedAfterEveryFrameBeforeIt) {
+  for (int threads : {1, 2, 4}) {
+    testing::TempDir dir;
+    const std::filesystem::path root = WriteSequence(dir.path() / "seq", 8, false);
+    const TumDataset dataset = TumDataset::Open(root);
+    std::ofstream(root / dataset.rgb()[dataset.frames()[6].first].path, std::ios::trunc) << "not a png";
+    std::ofstream(root / dataset.rgb()[dataset.frames()[3].first].path, std::ios::trunc) << "not a png";
+    PipelineOptions options;
+    options.threads = threads;
+    SequencePipeline pipeline(dataset, options);
+    Recorder recorder;
+    try {
+      pipeline.Run({&recorder});
+      FAIL() << "no error";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(dataset.rgb()[dataset.frames()[3].first].path), std::string::npos)
+          << e.what();
+    }
+    EXPECT_EQ(recorder.indices, (std::vector<size_t>{0, 1, 2})) << threads << " threads";
+  }
+}
+
 }  // namespace
 }  // namespace doe::filter
