@@ -8,6 +8,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "core/error.h"
+#include "core/png_format.h"
 #include "core/png_reader.h"
 #include "core/text.h"
 
@@ -39,12 +40,8 @@ void CheckImageFile(const std::filesystem::path& path) {
   unsigned char head[24] = {0};
   std::ifstream in(path, std::ios::binary);
   in.read(reinterpret_cast<char*>(head), sizeof(head));
-  static const unsigned char kPng[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
-  if (in.gcount() < 24 || std::memcmp(head, kPng, 8) != 0 || std::memcmp(head + 12, "IHDR", 4) != 0) return;
-  const auto be32 = [](const unsigned char* p) {
-    return (uint32_t{p[0]} << 24) | (uint32_t{p[1]} << 16) | (uint32_t{p[2]} << 8) | uint32_t{p[3]};
-  };
-  const uint32_t width = be32(head + 16), height = be32(head + 20);
+  if (in.gcount() < 24 || std::memcmp(head, png::kSignature, 8) != 0 || std::memcmp(head + 12, "IHDR", 4) != 0) return;
+  const uint32_t width = png::ReadBe32(head + 16), height = png::ReadBe32(head + 20);
   if (width == 0 || height == 0 || width > static_cast<uint32_t>(kMaxImageSide) ||
       height > static_cast<uint32_t>(kMaxImageSide))
     throw InputError(path.string() + ": the PNG header says " + std::to_string(width) + "x" + std::to_string(height) +

@@ -8,6 +8,8 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include "core/png_format.h"
+
 namespace doe {
 
 namespace {
@@ -22,15 +24,6 @@ libdeflate_decompressor* Decompressor() {
   thread_local Holder holder;
   if (!holder.d) throw std::bad_alloc();
   return holder.d;
-}
-
-uint32_t Be32(const uint8_t* p) {
-  return (uint32_t{p[0]} << 24) | (uint32_t{p[1]} << 16) | (uint32_t{p[2]} << 8) | uint32_t{p[3]};
-}
-
-uint8_t Paeth(int a, int b, int c) {
-  const int p = a + b - c, pa = std::abs(p - a), pb = std::abs(p - b), pc = std::abs(p - c);
-  return static_cast<uint8_t>(pa <= pb && pa <= pc ? a : (pb <= pc ? b : c));
 }
 
 // Undoes one scanline's filter in place (`prior`: the reconstructed row above, zeros for the first).
@@ -50,8 +43,8 @@ bool Unfilter(uint8_t filter, uint8_t* row, const uint8_t* prior, size_t n, size
       return true;
     case 4:
       for (size_t i = 0; i < n; ++i)
-        row[i] = static_cast<uint8_t>(row[i] + (i >= bpp ? Paeth(row[i - bpp], prior[i], prior[i - bpp])
-                                                         : Paeth(0, prior[i], 0)));
+        row[i] = static_cast<uint8_t>(row[i] + (i >= bpp ? png::Paeth(row[i - bpp], prior[i], prior[i - bpp])
+                                                         : png::Paeth(0, prior[i], 0)));
       return true;
     default:
       return false;
@@ -61,8 +54,7 @@ bool Unfilter(uint8_t filter, uint8_t* row, const uint8_t* prior, size_t n, size
 }  // namespace
 
 std::optional<cv::Mat> DecodeCommonPng(const uint8_t* data, size_t size, int flags) {
-  static const uint8_t kSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
-  if (size < 8 + 25 || std::memcmp(data, kSignature, 8) != 0) return std::nullopt;
+  if (size < 8 + 25 || std::memcmp(data, png::kSignature, 8) != 0) return std::nullopt;
   // Chunks: IHDR first, then anything; IDATs consecutive; IEND last. Every CRC is checked.
   uint32_t width = 0, height = 0;
   int bit_depth = 0, colour_type = -1;
@@ -76,15 +68,15 @@ std::optional<cv::Mat> DecodeCommonPng(const uint8_t* data, size_t size, int fla
   bool seen_ihdr = false, seen_iend = false;
   size_t at = 8;
   while (at + 12 <= size && !seen_iend) {
-    const uint32_t length = Be32(data + at);
+    const uint32_t length = png::ReadBe32(data + at);
     if (length > size - at - 12) return std::nullopt;
     const uint8_t* type = data + at + 4;
     const uint8_t* body = data + at + 8;
-    if (libdeflate_crc32(0, type, 4 + length) != Be32(body + length)) return std::nullopt;
+    if (libdeflate_crc32(0, type, 4 + length) != png::ReadBe32(body + length)) return std::nullopt;
     const bool critical = (type[0] & 0x20) == 0;
     if (std::memcmp(type, "IHDR", 4) == 0) {
       if (seen_ihdr || length != 13) return std::nullopt;
-      width = Be32(body), height = Be32(body + 4), bit_depth = body[8], colour_type = body[9];
+      width = png::ReadBe32(body), height = png::ReadBe32(body + 4), bit_depth = body[8], colour_type = body[9];
       if (body[10] != 0 || body[11] != 0 || body[12] != 0) return std::nullopt;  // compression, filter, interlace
       seen_ihdr = true;
     } else if (!seen_ihdr) {

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "core/error.h"
+#include "core/png_format.h"
 #include "core/text.h"
 
 namespace doe {
@@ -54,19 +55,14 @@ libdeflate_compressor* Compressor(int level) {
   return c;
 }
 
-void PutBe32(uint8_t* p, uint32_t v) {
-  p[0] = static_cast<uint8_t>(v >> 24), p[1] = static_cast<uint8_t>(v >> 16), p[2] = static_cast<uint8_t>(v >> 8),
-  p[3] = static_cast<uint8_t>(v);
-}
-
 // Appends a chunk of `type` whose `size` data bytes are already at the end of `png` (after the room
 // left for the length and type), then its CRC over type and data.
 void CloseChunk(std::vector<uint8_t>& png, size_t start, const char* type, size_t size) {
-  PutBe32(&png[start], static_cast<uint32_t>(size));
+  png::WriteBe32(&png[start], static_cast<uint32_t>(size));
   std::memcpy(&png[start + 4], type, 4);
   const uint32_t crc = libdeflate_crc32(0, &png[start + 4], 4 + size);
   png.resize(start + 8 + size + 4);
-  PutBe32(&png[start + 8 + size], crc);
+  png::WriteBe32(&png[start + 8 + size], crc);
 }
 
 // Row y of the image in PNG's byte order: RGB from BGR, 16-bit values big-endian.
@@ -89,11 +85,6 @@ void RawRow(const cv::Mat& image, int y, uint8_t* out) {
   }
 }
 
-uint8_t Paeth(int a, int b, int c) {
-  const int p = a + b - c, pa = std::abs(p - a), pb = std::abs(p - b), pc = std::abs(p - c);
-  return static_cast<uint8_t>(pa <= pb && pa <= pc ? a : (pb <= pc ? b : c));
-}
-
 // Filters one raw row (`prior`: the row above, zeros for the first) into `out` (n bytes, after the
 // filter-type byte that the caller writes).
 void FilterRow(PngFilter filter, const uint8_t* row, const uint8_t* prior, size_t n, size_t bpp, uint8_t* out) {
@@ -114,7 +105,7 @@ void FilterRow(PngFilter filter, const uint8_t* row, const uint8_t* prior, size_
     case PngFilter::kPaeth:
       for (size_t i = 0; i < n; ++i)
         out[i] = static_cast<uint8_t>(
-            row[i] - (i >= bpp ? Paeth(row[i - bpp], prior[i], prior[i - bpp]) : Paeth(0, prior[i], 0)));
+            row[i] - (i >= bpp ? png::Paeth(row[i - bpp], prior[i], prior[i - bpp]) : png::Paeth(0, prior[i], 0)));
       break;
   }
 }
@@ -144,14 +135,13 @@ std::vector<uint8_t> EncodePng(const cv::Mat& image, const PngEncoding& encoding
 
   libdeflate_compressor* compressor = Compressor(encoding.level);
   const size_t bound = libdeflate_zlib_compress_bound(compressor, filtered.size());
-  static const uint8_t kSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
   std::vector<uint8_t> png(8 + (12 + 13) + (12 + bound) + 12);
-  std::memcpy(png.data(), kSignature, 8);
+  std::memcpy(png.data(), png::kSignature, 8);
   // IHDR: width, height, bit depth, colour type (0 grey, 2 RGB), compression, filter, interlace.
   size_t at = 8;
   uint8_t* ihdr = &png[at + 8];
-  PutBe32(ihdr, static_cast<uint32_t>(image.cols));
-  PutBe32(ihdr + 4, static_cast<uint32_t>(image.rows));
+  png::WriteBe32(ihdr, static_cast<uint32_t>(image.cols));
+  png::WriteBe32(ihdr + 4, static_cast<uint32_t>(image.rows));
   ihdr[8] = type == CV_16UC1 ? 16 : 8;
   ihdr[9] = type == CV_8UC3 ? 2 : 0;
   ihdr[10] = ihdr[11] = ihdr[12] = 0;
