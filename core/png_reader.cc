@@ -65,6 +65,7 @@ std::optional<cv::Mat> DecodeCommonPng(const uint8_t* data, size_t size, int fla
   const uint8_t* idat = nullptr;
   size_t idat_size = 0;
   int idat_chunks = 0;
+  bool idat_ended = false;  // a chunk other than IDAT came after them: libpng refuses another IDAT
   bool seen_ihdr = false, seen_iend = false;
   size_t at = 8;
   while (at + 12 <= size && !seen_iend) {
@@ -82,6 +83,7 @@ std::optional<cv::Mat> DecodeCommonPng(const uint8_t* data, size_t size, int fla
     } else if (!seen_ihdr) {
       return std::nullopt;
     } else if (std::memcmp(type, "IDAT", 4) == 0) {
+      if (idat_ended) return std::nullopt;
       if (idat_chunks++ == 1) joined.assign(idat, idat + idat_size);
       if (idat_chunks == 1) idat = body;
       else joined.insert(joined.end(), body, body + length);
@@ -91,6 +93,7 @@ std::optional<cv::Mat> DecodeCommonPng(const uint8_t* data, size_t size, int fla
     } else if (critical || std::memcmp(type, "tRNS", 4) == 0 || std::memcmp(type, "eXIf", 4) == 0) {
       return std::nullopt;  // PLTE, transparency OpenCV may turn into alpha, an orientation it may apply
     }
+    if (idat_chunks > 0 && std::memcmp(type, "IDAT", 4) != 0) idat_ended = true;
     at += 12 + length;
   }
   if (idat_chunks > 1) idat = joined.data();
@@ -109,6 +112,7 @@ std::optional<cv::Mat> DecodeCommonPng(const uint8_t* data, size_t size, int fla
 
   const size_t channels = rgb ? 3 : 1, bpp = channels * static_cast<size_t>(bit_depth / 8);
   const size_t row_bytes = bpp * width, rows = height;
+  if (!png::DeflateCanExpandTo(idat_size, rows * (row_bytes + 1))) return std::nullopt;  // damaged: OpenCV's
   thread_local std::vector<uint8_t> raw;
   raw.resize(rows * (row_bytes + 1));
   size_t produced = 0;

@@ -8,7 +8,7 @@
 #   bash tools/fuzz.sh tum_list -runs=100000   # any libFuzzer flag, e.g. -max_total_time=60
 #   FUZZ_JOBS=2 bash tools/fuzz.sh             # two targets at a time
 #
-# Targets: trajectory tum_list camera_yaml detections boxes instances scene sweep_manifest.
+# Targets: trajectory tum_list camera_yaml detections boxes instances scene sweep_manifest png.
 # Each target's working corpus grows in build-fuzz/corpus/<target>/ (seeded from tests/fuzz/seeds/,
 # tests/fuzz/regressions/ and repository files); crashing inputs land in build-fuzz/artifacts/<target>/
 # and logs in build-fuzz/logs/<target>.log. A crash is a finding: fix the reader, minimise the input
@@ -19,7 +19,7 @@ set -euo pipefail
 
 root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
-all_targets=(trajectory tum_list camera_yaml detections boxes instances scene sweep_manifest)
+all_targets=(trajectory tum_list camera_yaml detections boxes instances scene sweep_manifest png)
 
 targets=()
 flags=()
@@ -49,6 +49,7 @@ dict_of() {
     detections|boxes|instances) echo tests/fuzz/dicts/json.dict ;;
     scene) echo tests/fuzz/dicts/scene.dict ;;
     sweep_manifest) echo tests/fuzz/dicts/sweep_manifest.dict ;;
+    png) echo tests/fuzz/dicts/png.dict ;;
   esac
 }
 

@@ -1,10 +1,13 @@
 #include "core/png_reader.h"
 
+#include <libdeflate.h>
+
 #include <random>
 
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 
+#include "core/png_format.h"
 #include "core/png_writer.h"
 #include "tests/core/test_util.h"
 
@@ -99,6 +102,24 @@ TEST(PngReader, ReadsFilesAndGivesAnEmptyImageForAMissingOne) {
   WritePng(dir.path() / "d.png", image, DepthPngEncoding());
   EXPECT_TRUE(Same(ReadImageFile(dir.path() / "d.png", cv::IMREAD_UNCHANGED), image));
   EXPECT_TRUE(ReadImageFile(dir.path() / "missing.png", cv::IMREAD_UNCHANGED).empty());
+}
+
+// A header that claims far more pixels than its compressed data can hold (deflate expands at most
+// about 1032 : 1) is left to OpenCV, and the reader checks that before it allocates the image's size
+// (60000 x 60000 RGB would be 10.8 GB): the bound itself, then a file claiming that size.
+TEST(PngReader, AHeaderClaimingMorePixelsThanItsDataCanHoldIsNotAllocated) {
+  EXPECT_TRUE(png::DeflateCanExpandTo(300, 300 * 1032));
+  EXPECT_FALSE(png::DeflateCanExpandTo(300, 300 * 1100 + 1025));
+  // An all-zero 640x480 mask, the most compressible image doe writes, is within the bound.
+  const std::vector<uint8_t> zeros = EncodePng(cv::Mat(480, 640, CV_8UC1, cv::Scalar(0)), {PngFilter::kNone, 12});
+  EXPECT_TRUE(DecodeCommonPng(zeros.data(), zeros.size(), cv::IMREAD_UNCHANGED));
+  std::vector<uint8_t> png = EncodePng(Pixels(4, 4, CV_8UC3, 11), ColorPngEncoding());
+  ASSERT_TRUE(DecodeCommonPng(png.data(), png.size(), cv::IMREAD_COLOR));
+  for (int at : {16, 20}) png[at] = 0, png[at + 1] = 0, png[at + 2] = 0xEA, png[at + 3] = 0x60;  // 60000
+  const uint32_t crc = libdeflate_crc32(0, &png[12], 17);  // over "IHDR" and its 13 bytes
+  png[29] = static_cast<uint8_t>(crc >> 24), png[30] = static_cast<uint8_t>(crc >> 16);
+  png[31] = static_cast<uint8_t>(crc >> 8), png[32] = static_cast<uint8_t>(crc);
+  EXPECT_FALSE(DecodeCommonPng(png.data(), png.size(), cv::IMREAD_COLOR));
 }
 
 }  // namespace

@@ -36,6 +36,7 @@ set(data ${PROJECT_SOURCE_DIR}/tests/data)
 doe_add_fuzz_target(trajectory DEPS doe::core
   REPLAY_INPUTS ${data}/example_groundtruth.txt ${data}/example_estimate.txt)
 doe_add_fuzz_target(tum_list DEPS doe::core)
+doe_add_fuzz_target(png DEPS doe::core)
 doe_add_fuzz_target(camera_yaml DEPS doe::core)
 doe_add_fuzz_target(detections DEPS doe::core)
 doe_add_fuzz_target(boxes DEPS doe::sim)
