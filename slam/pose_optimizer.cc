@@ -18,8 +18,9 @@ Eigen::Matrix3d Skew(const Eigen::Vector3d& v) {
 // Residual (observation minus prediction) and its Jacobian with respect to a left perturbation of
 // camera_from_world, for an observation with (3 rows) or without (2 rows) depth. False if the point
 // is behind the camera.
-bool Linearise(const PinholeCamera& camera, double bf, const PoseObservation& o, const Pose& camera_from_world,
-               Eigen::Vector3d* residual, Eigen::Matrix<double, 3, 6>* jacobian) {
+// The residual alone, with the camera-frame point (false when it is behind the camera).
+bool Residual(const PinholeCamera& camera, double bf, const PoseObservation& o, const Pose& camera_from_world,
+              Eigen::Vector3d* residual, Eigen::Vector3d* point_camera) {
   const Eigen::Vector3d p = camera_from_world * o.point_world;
   if (p.z() <= 1e-6) return false;
   const double inv_z = 1.0 / p.z();
@@ -27,6 +28,15 @@ bool Linearise(const PinholeCamera& camera, double bf, const PoseObservation& o,
   const double v = camera.fy * p.y() * inv_z + camera.cy;
   const double ur = u - bf * inv_z;
   (*residual) << o.pixel.x() - u, o.pixel.y() - v, o.right_u >= 0 ? o.right_u - ur : 0.0;
+  *point_camera = p;
+  return true;
+}
+
+bool Linearise(const PinholeCamera& camera, double bf, const PoseObservation& o, const Pose& camera_from_world,
+               Eigen::Vector3d* residual, Eigen::Matrix<double, 3, 6>* jacobian) {
+  Eigen::Vector3d p;
+  if (!Residual(camera, bf, o, camera_from_world, residual, &p)) return false;
+  const double inv_z = 1.0 / p.z();
   Eigen::Matrix<double, 3, 3> d_proj;
   d_proj << camera.fx * inv_z, 0, -camera.fx * p.x() * inv_z * inv_z,  //
       0, camera.fy * inv_z, -camera.fy * p.y() * inv_z * inv_z,        //
@@ -106,7 +116,8 @@ PoseOptimizerResult OptimizePose(const PinholeCamera& camera, double bf, const s
     result.final_cost = 0;
     for (size_t i = 0; i < n; ++i) {
       const PoseObservation& o = observations[i];
-      if (!Linearise(camera, bf, o, pose, &e, &j)) {
+      Eigen::Vector3d point_camera;
+      if (!Residual(camera, bf, o, pose, &e, &point_camera)) {
         result.inlier[i] = false;
         continue;
       }

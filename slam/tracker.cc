@@ -1,6 +1,8 @@
 #include "slam/tracker.h"
 
 #include <algorithm>
+#include <array>
+#include <climits>
 #include <chrono>
 #include <cmath>
 #include <cstring>
@@ -57,6 +59,12 @@ int Hamming(const uint8_t* a, const uint8_t* b) {
 }
 
 constexpr double kScale = 1.2;  // ORB pyramid ratio (the extractor's default)
+// kScale^octave for the pyramid's octaves 0-7, as std::pow gives them.
+const std::array<double, 8> kScalePowers = [] {
+  std::array<double, 8> powers{};
+  for (int i = 0; i < 8; ++i) powers[static_cast<size_t>(i)] = std::pow(kScale, i);
+  return powers;
+}();
 constexpr int kCell = 16;       // keypoint grid cell, pixels
 
 }  // namespace
@@ -103,14 +111,28 @@ bool Tracker::Initialise(const Frame& f, const Pose& camera_from_world) {
 
 std::vector<long> Tracker::LocalPoints(const std::vector<long>& keyframes) const {
   std::vector<long> points;
+  long lo = LONG_MAX, hi = -1;
   for (long id : keyframes) {
     const KeyFrame* kf = map_.FindKeyFrame(id);
     if (!kf) continue;
     for (long p : kf->points)
-      if (p >= 0) points.push_back(p);
+      if (p >= 0) points.push_back(p), lo = std::min(lo, p), hi = std::max(hi, p);
   }
-  std::sort(points.begin(), points.end());
-  points.erase(std::unique(points.begin(), points.end()), points.end());
+  if (points.empty()) return points;
+  // Sorted and unique. The local keyframes are recent, so their point ids span a narrow range: marks
+  // over that range give the same list as sorting the (several times repeated) ids, at a fraction of
+  // the cost (the sort was 3.5 % of a `doe run`).
+  const size_t range = static_cast<size_t>(hi - lo) + 1;
+  if (range > 16 * points.size()) {
+    std::sort(points.begin(), points.end());
+    points.erase(std::unique(points.begin(), points.end()), points.end());
+    return points;
+  }
+  std::vector<uint8_t> seen(range, 0);
+  for (long p : points) seen[static_cast<size_t>(p - lo)] = 1;
+  points.clear();
+  for (size_t i = 0; i < range; ++i)
+    if (seen[i]) points.push_back(lo + static_cast<long>(i));
   return points;
 }
 
@@ -155,7 +177,7 @@ int Tracker::SearchByProjection(const Frame& f, const Pose& camera_from_world, c
     if (count_visible) ++p->visible;
     const int predicted_octave =
         std::clamp(p->octave + static_cast<int>(std::lround(std::log(p->distance / pc.norm()) / log_scale)), 0, 7);
-    const double r = radius * std::pow(kScale, predicted_octave);
+    const double r = radius * kScalePowers[static_cast<size_t>(predicted_octave)];
     const double ur = u - bf_ / pc.z();
     const int x0 = std::max(0, static_cast<int>((u - r) / kCell)), x1 = std::min(f.cols - 1, static_cast<int>((u + r) / kCell));
     const int y0 = std::max(0, static_cast<int>((v - r) / kCell)), y1 = std::min(f.rows - 1, static_cast<int>((v + r) / kCell));
