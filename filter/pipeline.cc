@@ -97,17 +97,23 @@ PipelineTimings SequencePipeline::Run(const std::vector<FrameConsumer*>& consume
   // frames ahead (bounded memory); matched and consumed in order. Everything a frame's consumers see
   // is computed from that frame and its predecessor alone, so the results do not depend on the
   // thread count or on how far ahead the reading runs.
+  // The frames in flight are owned here, in a ring of `tokens` slots: TBB does not destroy the tokens
+  // of a cancelled pipeline (an error), so they are plain pointers. Frame k takes slot k % tokens,
+  // whose previous frame, k - tokens, has left the last stage: frames leave it in order, and at most
+  // `tokens` are in flight.
   const size_t tokens = static_cast<size_t>(options_.threads) + 2;
+  std::vector<std::unique_ptr<FrameInFlight>> ring(tokens);
   size_t next = 0;
-  using Item = std::shared_ptr<FrameInFlight>;
+  using Item = FrameInFlight*;
   auto hand_out = [&](tbb::flow_control& control) -> Item {
     if (next >= frames_) {
       control.stop();
       return nullptr;
     }
-    auto item = std::make_shared<FrameInFlight>();
-    item->index = next++;
-    return item;
+    std::unique_ptr<FrameInFlight>& slot = ring[next % tokens];
+    slot = std::make_unique<FrameInFlight>();
+    slot->index = next++;
+    return slot.get();
   };
   auto read = [&](Item item) -> Item {
     try {
