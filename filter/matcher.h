@@ -29,4 +29,13 @@ struct MatchOptions {
 std::vector<cv::DMatch> MatchFeatures(const Features& previous, const Features& current,
                                       const MatchOptions& options = {});
 
+// The all-pairs Hamming scan behind MatchFeatures, for tests and benchmarks: kScalar compares one pair
+// at a time (with POPCNT where the CPU has it), kAvx512 eight at a time (AVX-512 with VPOPCNTQ); both
+// give identical matches. kAuto, what MatchFeatures uses, is the fastest the CPU has.
+enum class MatchKernel { kAuto, kScalar, kAvx512 };
+bool MatchKernelAvailable(MatchKernel kernel);
+// MatchFeatures with a chosen kernel; InputError if the CPU lacks it.
+std::vector<cv::DMatch> MatchFeatures(const Features& previous, const Features& current,
+                                      const MatchOptions& options, MatchKernel kernel);
+
 }  // namespace doe::filter

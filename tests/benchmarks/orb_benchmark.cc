@@ -60,21 +60,32 @@ void BM_OpenCvOrb(benchmark::State& state) {
 }
 BENCHMARK(BM_OpenCvOrb)->Unit(benchmark::kMillisecond);
 
+// Arg: the Hamming kernel (0 = what MatchFeatures uses, 1 = scalar, 2 = AVX-512).
 void BM_MatchFeatures(benchmark::State& state) {
   cv::setNumThreads(1);
+  const auto kernel = static_cast<MatchKernel>(state.range(0));
+  if (!MatchKernelAvailable(kernel)) {
+    state.SkipWithError("this CPU lacks the kernel");
+    return;
+  }
   const OrbExtractor orb;
   const Features previous = orb.Extract(TexturedImage(1)), current = orb.Extract(TexturedImage(1, {7, 3}));
   size_t n = 0;
   for (auto _ : state) {
-    const std::vector<cv::DMatch> matches = MatchFeatures(previous, current);
+    const std::vector<cv::DMatch> matches = MatchFeatures(previous, current, {}, kernel);
     n = matches.size();
     benchmark::DoNotOptimize(matches.data());
   }
   state.counters["previous"] = static_cast<double>(previous.keypoints.size());
   state.counters["current"] = static_cast<double>(current.keypoints.size());
   state.counters["matches"] = static_cast<double>(n);
+  state.SetLabel(kernel == MatchKernel::kAuto ? "auto" : kernel == MatchKernel::kScalar ? "scalar" : "avx512");
 }
-BENCHMARK(BM_MatchFeatures)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_MatchFeatures)
+    ->Arg(static_cast<int>(MatchKernel::kAuto))
+    ->Arg(static_cast<int>(MatchKernel::kScalar))
+    ->Arg(static_cast<int>(MatchKernel::kAvx512))
+    ->Unit(benchmark::kMillisecond);
 
 // One frame of the front end: extract the current frame and match it against the previous one.
 void BM_ExtractAndMatch(benchmark::State& state) {

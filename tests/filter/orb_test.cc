@@ -412,6 +412,55 @@ TEST(MatchFeatures, SameAsOpenCvBruteForceMatcher) {
   }
 }
 
+// Random descriptors drawn from a small pool (many equal distances, so that every tie rule is exercised),
+// `n` rows.
+Features PooledDescriptors(int n, int pool, unsigned seed) {
+  cv::RNG rng(seed);
+  cv::Mat bank(pool, 32, CV_8U);
+  rng.fill(bank, cv::RNG::UNIFORM, 0, 256);
+  Features f;
+  f.descriptors.create(n, 32, CV_8U);
+  for (int i = 0; i < n; ++i) {
+    bank.row(rng.uniform(0, pool)).copyTo(f.descriptors.row(i));
+    if (rng.uniform(0, 3) == 0) f.descriptors.at<uchar>(i, rng.uniform(0, 32)) ^= static_cast<uchar>(1 << rng.uniform(0, 8));
+    f.keypoints.emplace_back(cv::Point2f(static_cast<float>(i), 0.0f), 31.0f);
+  }
+  return f;
+}
+
+TEST(MatchFeatures, AvxKernelGivesTheScalarKernelsMatches) {
+  if (!MatchKernelAvailable(MatchKernel::kAvx512)) GTEST_SKIP() << "this CPU has no AVX-512 VPOPCNTQ";
+  MatchOptions everything;  // every row's best neighbour and distance
+  everything.ratio = 1.0;
+  everything.max_distance = 256;
+  everything.mutual = false;
+  MatchOptions ratio_only = everything;  // the second best decides
+  ratio_only.ratio = 0.9;
+  MatchOptions mutual_only = everything;  // the backward scan decides
+  mutual_only.mutual = true;
+  // Sizes around the 8-row blocks (1, 7, 8, 9, ...), and a full frame.
+  for (const auto& [n_prev, n_cur] :
+       {std::pair{1, 1}, {1, 5}, {7, 3}, {8, 8}, {9, 17}, {15, 16}, {16, 15}, {33, 40}, {1000, 1000}}) {
+    for (int pool : {3, 50}) {
+      const Features prev = PooledDescriptors(n_prev, pool, static_cast<unsigned>(n_prev * 31 + pool));
+      const Features cur = PooledDescriptors(n_cur, pool, static_cast<unsigned>(n_cur * 17 + pool + 1));
+      for (const MatchOptions& o : {MatchOptions(), everything, ratio_only, mutual_only}) {
+        const std::vector<cv::DMatch> scalar = MatchFeatures(prev, cur, o, MatchKernel::kScalar);
+        const std::vector<cv::DMatch> avx = MatchFeatures(prev, cur, o, MatchKernel::kAvx512);
+        ASSERT_EQ(avx.size(), scalar.size()) << n_prev << " x " << n_cur << ", pool " << pool;
+        for (size_t i = 0; i < avx.size(); ++i) {
+          EXPECT_EQ(avx[i].queryIdx, scalar[i].queryIdx);
+          EXPECT_EQ(avx[i].trainIdx, scalar[i].trainIdx);
+          EXPECT_EQ(avx[i].distance, scalar[i].distance);
+        }
+      }
+      if (n_prev > 1) {
+        EXPECT_EQ(MatchFeatures(prev, cur, everything, MatchKernel::kAvx512).size(), static_cast<size_t>(n_cur));
+      }
+    }
+  }
+}
+
 TEST(MatchFeatures, EmptyInputsGiveNoMatches) {
   const Features f = OrbExtractor().Extract(Image640());
   const Features empty;
