@@ -6,14 +6,14 @@ set(DOE_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH "Folder with sha
 
 # doe_add_gtest(<name> SOURCES ... DEPS ...): one GoogleTest program, each TEST registered in ctest.
 function(doe_add_gtest name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;LABELS" ${ARGN})
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;LABELS;PROPERTIES" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gmock GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
     DOE_SOURCE_DIR="${PROJECT_SOURCE_DIR}" DOE_SHARED_DIR="${DOE_SHARED_DIR}"
     DOE_BINARY="$<TARGET_FILE:doe>")
   doe_set_warnings(${name})
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${ARG_LABELS}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${ARG_LABELS}" ${ARG_PROPERTIES})
 endfunction()
 
 doe_add_gtest(core_test
@@ -100,6 +100,21 @@ add_dependencies(cli_test doe)
 if(TARGET PkgConfig::OSMESA)
   target_compile_definitions(cli_test PRIVATE DOE_HAVE_OSMESA=1)
 endif()
+
+# `doe sweep --engine slurm` on a one-node Slurm cluster (tools/slurm_local.sh) that ctest starts before
+# the slurm tests and stops after them, also when one fails (a fixture). Where Slurm is not installed
+# (or not as root) slurm_up is skipped and so are the tests, saying why.
+set(DOE_SLURM_DIR "${CMAKE_BINARY_DIR}/slurm")
+add_test(NAME slurm_up COMMAND bash ${PROJECT_SOURCE_DIR}/tools/slurm_local.sh up ${DOE_SLURM_DIR})
+set_tests_properties(slurm_up PROPERTIES FIXTURES_SETUP slurm LABELS slurm SKIP_RETURN_CODE 3 TIMEOUT 60)
+add_test(NAME slurm_down COMMAND bash ${PROJECT_SOURCE_DIR}/tools/slurm_local.sh down ${DOE_SLURM_DIR})
+set_tests_properties(slurm_down PROPERTIES FIXTURES_CLEANUP slurm LABELS slurm TIMEOUT 60)
+doe_add_gtest(slurm_cli_test
+  SOURCES tools/slurm_cli_test.cc tools/cli_runner.cc
+  DEPS doe::core
+  LABELS slurm
+  PROPERTIES FIXTURES_REQUIRED slurm RESOURCE_LOCK slurm ENVIRONMENT "SLURM_CONF=${DOE_SLURM_DIR}/slurm.conf" TIMEOUT 300)
+add_dependencies(slurm_cli_test doe)
 
 # doe eval against an independent numpy implementation of the TUM tools' definitions
 # (tests/reference). Debian's python3 is where tools/setup.sh installs numpy.

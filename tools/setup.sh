@@ -19,6 +19,8 @@ packages=(
   python3 python3-numpy python3-matplotlib
   # the evo interop test's virtual environment (evo itself comes from PyPI when it is reachable)
   python3-venv
+  # `doe sweep --engine slurm` and its tests: a one-node cluster (tools/slurm_local.sh)
+  slurmctld slurmd slurm-client munge
 )
 
 if [ "$(id -u)" -eq 0 ]; then

@@ -19,6 +19,7 @@ add_executable(doe
   score_command.cc
   svg_plot.cc
   sweep_command.cc
+  sweep_slurm.cc
 )
 target_include_directories(doe PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(doe PRIVATE doe_cli doe::core doe::sim doe::filter doe::slam
