@@ -3,12 +3,13 @@
 #include <algorithm>
 #include <chrono>
 #include <exception>
+#include <limits>
 #include <memory>
+#include <mutex>
 
 #include <opencv2/calib3d.hpp>
 #include <tbb/global_control.h>
-#include <tbb/parallel_for.h>
-#include <tbb/parallel_pipeline.h>
+#include <tbb/flow_graph.h>
 
 #include "core/error.h"
 #include "core/text.h"
@@ -79,9 +80,15 @@ namespace {
 struct FrameInFlight {
   size_t index = 0;
   PipelineFrame frame;
-  Features features;
+  // Shared with the next frame, whose `previous` they are; a consumer may still be at this frame when
+  // the next one is matched.
+  std::shared_ptr<Features> features;
+  std::shared_ptr<const Features> previous;
+  std::vector<cv::DMatch> matches;
   double io_ms = 0, orb_ms = 0;
   std::exception_ptr error;
+  bool skip = false;               // after an error or an interruption: consumers pass it by
+  std::atomic<size_t> remaining{0};  // consumers that have not seen it yet
 };
 
 }  // namespace
@@ -89,79 +96,144 @@ struct FrameInFlight {
 PipelineTimings SequencePipeline::Run(const std::vector<FrameConsumer*>& consumers,
                                       const std::function<void(int)>& progress, const std::atomic<bool>* cancel,
                                       const std::string& what) {
+  namespace flow = tbb::flow;
   const OrbExtractor orb(options_.orb);
-  Features previous;
   PipelineTimings t;
   tbb::global_control parallelism(tbb::global_control::max_allowed_parallelism, static_cast<size_t>(options_.threads));
-  // Three stages: frames handed out in order; read and ORB-extracted in parallel, up to `tokens`
-  // frames ahead (bounded memory); matched and consumed in order. Everything a frame's consumers see
-  // is computed from that frame and its predecessor alone, so the results do not depend on the
-  // thread count or on how far ahead the reading runs.
-  // The frames in flight are owned here, in a ring of `tokens` slots: TBB does not destroy the tokens
-  // of a cancelled pipeline (an error), so they are plain pointers. Frame k takes slot k % tokens,
-  // whose previous frame, k - tokens, has left the last stage: frames leave it in order, and at most
-  // `tokens` are in flight.
-  const size_t tokens = static_cast<size_t>(options_.threads) + 2;
-  std::vector<std::unique_ptr<FrameInFlight>> ring(tokens);
-  size_t next = 0;
+  // A flow graph: frames handed out in order; read and ORB-extracted in parallel, up to `tokens` frames
+  // ahead of the slowest consumer (bounded memory); matched in order; then each consumer takes the
+  // frames in order on its own, so a fast consumer does not wait at every frame for the slowest
+  // (variants run side by side, not in lockstep). Everything a frame's consumers see is computed from
+  // that frame and its predecessor alone, so results do not depend on the thread count or on how far
+  // ahead anything runs.
+  //
+  // The frames in flight are owned here, in a ring of slots; the graph passes plain pointers. The
+  // limiter lets at most `tokens` frames past it until their last consumer is done with them, and the
+  // input node holds at most one more, so frame k's slot (k % slots, slots = tokens + 1) is free when k
+  // is handed out: frames are released in order (every consumer finishes k before k + 1).
+  //
+  // No exception leaves a node: a bad frame (or an interruption) is marked when it is matched, and from
+  // then on nothing more is handed out and every later frame is marked to be passed by (the frames
+  // before it are still consumed); a consumer's exception is kept the same way. After the graph has
+  // run, the earliest frame's error is raised: every frame before it has been consumed.
+  const size_t tokens = 2 * static_cast<size_t>(options_.threads) + 2;
+  const size_t slots = tokens + 1;
+  std::vector<std::unique_ptr<FrameInFlight>> ring(slots);
+  std::atomic<bool> stop{false};
+  std::mutex error_mutex;
+  std::exception_ptr first_error;
+  size_t first_error_frame = std::numeric_limits<size_t>::max();
+  const auto keep_error = [&](size_t k, std::exception_ptr e) {
+    std::lock_guard<std::mutex> lock(error_mutex);
+    if (k < first_error_frame) first_error_frame = k, first_error = std::move(e);
+    stop.store(true);
+  };
+  std::mutex done_mutex;
+  int done = 0;
+
   using Item = FrameInFlight*;
-  auto hand_out = [&](tbb::flow_control& control) -> Item {
-    if (next >= frames_) {
+  flow::graph g;
+  size_t next = 0;
+  flow::input_node<Item> source(g, [&](tbb::flow_control& control) -> Item {
+    if (next >= frames_ || stop.load()) {
       control.stop();
       return nullptr;
     }
-    std::unique_ptr<FrameInFlight>& slot = ring[next % tokens];
+    std::unique_ptr<FrameInFlight>& slot = ring[next % slots];
     slot = std::make_unique<FrameInFlight>();
     slot->index = next++;
     return slot.get();
+  });
+  flow::limiter_node<Item> limit(g, tokens);
+  const auto release = [&](Item item) {
+    if (!item->skip) {
+      std::lock_guard<std::mutex> lock(done_mutex);
+      ++done;
+      if (progress) progress(done);
+    }
+    limit.decrementer().try_put(flow::continue_msg());
   };
-  auto read = [&](Item item) -> Item {
+  flow::function_node<Item, Item> read(g, flow::unlimited, [&](Item item) -> Item {
+    if (stop.load()) return item;  // marked skipped in order, below
     try {
       const auto t0 = Clock::now();
       LoadInputs(item->index, item->frame);
       const auto t1 = Clock::now();
       if (options_.features) {
-        item->features = orb.Extract(item->frame.images.color);
-        if (options_.camera) Undistort(item->features, *options_.camera);
+        item->features = std::make_shared<Features>(orb.Extract(item->frame.images.color));
+        if (options_.camera) Undistort(*item->features, *options_.camera);
       }
       item->io_ms = Ms(t0, t1), item->orb_ms = Ms(t1, Clock::now());
     } catch (...) {
       item->error = std::current_exception();
     }
     return item;
-  };
-  auto consume = [&](Item item) {
-    if (cancel && cancel->load()) throw InputError("interrupted: " + what + " not written");
-    if (item->error) std::rethrow_exception(item->error);
-    PipelineFrame& s = item->frame;
-    Features& current = item->features;
-    const size_t k = item->index;
-    const auto t2 = Clock::now();
-    std::vector<cv::DMatch> matches;
-    if (options_.features) {
-      if (k > 0) matches = MatchFeatures(previous, current, options_.match);
-      const auto t3 = Clock::now();
-      t.match += Ms(t2, t3);
-      s.current = &current;
-      s.previous = k > 0 ? &previous : nullptr;
-      s.matches = &matches;
-      if (s.has_ground_truth) {
-        s.truth = TruthAt(current.keypoints, s.moving, s.instance, ground_truth_.dynamic_ids());
-        const long moving =
-            std::count_if(s.truth.begin(), s.truth.end(), [](const KeypointTruth& truth) { return truth.moving; });
-        s.share->keypoints = ShareCount{moving, static_cast<long>(s.truth.size())};
+  });
+  flow::sequencer_node<Item> in_order(g, [](const Item& item) { return item->index; });
+  std::shared_ptr<const Features> previous;
+  flow::function_node<Item, Item> match(g, flow::serial, [&](Item item) -> Item {
+    item->remaining.store(consumers.size());
+    if (stop.load()) {
+      item->skip = true;
+    } else if (cancel && cancel->load()) {
+      item->skip = true;
+      keep_error(item->index, std::make_exception_ptr(InputError("interrupted: " + what + " not written")));
+    } else if (item->error) {
+      item->skip = true;
+      keep_error(item->index, item->error);
+    } else {
+      try {
+        PipelineFrame& s = item->frame;
+        const size_t k = item->index;
+        const auto t2 = Clock::now();
+        if (options_.features) {
+          if (k > 0) item->matches = MatchFeatures(*previous, *item->features, options_.match);
+          const auto t3 = Clock::now();
+          t.match += Ms(t2, t3);
+          item->previous = k > 0 ? previous : nullptr;
+          s.current = item->features.get();
+          s.previous = item->previous.get();
+          s.matches = &item->matches;
+          if (s.has_ground_truth) {
+            s.truth = TruthAt(item->features->keypoints, s.moving, s.instance, ground_truth_.dynamic_ids());
+            const long moving = std::count_if(s.truth.begin(), s.truth.end(),
+                                              [](const KeypointTruth& truth) { return truth.moving; });
+            s.share->keypoints = ShareCount{moving, static_cast<long>(s.truth.size())};
+          }
+          t.io += Ms(t3, Clock::now());
+          previous = item->features;
+        }
+        t.io += item->io_ms, t.orb += item->orb_ms;
+        ++t.frames;
+      } catch (...) {
+        item->skip = true;
+        keep_error(item->index, std::current_exception());
       }
-      t.io += Ms(t3, Clock::now());
     }
-    t.io += item->io_ms, t.orb += item->orb_ms;
-    tbb::parallel_for(size_t{0}, consumers.size(), [&](size_t i) { consumers[i]->Consume(s); });
-    if (options_.features) previous = std::move(current);
-    ++t.frames;
-    if (progress) progress(t.frames);
-  };
-  tbb::parallel_pipeline(tokens, tbb::make_filter<void, Item>(tbb::filter_mode::serial_in_order, hand_out) &
-                                     tbb::make_filter<Item, Item>(tbb::filter_mode::parallel, read) &
-                                     tbb::make_filter<Item, void>(tbb::filter_mode::serial_in_order, consume));
+    if (consumers.empty()) release(item);
+    return item;
+  });
+  std::vector<std::unique_ptr<flow::function_node<Item>>> consume;
+  for (FrameConsumer* consumer : consumers) {
+    consume.push_back(std::make_unique<flow::function_node<Item>>(g, flow::serial, [&, consumer](Item item) {
+      if (!item->skip) {
+        try {
+          consumer->Consume(item->frame);
+        } catch (...) {
+          keep_error(item->index, std::current_exception());
+        }
+      }
+      if (item->remaining.fetch_sub(1) == 1) release(item);
+    }));
+  }
+  flow::make_edge(source, limit);
+  flow::make_edge(limit, read);
+  flow::make_edge(read, in_order);
+  flow::make_edge(in_order, match);
+  for (auto& node : consume) flow::make_edge(match, *node);
+  source.activate();
+  g.wait_for_all();
+  if (first_error) std::rethrow_exception(first_error);
   const double n = std::max(1, t.frames);
   t.io /= n, t.orb /= n, t.match /= n;
   return t;

@@ -5,8 +5,9 @@
 // matches against the previous frame, the ground truth at every keypoint and the frame's share of
 // moving pixels and keypoints - then each consumer
 // (one per variant: the filter and its evaluation, filter/variant_filter.h; the tracker plugs in from
-// slam/) sees the frame. Consumers run side by side on up to `threads` threads and see the frames in
-// order; results do not depend on the thread count.
+// slam/) sees the frame. Consumers run side by side on up to `threads` threads, each seeing the frames
+// in order at its own pace (a fast one is not held at every frame by the slowest); results do not
+// depend on the thread count.
 #pragma once
 
 #include <atomic>
@@ -89,10 +90,12 @@ class SequencePipeline {
   const std::string& detections() const { return boxes_.description(); }
   size_t frames() const { return frames_; }  // the frames a run processes (max_frames applied)
 
-  // Runs every frame through the consumers, in order; the next frames' inputs are read and their
-  // ORB features extracted meanwhile on the other threads (options.threads + 2 frames in flight).
-  // `progress` gets the number of frames done; a set `cancel` stops the run with
-  // InputError("interrupted: <what> ..."). A bad input raises the error of the earliest bad frame.
+  // Runs every frame through the consumers, each in order; the next frames' inputs are read and their
+  // ORB features extracted meanwhile on the other threads (up to 2 x options.threads + 2 frames in
+  // flight, counted from the slowest consumer). `progress` gets the number of frames every consumer
+  // is done with; a set `cancel` stops the run with InputError("interrupted: <what> ..."). A bad input
+  // raises the error of the earliest bad frame after every frame before it was consumed; a consumer's
+  // exception is raised the same way (it sees no later frame).
   PipelineTimings Run(const std::vector<FrameConsumer*>& consumers, const std::function<void(int)>& progress = {},
                       const std::atomic<bool>* cancel = nullptr, const std::string& what = "the output");
 

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "core/error.h"
+#include "sim/render/channel_byte.h"
 #include "sim/render/dynamic_geometry.h"
 
 namespace doe::sim {
@@ -25,6 +26,7 @@ void RenderOptions::Check() const {
 namespace {
 
 constexpr int kTile = 16;
+
 
 void OnEmbreeError(void*, RTCError code, const char* message) {
   DOE_CHECK(code == RTC_ERROR_NONE, std::string("Embree error: ") + (message ? message : "unknown"));
@@ -443,9 +445,9 @@ class EmbreeRenderer final : public StagingRenderer {
           if (!valid[k]) continue;
           const int x = bx + k % 4, y = by + k / 4;
           auto* px = out->color.ptr<uint8_t>(y) + 3 * x;
-          px[0] = static_cast<uint8_t>(std::lround(colour[k].z() * 255.0f));
-          px[1] = static_cast<uint8_t>(std::lround(colour[k].y() * 255.0f));
-          px[2] = static_cast<uint8_t>(std::lround(colour[k].x() * 255.0f));
+          px[0] = ChannelByte(colour[k].z() * 255.0f);
+          px[1] = ChannelByte(colour[k].y() * 255.0f);
+          px[2] = ChannelByte(colour[k].x() * 255.0f);
         }
       }
     }

@@ -3,8 +3,11 @@
 // for a distorted camera, undistorted; ground truth and boxes reach the consumers.
 #include "filter/pipeline.h"
 
+#include <chrono>
 #include <cmath>
+#include <condition_variable>
 #include <fstream>
+#include <functional>
 #include <mutex>
 
 #include <gtest/gtest.h>
@@ -201,6 +204,77 @@ TEST(SequencePipeline, TheEarliestBadFrameIsReportedAfterEveryFrameBeforeIt) {
           << e.what();
     }
     EXPECT_EQ(recorder.indices, (std::vector<size_t>{0, 1, 2})) << threads << " threads";
+  }
+}
+
+// Consumers are not in lockstep: one held at frame 0 until another has consumed frame 2 (with the old
+// barrier after every frame the second could never get there: the wait would time out).
+TEST(SequencePipeline, ConsumersRunAheadOfEachOther) {
+  testing::TempDir dir;
+  const TumDataset dataset = TumDataset::Open(WriteSequence(dir.path() / "seq", 6, false));
+  PipelineOptions options;
+  options.threads = 2;
+  SequencePipeline pipeline(dataset, options);
+  std::mutex mutex;
+  std::condition_variable changed;
+  int fast_done = -1;
+  bool waited_out = false;
+  struct Fast : FrameConsumer {
+    std::function<void(size_t)> on;
+    void Consume(const PipelineFrame& f) override { on(f.index); }
+  } fast;
+  fast.on = [&](size_t k) {
+    std::lock_guard<std::mutex> lock(mutex);
+    fast_done = static_cast<int>(k);
+    changed.notify_all();
+  };
+  struct Held : FrameConsumer {
+    std::function<void(size_t)> on;
+    std::vector<size_t> seen;
+    void Consume(const PipelineFrame& f) override {
+      on(f.index);
+      seen.push_back(f.index);
+    }
+  } held;
+  held.on = [&](size_t k) {
+    if (k != 0) return;
+    std::unique_lock<std::mutex> lock(mutex);
+    waited_out = !changed.wait_for(lock, std::chrono::seconds(20), [&] { return fast_done >= 2; });
+  };
+  Recorder recorder;
+  pipeline.Run({&held, &fast, &recorder});
+  EXPECT_FALSE(waited_out) << "the second consumer did not get ahead of the first";
+  EXPECT_EQ(held.seen, (std::vector<size_t>{0, 1, 2, 3, 4, 5}));
+  EXPECT_EQ(recorder.indices, (std::vector<size_t>{0, 1, 2, 3, 4, 5}));
+  EXPECT_EQ(fast_done, 5);
+}
+
+// A consumer's exception is raised by Run, after the frames before it; nothing after the frame that
+// raised it is handed out to that consumer.
+TEST(SequencePipeline, AConsumersErrorIsRaised) {
+  for (int threads : {1, 2}) {
+    testing::TempDir dir;
+    const TumDataset dataset = TumDataset::Open(WriteSequence(dir.path() / "seq", 8, false));
+    PipelineOptions options;
+    options.threads = threads;
+    SequencePipeline pipeline(dataset, options);
+    struct Failing : FrameConsumer {
+      std::vector<size_t> seen;
+      void Consume(const PipelineFrame& f) override {
+        seen.push_back(f.index);
+        if (f.index == 4) throw InputError("consumer failed at frame 4");
+      }
+    } failing;
+    Recorder recorder;
+    try {
+      pipeline.Run({&recorder, &failing});
+      FAIL() << "no error";
+    } catch (const InputError& e) {
+      EXPECT_STREQ(e.what(), "consumer failed at frame 4");
+    }
+    EXPECT_EQ(failing.seen, (std::vector<size_t>{0, 1, 2, 3, 4})) << threads << " threads";
+    ASSERT_GE(recorder.indices.size(), 4u) << threads << " threads";
+    for (size_t i = 0; i < recorder.indices.size(); ++i) EXPECT_EQ(recorder.indices[i], i);
   }
 }
 

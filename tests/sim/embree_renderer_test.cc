@@ -3,6 +3,7 @@
 #include "sim/render/embree_renderer.h"
 
 #include <cmath>
+#include <cstring>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -12,11 +13,40 @@
 
 #include "core/camera.h"
 #include "core/error.h"
+#include "sim/render/channel_byte.h"
 #include "sim/dataset/camera_motion.h"
 #include "sim/world/office.h"
 
 namespace doe::sim {
 namespace {
+
+// ChannelByte is std::lround on every float near a rounding boundary (within 4096 ulps of each
+// half-integer and integer in [0, 256)) and on every 61st float of [0, 256) besides; outside [0, 256)
+// it falls back to std::lround.
+TEST(ChannelByte, IsStdLroundBitForBit) {
+  const auto check = [](float v) {
+    ASSERT_EQ(ChannelByte(v), static_cast<uint8_t>(std::lround(v))) << v;
+  };
+  const auto bits = [](float v) {
+    uint32_t b;
+    std::memcpy(&b, &v, sizeof(b));
+    return b;
+  };
+  const auto value = [](uint32_t b) {
+    float v;
+    std::memcpy(&v, &b, sizeof(v));
+    return v;
+  };
+  for (int h = 0; h < 512; ++h) {
+    const uint32_t centre = bits(0.5f * static_cast<float>(h));
+    for (uint32_t d = 0; d < 4096; ++d) {
+      check(value(centre + d));
+      if (centre >= d) check(value(centre - d));
+    }
+  }
+  for (uint32_t b = 0; b < bits(256.0f); b += 61) check(value(b));
+  for (float v : {-0.5f, -0.49999997f, 256.0f, 300.4f, 1e9f}) check(v);
+}
 
 TEST(EmbreeRenderer, OfficeIsMultiViewConsistent) {
   World world;
