@@ -542,16 +542,21 @@ int RunSweep(const SweepFlags& flags) {
   if (slurm_engine) {
     slurm.emplace(MakeSlurmOptions(flags, out));
   } else if (std::filesystem::exists(out / "slurm" / "arrays.tsv", ec)) {
+    std::vector<std::string> active;
     try {
-      const SlurmEngine probe(MakeSlurmOptions(flags, out));
-      if (const auto active = probe.ActiveArrays(); !active.empty())
-        throw InputError(out.string() + ": Slurm array " + JoinIds(active, ", ") +
-                         " of an earlier sweep still has tasks queued or running; wait for it (doe sweep --collect " +
-                         out.string() + ") or cancel it (scancel " + JoinIds(active) + ")");
+      SlurmOptions probe = MakeSlurmOptions(flags, out);
+      probe.squeue_attempts = 1;
+      active = SlurmEngine(probe).ActiveArrays();
     } catch (const InputError& e) {
-      if (std::string(e.what()).find("still has tasks") != std::string::npos) throw;
-      // No Slurm tools here: nothing of that sweep can be running on this machine's scheduler.
+      // No Slurm tools or no controller here: nothing can tell whether that sweep's arrays run.
+      if (!flags.quiet)
+        std::fprintf(stderr, "doe sweep: warning: %s holds an earlier Slurm sweep, and Slurm cannot be asked whether "
+                             "its arrays still run: %s\n", out.c_str(), e.what());
     }
+    if (!active.empty())
+      throw InputError(out.string() + ": Slurm array " + JoinIds(active, ", ") +
+                       " of an earlier sweep still has tasks queued or running; wait for it (doe sweep --collect " +
+                       out.string() + ") or cancel it (scancel " + JoinIds(active) + ")");
   }
   if (slurm) {
     WriteTextFileAtomic(out / "slurm" / "manifest.txt",

@@ -192,7 +192,7 @@ std::vector<SlurmTaskState> SlurmEngine::Queue() const {
   for (int attempt = 0;; ++attempt) {
     r = RunProcess({"squeue", "-h", "-r", "-n", JobName(), "-o", "%F|%K|%T"});
     if (r.Ok()) break;
-    if (attempt == 10)
+    if (attempt + 1 >= options_.squeue_attempts)
       throw InputError("squeue failed: " + Trim(r.err) +
                        "; the sweep's arrays may still be running: run the same command again to resume "
                        "(scancel -n " + JobName() + " cancels them)");

@@ -47,6 +47,7 @@ struct SlurmOptions {
   int threads = 1;                  // --cpus-per-task and doe run --threads
   std::string slurm_args;           // extra sbatch arguments, split as a shell splits words
   double poll_seconds = 1.0;        // squeue polling interval while waiting
+  int squeue_attempts = 10;         // squeue failures (2 s apart) before giving up
   bool quiet = false;
 };
 
