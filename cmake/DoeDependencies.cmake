@@ -11,6 +11,7 @@ pkg_check_modules(LIBDEFLATE REQUIRED IMPORTED_TARGET libdeflate)  # target: Pkg
 
 if(DOE_BUILD_TESTS)
   find_package(GTest REQUIRED)
+  find_package(rapidcheck REQUIRED)  # Debian's librapidcheck-dev; targets rapidcheck, rapidcheck_gtest (tests/property)
 endif()
 if(DOE_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)

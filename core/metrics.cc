@@ -115,6 +115,17 @@ AteResult ComputeAte(const Trajectory& ground_truth, const Trajectory& estimate,
     est.col(static_cast<Eigen::Index>(k)) = estimate.poses[result.matches[k].second].translation();
   }
 
+  // Sim(3)'s scale divides by the spread of the estimate's positions: with all of them at one point
+  // (a camera that never moved, as estimated) it is 0 / 0, and Umeyama's closed form gives NaN
+  // everywhere. Found by a property test (tests/property/eval_properties.cc).
+  if (options.alignment == Alignment::kSim3) {
+    const Eigen::Vector3d mean = est.rowwise().mean();
+    const double spread = std::sqrt((est.colwise() - mean).squaredNorm() / static_cast<double>(n));
+    if (!(spread > 0.0))
+      throw InputError("sim3 alignment: all " + std::to_string(n) +
+                       " associated estimate positions are the same point, so the scale is undefined (use --align "
+                       "se3 or none)");
+  }
   Eigen::Matrix4d transform = Eigen::Matrix4d::Identity();
   if (options.alignment != Alignment::kNone)
     transform = Eigen::umeyama(est, gt, options.alignment == Alignment::kSim3);

@@ -101,6 +101,16 @@ if(TARGET PkgConfig::OSMESA)
   target_compile_definitions(cli_test PRIVATE DOE_HAVE_OSMESA=1)
 endif()
 
+# Property tests (RapidCheck): claims of the README checked on generated inputs, shrunk on failure;
+# counterexamples under build/property-failures/. DOE_PROPERTY_RUNS=N in the environment for long runs.
+add_executable(property_test property/property_main.cc property/eval_properties.cc)
+target_link_libraries(property_test PRIVATE doe::core rapidcheck GTest::gtest)
+target_compile_definitions(property_test PRIVATE
+  DOE_SOURCE_DIR="${PROJECT_SOURCE_DIR}" DOE_BINARY="$<TARGET_FILE:doe>"
+  DOE_PROPERTY_FAILURES="${CMAKE_BINARY_DIR}/property-failures")
+doe_set_warnings(property_test)
+gtest_discover_tests(property_test DISCOVERY_TIMEOUT 60 PROPERTIES LABELS property TIMEOUT 600)
+
 # `doe sweep --engine slurm` on a one-node Slurm cluster (tools/slurm_local.sh) that ctest starts before
 # the slurm tests and stops after them, also when one fails (a fixture). Where Slurm is not installed
 # (or not as root) slurm_up is skipped and so are the tests, saying why.

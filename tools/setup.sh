@@ -14,7 +14,7 @@ packages=(
   # slam
   libceres-dev
   # tests and benchmarks
-  googletest libgtest-dev libgmock-dev libbenchmark-dev
+  googletest libgtest-dev libgmock-dev libbenchmark-dev librapidcheck-dev
   # reference checks and reports (Debian's python3, not a pyenv one)
   python3 python3-numpy python3-matplotlib
   # the evo interop test's virtual environment (evo itself comes from PyPI when it is reachable)

@@ -134,6 +134,26 @@ TEST(Ate, TooFewPairsForAlignment) {
   EXPECT_EQ(ComputeAte(gt, gt, none).matches.size(), 2u);
 }
 
+// Found by a property test: with every estimate position at one point, Sim(3)'s scale is 0 / 0; doe
+// eval printed NaN and exited 0. Now a clear error; se3 and none still give 0.
+TEST(Ate, Sim3OfAStationaryEstimateIsAnError) {
+  Trajectory still;
+  for (int i = 0; i < 6; ++i) still.Add(100.0 + 0.01 * i, Pose::Identity());
+  AteOptions sim3;
+  sim3.alignment = Alignment::kSim3;
+  try {
+    ComputeAte(still, still, sim3);
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("all 6 associated estimate positions are the same point"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_EQ(ComputeAte(still, still).stats.rmse, 0.0);
+  AteOptions none;
+  none.alignment = Alignment::kNone;
+  EXPECT_EQ(ComputeAte(still, still, none).stats.rmse, 0.0);
+}
+
 TEST(Rpe, TrajectoryAgainstItselfIsZero) {
   const Trajectory gt = testing::SmoothTrajectory(300);
   for (DeltaUnit unit : {DeltaUnit::kSeconds, DeltaUnit::kFrames}) {
