@@ -137,11 +137,14 @@ void ParseWorld(YamlMap m, const std::filesystem::path& base, SceneDescription* 
         throw InputError(WhereIs(m.file(), n) + ": world.office: expected true, false or a mapping of options");
     } else {
       YamlMap o(n, m.file(), "world.office");
-      office.width = o.Double("width", office.width, 1.0, 100.0);
-      office.depth = o.Double("depth", office.depth, 1.0, 100.0);
-      office.height = o.Double("height", office.height, 1.8, 20.0);
-      office.desks = static_cast<int>(o.Int("desks", office.desks, 0, 16));
-      office.detail = o.Double("detail", office.detail, 0.1, 8.0);
+      // The ranges the office builder accepts (sim/world/office.cc), so that a value out of them is
+      // reported here with its line; before, the parser took wider ones and the builder refused the
+      // rest without a line (found by a property test).
+      office.width = o.Double("width", office.width, 4.0, 30.0);
+      office.depth = o.Double("depth", office.depth, 4.0, 30.0);
+      office.height = o.Double("height", office.height, 2.3, 6.0);
+      office.desks = static_cast<int>(o.Int("desks", office.desks, 0, 6));
+      office.detail = o.Double("detail", office.detail, 0.25, 4.0);
       office.seed = static_cast<uint64_t>(o.Int("seed", static_cast<int64_t>(office.seed), 0, INT64_MAX));
       o.Finish();
     }
@@ -450,6 +453,7 @@ SceneDescription ParseSceneText(const std::string& text, const std::string& file
                                 const std::filesystem::path& base_dir, std::optional<uint64_t> seed) {
   SceneDescription scene;
   scene.text = text;
+  scene.file = file;  // names the text in the builder's messages too
   YAML::Node root = LoadYaml(text, file);
   if (!root.IsDefined() || root.IsNull()) throw InputError(file + ": the scene file is empty");
   YamlMap m(root, file, "");

@@ -97,6 +97,18 @@ TEST(SceneParser, WrongTypesAndRangesSayWhatWasExpected) {
   EXPECT_THAT(ErrorOf("render: {shadows: maybe}\n"), HasSubstr("expected true or false"));
 }
 
+// Found by a property test: the parser took office sizes the builder then refused, without a line
+// ("world.office: office width = 3: must be in [4, 30]"). The parser now checks the builder's ranges.
+TEST(SceneParser, OfficeRangesAreTheBuildersAndNameTheLine) {
+  EXPECT_THAT(ErrorOf("world:\n  office: {width: 3}\n"),
+              HasSubstr("scene.yaml:2:19: world.office.width: expected a number in [4, 30], got 3"));
+  EXPECT_THAT(ErrorOf("world: {office: {depth: 31}}\n"), HasSubstr("world.office.depth: expected a number in [4, 30]"));
+  EXPECT_THAT(ErrorOf("world: {office: {height: 2}}\n"), HasSubstr("world.office.height: expected a number in [2.3, 6]"));
+  EXPECT_THAT(ErrorOf("world: {office: {desks: 7}}\n"), HasSubstr("world.office.desks: expected a whole number in [0, 6]"));
+  EXPECT_THAT(ErrorOf("world: {office: {detail: 0.1}}\n"), HasSubstr("world.office.detail: expected a number in [0.25, 4]"));
+  EXPECT_EQ(ErrorOf("world: {office: {width: 4, depth: 30, height: 6, desks: 6, detail: 0.25}}\n"), "");
+}
+
 TEST(SceneParser, SyntaxErrorsAndEmptyFiles) {
   EXPECT_THAT(ErrorOf("name: [unclosed\n"), HasSubstr("scene.yaml:"));
   EXPECT_THAT(ErrorOf("name: [unclosed\n"), HasSubstr("YAML syntax error"));
