@@ -51,6 +51,8 @@ void Check(const char* suite, const char* name, int runs, Testable&& testable) {
   rc::detail::TestMetadata metadata;
   metadata.id = std::string(suite) + "/" + name;
   metadata.description = name;
+  std::error_code ec;
+  std::filesystem::remove_all(FailureFolder(), ec);  // a counterexample left by an earlier run is not this run's
   rc::detail::TestParams params = rc::detail::configuration().testParams;
   params.maxSuccess = Runs(runs);
   const auto result = rc::detail::checkTestable(std::forward<Testable>(testable), metadata, params);
