@@ -10,6 +10,8 @@
 #include <filesystem>
 #include <fstream>
 #include <future>
+#include <sstream>
+#include <string>
 #include <thread>
 
 #include <gmock/gmock.h>
@@ -53,6 +55,29 @@ std::string WaitForRunningTask(double seconds) {
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
   }
   return "";
+}
+
+// Cancels a running task of the sweep in `out` once its run has started (its log file exists: a task
+// cancelled while slurmd is still launching it can be missed), and again until Slurm no longer lists it
+// as running. Returns the task ("123_4"), or "" if none started within a minute.
+std::string CancelARunningTask(const std::filesystem::path& out) {
+  const std::string task = WaitForRunningTask(60);
+  if (task.empty()) return task;
+  std::string job;
+  std::istringstream table(Slurp(out / "slurm" / "arrays.tsv"));
+  for (std::string array, index, id; std::getline(table, array, '\t') && std::getline(table, index, '\t') &&
+                                      std::getline(table, id);)
+    if (array + "_" + index == task) job = id;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (!job.empty() && !std::filesystem::exists(out / "jobs" / (job + ".log")) &&
+         std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  for (int attempt = 0; attempt < 10; ++attempt) {
+    Shell("scancel " + task);
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    if (Shell("squeue -h -r -t RUNNING -o %i | grep -x " + task).empty()) break;
+  }
+  return task;
 }
 
 class SlurmCli : public ::testing::Test {
@@ -114,9 +139,8 @@ TEST_F(SlurmCli, GivesTheLocalEnginesTables) {
 
 TEST_F(SlurmCli, CancelledTaskIsReportedAndARerunCompletesIt) {
   auto sweep = std::async(std::launch::async, [&] { return RunDoe(Sweep()); });
-  const std::string task = WaitForRunningTask(60);
+  const std::string task = CancelARunningTask(Out());
   ASSERT_FALSE(task.empty()) << "no task started";
-  Shell("scancel " + task);
   const auto r = sweep.get();
   EXPECT_EQ(r.exit_code, 2) << r.err;
   EXPECT_THAT(r.err, HasSubstr("1 of 4 jobs failed"));
@@ -131,9 +155,8 @@ TEST_F(SlurmCli, CancelledTaskIsReportedAndARerunCompletesIt) {
 
 TEST_F(SlurmCli, RetriesResubmitACancelledTask) {
   auto sweep = std::async(std::launch::async, [&] { return RunDoe(Sweep({"--retries", "1"})); });
-  const std::string task = WaitForRunningTask(60);
+  const std::string task = CancelARunningTask(Out());
   ASSERT_FALSE(task.empty()) << "no task started";
-  Shell("scancel " + task);
   const auto r = sweep.get();
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_THAT(r.err, HasSubstr("resubmitting them"));
