@@ -91,7 +91,10 @@ TEST(InterruptCli, RenderStoppedAtRandomPointsLeavesNothingCompleteAndRerunMatch
     SCOPED_TRACE(std::string(signals[k]) + " after " + std::to_string(times[k]) + " s");
     const auto out = dir.path() / ("out" + std::to_string(k));
     const auto r = testing::RunDoeInterrupted(with({"render", kScene, "-o", out.string()}), times[k], signals[k]);
-    if (r.exit_code == 0) {  // finished before the signal: then it must be whole
+    // Finished before the signal, or SIGKILL landed after the output folder was committed (its rename
+    // is the last step, so a folder that exists is whole): then it must be the reference.
+    const bool killed_after_commit = r.exit_code == 128 + SIGKILL && std::filesystem::exists(out);
+    if (r.exit_code == 0 || killed_after_commit) {
       ExpectAbsentOrComplete(out);
       EXPECT_EQ(Files(out), want);
       continue;
@@ -128,7 +131,9 @@ TEST(InterruptCli, RunStoppedWhileRenderingOrTrackingRerunsToTheSameResults) {
     SCOPED_TRACE(std::string(signals[k]) + " after " + std::to_string(times[k]) + " s");
     const auto out = dir.path() / ("out" + std::to_string(k));
     const auto r = testing::RunDoeInterrupted(with(out), times[k], signals[k]);
-    if (r.exit_code != 0) {
+    // SIGKILL after the output folder was committed (the last step) leaves it whole: nothing to rerun.
+    const bool killed_after_commit = r.exit_code == 128 + SIGKILL && std::filesystem::exists(out);
+    if (r.exit_code != 0 && !killed_after_commit) {
       EXPECT_FALSE(std::filesystem::exists(out));
       EXPECT_THAT(r.exit_code, AnyOf(2, 128 + SIGKILL));
       const auto again = RunDoe(with(out));
