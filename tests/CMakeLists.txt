@@ -103,8 +103,11 @@ endif()
 
 # Property tests (RapidCheck): claims of the README checked on generated inputs, shrunk on failure;
 # counterexamples under build/property-failures/. DOE_PROPERTY_RUNS=N in the environment for long runs.
-add_executable(property_test property/property_main.cc property/eval_properties.cc property/render_properties.cc)
-target_link_libraries(property_test PRIVATE doe::core doe::sim rapidcheck GTest::gtest TBB::tbb opencv_imgproc)
+add_executable(property_test property/property_main.cc property/eval_properties.cc property/render_properties.cc
+  property/dataset_properties.cc)
+add_dependencies(property_test doe)  # the filter property runs `doe filter`
+target_link_libraries(property_test PRIVATE doe::core doe::sim rapidcheck GTest::gtest TBB::tbb opencv_imgproc
+  opencv_imgcodecs nlohmann_json::nlohmann_json)
 if(TARGET PkgConfig::OSMESA)
   target_compile_definitions(property_test PRIVATE DOE_HAVE_OSMESA=1)
 endif()

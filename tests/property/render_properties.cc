@@ -24,50 +24,10 @@
 #include "sim/render/osmesa_renderer.h"
 #endif
 #include "sim/scene/scene.h"
-#include "tests/property/property.h"
-#include "tests/property/scene_generator.h"
+#include "tests/property/generated_world.h"
 
 namespace doe::property {
 namespace {
-
-// Fails with `message`, leaving the world as a scene file and how to render it.
-[[noreturn]] void FailWith(const GeneratedScene& scene, const std::string& message, const std::string& extra = "") {
-  const auto file = WriteCounterexample("scene.yaml", scene.Yaml());
-  WriteCounterexample("reproduce.sh", std::string(DOE_BINARY) + " render " + file.string() + " -o " +
-                                          (file.parent_path() / "dataset").string() + " --force\n" + extra);
-  RC_FAIL(message + " (world: " + file.string() + ")");
-}
-
-sim::SceneDescription Parse(const GeneratedScene& g) {
-  return sim::ParseSceneText(g.Yaml(), "generated.yaml", std::filesystem::temp_directory_path());
-}
-
-// The world of a generated scene with its people and movers staged at time t.
-struct StagedWorld {
-  sim::SceneDescription scene;
-  sim::World world;
-  std::vector<std::unique_ptr<sim::Actor>> actors;
-  std::unique_ptr<sim::CameraMotion> motion;
-};
-
-StagedWorld Build(const GeneratedScene& g) {
-  StagedWorld w;
-  w.scene = Parse(g);
-  try {
-    w.world = sim::BuildWorld(w.scene, &w.actors);
-  } catch (const InputError& e) {
-    // The one constraint the generator does not model: desks need room for their walkways.
-    if (std::string(e.what()).find("need a room of at least") != std::string::npos) RC_DISCARD("the desks do not fit");
-    throw;
-  }
-  w.motion = sim::BuildCameraMotion(w.scene);
-  return w;
-}
-
-void Stage(StagedWorld& w, sim::Renderer& renderer, double t) {
-  for (auto& actor : w.actors) actor->Stage(t, &renderer);
-  renderer.AdvanceFrame();
-}
 
 // Pixels of one view seen again in another: for every pixel of `a` with a surface, its 3D point
 // projected into `b`; mutually visible when b's depth around the projection (the 2 x 2 pixels about it)
@@ -191,54 +151,69 @@ DOE_PROPERTY(RenderProperty, EmbreeAndOsmesaAgree, 12, ()) {
 #endif
 }
 
-std::map<std::string, std::string> FilesOf(const std::filesystem::path& root) {
-  std::map<std::string, std::string> files;
-  for (const auto& e : std::filesystem::recursive_directory_iterator(root)) {
-    if (!e.is_regular_file()) continue;
-    std::ifstream in(e.path(), std::ios::binary);
-    std::ostringstream bytes;
-    bytes << in.rdbuf();
-    files[std::filesystem::relative(e.path(), root).string()] = bytes.str();
-  }
-  return files;
+// A 3 x 3-widened mask of the pixels whose surface moved more than `threshold` metres (0: at all).
+cv::Mat MovedPixels(const cv::Mat3f& displacement, float threshold) {
+  cv::Mat mask(displacement.size(), CV_8UC1);
+  for (int y = 0; y < displacement.rows; ++y)
+    for (int x = 0; x < displacement.cols; ++x) {
+      const cv::Vec3f d = displacement(y, x);
+      mask.at<uint8_t>(y, x) = d.dot(d) > threshold * threshold ? 255 : 0;
+    }
+  cv::dilate(mask, mask, cv::getStructuringElement(cv::MORPH_RECT, {3, 3}));
+  return mask;
 }
 
-// A dataset does not depend on the thread count: rendered with 1 and with 2 threads, every file of
-// it is byte for byte the same.
-DOE_PROPERTY(RenderProperty, DatasetsAreByteIdenticalForOneAndTwoThreads, 6, ()) {
-  const GeneratedScene g = *Scene();
-  const sim::SceneDescription scene = Parse(g);
-  try {
-    sim::BuildWorld(scene);
-  } catch (const InputError& e) {
-    if (std::string(e.what()).find("need a room of at least") != std::string::npos) RC_DISCARD("the desks do not fit");
-    throw;
+// The motion ground truth explains every change a still camera sees: rendered from one pose at two
+// times a frame period apart, every pixel whose instance id changes, or whose depth changes by more
+// than 1 cm + 1 % (or between a surface and nothing), saw a surface that moved, at the pixel or next
+// to it: in the later frame (its motion since the earlier one, as moving/ records it) or in the
+// earlier one (its motion until the later one). How many of the changes the 2 mm threshold of
+// moving/ covers as well is tagged, not asserted: slower motion still moves a silhouette across a
+// pixel centre now and then.
+DOE_PROPERTY(RenderProperty, ChangedPixelsSawAMovingSurface, 12, ()) {
+  SceneOptions options;
+  options.min_actors = 1;
+  const GeneratedScene g = *Scene(options);
+  const double t0 = *Real(0.0, 4.0, 400);
+  StagedWorld w = Build(g);
+  const double t1 = t0 + 1.0 / w.scene.fps;
+  const auto renderer = sim::MakeEmbreeRenderer(w.world);
+  const PinholeCamera camera = w.scene.camera;
+  const Pose pose = w.motion->WorldFromCamera(t0);
+  sim::RenderedFrame later, earlier;
+  Stage(w, *renderer, t0);
+  Stage(w, *renderer, t1);
+  renderer->Render(camera, pose, &later);    // displacement: from t0 to t1, of what is seen at t1
+  Stage(w, *renderer, t0);
+  renderer->Render(camera, pose, &earlier);  // displacement: from t1 to t0, of what is seen at t0
+  const float threshold = static_cast<float>(w.scene.ground_truth.moving_threshold);
+  const cv::Mat moved = MovedPixels(later.displacement, 0) | MovedPixels(earlier.displacement, 0);
+  const cv::Mat masked = MovedPixels(later.displacement, threshold) | MovedPixels(earlier.displacement, threshold);
+  long changed = 0, unexplained = 0, beyond_mask = 0;
+  for (int y = 0; y < camera.height; ++y)
+    for (int x = 0; x < camera.width; ++x) {
+      const float a = earlier.depth(y, x), b = later.depth(y, x);
+      const bool change = earlier.instance(y, x) != later.instance(y, x) || (a <= 0) != (b <= 0) ||
+                          std::abs(a - b) > 0.01f + 0.01f * std::max(a, b);
+      if (!change) continue;
+      ++changed;
+      unexplained += moved.at<uint8_t>(y, x) == 0;
+      beyond_mask += masked.at<uint8_t>(y, x) == 0;
+    }
+  RC_TAG(changed == 0 ? "nothing changed" : beyond_mask == 0 ? "moving/ covers every change" : "some changes below the threshold");
+  if (unexplained > 0) {
+    std::ostringstream m;
+    m << unexplained << " of " << changed << " pixels that changed between t = " << t0 << " and " << t1
+      << " s saw no moving surface";
+    FailWith(g, m.str());
   }
-  const auto root = std::filesystem::temp_directory_path() / ("doe-property-threads-" + std::to_string(::getpid()));
-  std::map<std::string, std::string> by_threads[2];
-  for (int threads : {1, 2}) {
-    const tbb::global_control parallelism(tbb::global_control::max_allowed_parallelism, static_cast<size_t>(threads));
-    sim::RenderDatasetOptions o;
-    o.output = root / std::to_string(threads);
-    o.force = true;
-    o.program_version = "property";
-    sim::RenderDataset(scene, o);
-    by_threads[threads - 1] = FilesOf(o.output);
-  }
-  std::filesystem::remove_all(root);
-  RC_ASSERT(!by_threads[0].empty());
-  for (const auto& [name, bytes] : by_threads[0]) {
-    const auto other = by_threads[1].find(name);
-    if (other == by_threads[1].end() || other->second != bytes)
-      FailWith(g, name + " differs between 1 and 2 threads",
-               "# and with --threads 1 and --threads 2 into two folders; compare them with cmp -r\n");
-  }
-  RC_ASSERT(by_threads[1].size() == by_threads[0].size());
 }
 
 // The scene text a generated world is written as parses back to that world.
 DOE_PROPERTY(SceneProperty, GeneratedScenesParseBackToTheirValues, 100, ()) {
-  const GeneratedScene g = *Scene();
+  SceneOptions options;
+  options.sensors = true;
+  const GeneratedScene g = *Scene(options);
   const sim::SceneDescription s = Parse(g);
   const auto near = [](double a, double b) { return std::abs(a - b) <= 5e-5 * (1 + std::abs(b)); };
   const auto near3 = [&](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
@@ -274,6 +249,8 @@ DOE_PROPERTY(SceneProperty, GeneratedScenesParseBackToTheirValues, 100, ()) {
   RC_ASSERT(s.movers.size() == g.movers.size());
   RC_ASSERT(near3(s.motion.eye, g.eye) && near3(s.motion.look_at, g.look_at));
   RC_ASSERT(s.motion.type == (g.amplitude.isZero() ? sim::MotionType::kStatic : sim::MotionType::kXyz));
+  RC_ASSERT(s.sensor.profile == g.sensor);
+  if (g.sensor != "clean") RC_ASSERT(s.sensor.seed == static_cast<uint64_t>(g.sensor_seed));
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 // properties parse and render, so a counterexample is a scene file anyone can render with `doe render`.
 #pragma once
 
+#include <algorithm>
 #include <cstdio>
 #include <sstream>
 #include <string>
@@ -12,6 +13,7 @@
 #include <Eigen/Core>
 #include <rapidcheck.h>
 
+#include "sim/scene/scene.h"
 #include "tests/property/generators.h"
 
 namespace doe::property {
@@ -53,6 +55,8 @@ struct GeneratedScene {
   int frames = 3;
   Eigen::Vector3d eye{0, -1.8, 1.3}, look_at{0, 1, 0.9};
   Eigen::Vector3d amplitude{0, 0, 0};     // xyz motion when non-zero, else static (no jitter)
+  std::string sensor = "clean";           // a sensor profile (sim::kSensorProfiles)
+  int sensor_seed = 1;
 
   // The scene file.
   std::string Yaml() const {
@@ -111,6 +115,7 @@ struct GeneratedScene {
           << v2(m.from) << ", " << v2(m.to) << "], loop: false, speed: " << m.speed << "}\n";
       }
     }
+    if (sensor != "clean") y << "sensor: {profile: " << sensor << ", seed: " << sensor_seed << "}\n";
     if (amplitude.isZero()) {
       y << "motion: {type: static, eye: " << v3(eye) << ", look_at: " << v3(look_at) << ", jitter: 0, jitter_deg: 0}\n";
     } else {
@@ -131,6 +136,8 @@ inline rc::Gen<Eigen::Vector2d> FloorPoint(double width, double depth, double ma
 struct SceneOptions {
   int max_objects = 3, max_people = 2, max_movers = 1;
   bool moving_camera = true;
+  bool sensors = false;  // a sensor profile other than clean half the time
+  int min_actors = 0;    // at least this many people and movers together
 };
 
 inline rc::Gen<GeneratedScene> Scene(SceneOptions options = {}) {
@@ -152,7 +159,7 @@ inline rc::Gen<GeneratedScene> Scene(SceneOptions options = {}) {
       o.texture = *rc::gen::inRange(0, static_cast<int>(kGeneratedTextures.size()));
       s.objects.push_back(o);
     }
-    const int n_people = *rc::gen::inRange(0, options.max_people + 1);
+    const int n_people = *rc::gen::inRange(std::min(options.min_actors, options.max_people), options.max_people + 1);
     for (int i = 0; i < n_people; ++i) {
       GeneratedPerson p;
       p.action = *rc::gen::inRange(0, 3);
@@ -173,7 +180,8 @@ inline rc::Gen<GeneratedScene> Scene(SceneOptions options = {}) {
       }
       s.people.push_back(p);
     }
-    const int n_movers = *rc::gen::inRange(0, options.max_movers + 1);
+    const int n_movers = *rc::gen::inRange(std::min(std::max(0, options.min_actors - n_people), options.max_movers),
+                                           options.max_movers + 1);
     for (int i = 0; i < n_movers; ++i) {
       GeneratedMover m;
       m.size = Eigen::Vector3d(*Real(0.2, 0.8, 60), *Real(0.2, 0.8, 60), *Real(0.2, 0.8, 60));
@@ -195,6 +203,10 @@ inline rc::Gen<GeneratedScene> Scene(SceneOptions options = {}) {
     if ((s.look_at.head<2>() - s.eye.head<2>()).norm() < 0.3) s.look_at.x() = s.eye.x() + (s.eye.x() > 0 ? -0.5 : 0.5);
     if (options.moving_camera && *rc::gen::arbitrary<bool>())
       s.amplitude = Eigen::Vector3d(*Real(0.0, 0.2, 20), *Real(0.0, 0.2, 20), *Real(0.0, 0.2, 20));
+    if (options.sensors && *rc::gen::arbitrary<bool>()) {
+      s.sensor = *rc::gen::elementOf(sim::kSensorProfiles);
+      s.sensor_seed = *rc::gen::inRange(1, 1000);
+    }
     return s;
   });
 }
