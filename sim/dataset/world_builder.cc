@@ -127,7 +127,8 @@ World BuildWorld(const SceneDescription& scene, std::vector<std::unique_ptr<Acto
     try {
       world.objects = BuildOffice(office);
     } catch (const InputError& e) {
-      throw InputError(scene.file.string() + ": world.office: " + e.what());
+      const std::string& where = scene.office.location.where;
+      throw InputError((where.empty() ? scene.file.string() : where) + ": world.office: " + e.what());
     }
   }
   for (const ObjectDesc& desc : scene.objects)

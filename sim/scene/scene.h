@@ -73,6 +73,7 @@ struct OfficeDesc {
   int desks = 2;
   double detail = 1.0;       // tessellation multiplier
   uint64_t seed = 1;         // defaults to the scene seed
+  SourceLocation location;   // of the `office` mapping, when it is one
 };
 
 struct LightDesc {

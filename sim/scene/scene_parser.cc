@@ -147,6 +147,7 @@ void ParseWorld(YamlMap m, const std::filesystem::path& base, SceneDescription* 
       office.detail = o.Double("detail", office.detail, 0.25, 4.0);
       office.seed = static_cast<uint64_t>(o.Int("seed", static_cast<int64_t>(office.seed), 0, INT64_MAX));
       o.Finish();
+      office.location.where = o.Where();  // for the builder's messages (desks that do not fit)
     }
   }
   if (YAML::Node list = m.Node("objects")) {

@@ -36,6 +36,26 @@ struct Plan {
   OfficeLayout layout;
 };
 
+// How the desks are arranged (rows of up to three) and the area they and their chairs take.
+Plan DeskPlan(int desks) {
+  Plan plan;
+  plan.layout.walkway_width = kWalkway;
+  if (desks <= 0) return plan;
+  plan.rows = desks <= 3 ? 1 : 2;
+  plan.per_row = (desks + plan.rows - 1) / plan.rows;
+  plan.area_width = plan.per_row * kDeskWidth + (plan.per_row - 1) * kDeskGap;
+  plan.area_depth = plan.rows * (kDeskDepth + kChairZone);
+  return plan;
+}
+
+// The room the plan's desks need: walkways around them, and the furniture zones along the walls.
+Eigen::Vector2d RoomFor(const Plan& plan) {
+  return {plan.area_width + 2 * (kWalkway + kWallZone), plan.area_depth + 2 * kWalkway + kWallZone + kSouthClearance};
+}
+
+// A size rounded up to whole centimetres, for messages (4.45, not 4.449999999999999).
+double Centimetres(double metres) { return std::ceil(metres * 100 - 1e-6) / 100; }
+
 // Checks the ranges, then whether the desks fit with their walkways.
 Plan MakePlan(const OfficeOptions& o) {
   auto range = [](const char* field, double v, double lo, double hi) {
@@ -49,20 +69,15 @@ Plan MakePlan(const OfficeOptions& o) {
   range("detail", o.detail, 0.25, 4.0);
   if (o.desks < 0 || o.desks > 6)
     throw InputError("office desks = " + std::to_string(o.desks) + ": must be in 0..6");
-  Plan plan;
-  plan.layout.walkway_width = kWalkway;
+  Plan plan = DeskPlan(o.desks);
   if (o.desks == 0) return plan;
-  plan.rows = o.desks <= 3 ? 1 : 2;
-  plan.per_row = (o.desks + plan.rows - 1) / plan.rows;
-  plan.area_width = plan.per_row * kDeskWidth + (plan.per_row - 1) * kDeskGap;
-  plan.area_depth = plan.rows * (kDeskDepth + kChairZone);
-  const double need_width = plan.area_width + 2 * (kWalkway + kWallZone);
-  const double need_depth = plan.area_depth + 2 * kWalkway + kWallZone + kSouthClearance;
-  if (o.width < need_width - 1e-9 || o.depth < need_depth - 1e-9)
+  const Eigen::Vector2d need = RoomFor(plan);
+  if (o.width < need.x() - 1e-9 || o.depth < need.y() - 1e-9)
     throw InputError("office desks = " + std::to_string(o.desks) + " need a room of at least " +
-                     FormatNumber(need_width) + " x " + FormatNumber(need_depth) + " m (width x depth) to keep " +
-                     FormatNumber(kWalkway) + " m walkways around them; got width = " + FormatNumber(o.width) +
-                     ", depth = " + FormatNumber(o.depth));
+                     FormatNumber(Centimetres(need.x())) + " x " + FormatNumber(Centimetres(need.y())) +
+                     " m (width x depth) to keep " + FormatNumber(kWalkway) +
+                     " m walkways around them; got width = " + FormatNumber(o.width) + ", depth = " +
+                     FormatNumber(o.depth));
   const double y1 = o.depth / 2 - kWallZone - kWalkway, y0 = y1 - plan.area_depth;
   const double x1 = plan.area_width / 2;
   OfficeLayout& l = plan.layout;
@@ -572,6 +587,12 @@ class Office {
 void OfficeOptions::Check() const { MakePlan(*this); }
 
 OfficeLayout PlanOffice(const OfficeOptions& options) { return MakePlan(options).layout; }
+
+Eigen::Vector2d OfficeRoomForDesks(int desks) {
+  if (desks < 0 || desks > 6) throw InputError("office desks = " + std::to_string(desks) + ": must be in 0..6");
+  const Eigen::Vector2d smallest(4.0, 4.0);
+  return desks == 0 ? smallest : RoomFor(DeskPlan(desks)).cwiseMax(smallest);
+}
 
 std::vector<Object> BuildOffice(const OfficeOptions& options) { return Office(options).Build(); }
 

@@ -27,8 +27,8 @@
 namespace doe::sim {
 
 struct OfficeOptions {
-  double width = 6.0;   // room extent along x (m), 3..30
-  double depth = 5.0;   // room extent along y (m), 3..30
+  double width = 6.0;   // room extent along x (m), 4..30
+  double depth = 5.0;   // room extent along y (m), 4..30
   double height = 2.8;  // room height (m), 2.3..6
   int desks = 2;        // number of desks, 0..6 (up to 3 in a row; 4..6 as two rows back to back)
   uint64_t seed = 1;    // textures and placement variations
@@ -48,6 +48,10 @@ struct OfficeLayout {
   std::vector<Eigen::Vector2d> walk_loop;  // corners of a closed loop along the walkway's middle,
                                            // counter-clockwise seen from above; empty when desks = 0
 };
+
+// The smallest room (width along x, depth along y, metres) that holds `desks` desks (0..6) with their
+// chairs and walkways; OfficeOptions::Check refuses a smaller one. 4 x 4 (the smallest office) for no desk.
+Eigen::Vector2d OfficeRoomForDesks(int desks);
 
 // The layout BuildOffice uses for these options (checks them first).
 OfficeLayout PlanOffice(const OfficeOptions& options);

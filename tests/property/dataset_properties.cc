@@ -68,7 +68,6 @@ DOE_PROPERTY(RenderProperty, DatasetsAreByteIdenticalForOneAndTwoThreads, 6, ())
   options.sensors = true;
   const GeneratedScene g = *Scene(options);
   const sim::SceneDescription scene = Parse(g);
-  BuildOrDiscard(scene);
   RC_TAG(g.sensor);
   const ScratchFolder root("threads");
   std::map<std::string, std::string> by_threads[2];
@@ -209,7 +208,6 @@ DOE_PROPERTY(FilterProperty, OracleIsExactAndNoneRemovesNothing, 6, ()) {
   GeneratedScene g = *Scene(options);
   g.image_width = std::max(g.image_width, 320), g.image_height = std::max(g.image_height, 240);
   const sim::SceneDescription scene = Parse(g);
-  BuildOrDiscard(scene);
   const ScratchFolder root("filter");
   const auto dataset = Render(scene, root.path / "dataset");
   const nlohmann::json oracle = RunFilter(dataset, "oracle", root.path / "oracle");

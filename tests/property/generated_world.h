@@ -32,18 +32,6 @@ inline sim::SceneDescription Parse(const GeneratedScene& g) {
   return sim::ParseSceneText(g.Yaml(), "generated.yaml", std::filesystem::temp_directory_path());
 }
 
-// The world of a generated scene, discarding the input when its desks do not fit (the one constraint
-// the generator does not model: desks need room for their walkways).
-inline sim::World BuildOrDiscard(const sim::SceneDescription& scene,
-                                 std::vector<std::unique_ptr<sim::Actor>>* actors = nullptr) {
-  try {
-    return sim::BuildWorld(scene, actors);
-  } catch (const InputError& e) {
-    if (std::string(e.what()).find("need a room of at least") != std::string::npos) RC_DISCARD("the desks do not fit");
-    throw;
-  }
-}
-
 // The world of a generated scene with the actors that move it and its camera motion.
 struct StagedWorld {
   sim::SceneDescription scene;
@@ -55,7 +43,7 @@ struct StagedWorld {
 inline StagedWorld Build(const GeneratedScene& g) {
   StagedWorld w;
   w.scene = Parse(g);
-  w.world = BuildOrDiscard(w.scene, &w.actors);
+  w.world = sim::BuildWorld(w.scene, &w.actors);
   w.motion = sim::BuildCameraMotion(w.scene);
   return w;
 }

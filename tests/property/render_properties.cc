@@ -222,7 +222,8 @@ DOE_PROPERTY(SceneProperty, GeneratedScenesParseBackToTheirValues, 100, ()) {
   RC_ASSERT(s.camera.width == g.image_width && s.camera.height == g.image_height);
   RC_ASSERT(s.frames == g.frames);
   RC_ASSERT(s.office.enabled && near(s.office.width, g.width) && near(s.office.depth, g.depth) &&
-            near(s.office.height, g.height) && s.office.desks == g.desks);
+            near(s.office.height, g.height) && s.office.desks == g.desks &&
+            near(s.office.detail, g.detail));
   RC_ASSERT(s.objects.size() == g.objects.size());
   for (size_t i = 0; i < g.objects.size(); ++i) {
     const auto& o = s.objects[i];

@@ -14,6 +14,7 @@
 #include <rapidcheck.h>
 
 #include "sim/scene/scene.h"
+#include "sim/world/office.h"
 #include "tests/property/generators.h"
 
 namespace doe::property {
@@ -47,6 +48,7 @@ struct GeneratedScene {
   int seed = 1;
   double width = 6, depth = 5, height = 2.8;
   int desks = 2;
+  double detail = 1.0;  // the office's tessellation
   std::vector<GeneratedObject> objects;
   std::vector<GeneratedPerson> people;
   std::vector<GeneratedMover> movers;
@@ -75,7 +77,7 @@ struct GeneratedScene {
     y << "# A generated world (tests/property/scene_generator.h).\nname: generated\nseed: " << seed
       << "\nframes: " << frames << "\ncamera: {preset: fr3, width: " << image_width << ", height: " << image_height
       << "}\nworld:\n  office: {width: " << width << ", depth: " << depth << ", height: " << height
-      << ", desks: " << desks << "}\n";
+      << ", desks: " << desks << ", detail: " << detail << "}\n";
     if (!objects.empty()) {
       y << "  objects:\n";
       for (size_t i = 0; i < objects.size(); ++i) {
@@ -147,7 +149,14 @@ inline rc::Gen<GeneratedScene> Scene(SceneOptions options = {}) {
     s.width = *Real(4.0, 9.0, 50);
     s.depth = *Real(4.0, 8.0, 40);
     s.height = *Real(2.3, 3.5, 12);
-    s.desks = *rc::gen::inRange(0, 4);
+    int fitting = 0;  // the most desks (up to 3) that fit with their walkways (sim/world/office.h)
+    while (fitting < 3) {
+      const Eigen::Vector2d need = sim::OfficeRoomForDesks(fitting + 1);
+      if (s.width < need.x() || s.depth < need.y()) break;
+      ++fitting;
+    }
+    s.desks = *rc::gen::inRange(0, fitting + 1);
+    s.detail = *Real(0.25, 1.5, 25);
     const int n_objects = *rc::gen::inRange(0, options.max_objects + 1);
     for (int i = 0; i < n_objects; ++i) {
       GeneratedObject o;

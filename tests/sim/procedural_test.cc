@@ -15,6 +15,8 @@
 #include <opencv2/features2d.hpp>
 
 #include "core/error.h"
+#include "sim/dataset/world_builder.h"
+#include "sim/scene/scene.h"
 #include "sim/world/office.h"
 #include "sim/world/procedural_meshes.h"
 #include "sim/world/procedural_textures.h"
@@ -740,6 +742,33 @@ TEST(Office, OptionsAreValidated) {
   o.desks = 0;
   EXPECT_TRUE(PlanOffice(o).desk_area.isEmpty());
   EXPECT_TRUE(PlanOffice(o).walk_loop.empty());
+}
+
+// The room desks need is public (OfficeRoomForDesks), agrees with Check, and a scene whose desks do
+// not fit is refused with the office mapping's line and the size in whole centimetres (it said
+// 4.449999999999999, after the file name only).
+TEST(Office, TheRoomDesksNeedIsStatedWithTheLine) {
+  EXPECT_EQ(OfficeRoomForDesks(0), Eigen::Vector2d(4, 4));
+  EXPECT_THROW(OfficeRoomForDesks(7), InputError);
+  for (int desks = 1; desks <= 6; ++desks) {
+    const Eigen::Vector2d need = OfficeRoomForDesks(desks);
+    OfficeOptions o;
+    o.desks = desks, o.width = need.x(), o.depth = need.y();
+    EXPECT_NO_THROW(o.Check()) << desks;
+    o.width = need.x() - 0.01;
+    EXPECT_THROW(o.Check(), InputError) << desks;
+    o.width = need.x(), o.depth = need.y() - 0.01;
+    EXPECT_THROW(o.Check(), InputError) << desks;
+  }
+  EXPECT_NEAR(OfficeRoomForDesks(3).x(), 7.2, 1e-9);
+  EXPECT_GT(OfficeRoomForDesks(4).y(), OfficeRoomForDesks(3).y());
+  try {
+    BuildWorld(ParseSceneText("name: x\nworld:\n  office: {width: 5, depth: 4, desks: 1}\n", "scene.yaml", "/base"));
+    ADD_FAILURE() << "a room too small for its desk was accepted";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), testing::HasSubstr(
+                              "scene.yaml:3:11: world.office: office desks = 1 need a room of at least 4.6 x 4.45 m"));
+  }
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include "core/error.h"
+#include "core/text.h"
 #include "sim/scene/scene.h"
 
 namespace doe::sim {
@@ -106,7 +107,8 @@ TEST(SceneParser, OfficeRangesAreTheBuildersAndNameTheLine) {
   EXPECT_THAT(ErrorOf("world: {office: {height: 2}}\n"), HasSubstr("world.office.height: expected a number in [2.3, 6]"));
   EXPECT_THAT(ErrorOf("world: {office: {desks: 7}}\n"), HasSubstr("world.office.desks: expected a whole number in [0, 6]"));
   EXPECT_THAT(ErrorOf("world: {office: {detail: 0.1}}\n"), HasSubstr("world.office.detail: expected a number in [0.25, 4]"));
-  EXPECT_EQ(ErrorOf("world: {office: {width: 4, depth: 30, height: 6, desks: 6, detail: 0.25}}\n"), "");
+  EXPECT_EQ(ErrorOf("world: {office: {width: 4, depth: 30, height: 6, desks: 0, detail: 0.25}}\n"), "");
+  EXPECT_EQ(ErrorOf("world: {office: {width: 30, depth: 30, height: 6, desks: 6, detail: 0.25}}\n"), "");
 }
 
 TEST(SceneParser, SyntaxErrorsAndEmptyFiles) {
