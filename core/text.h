@@ -43,6 +43,12 @@ std::string FormatNumber(double value);
 // The same for a float, shortest as a float reads back ("0.3", not 0.3f's double 0.30000001192092896).
 std::string FormatNumber(float value);
 
+// `text` without the line breaks and spaces at its end (what a command printed, a file's last line).
+std::string TrimEnd(std::string_view text);
+
+// FNV-1a, 64 bit: a fast, stable hash of text for fingerprints and names (not cryptographic).
+uint64_t Fnv1a64(std::string_view text);
+
 // Why writing `path` failed, for a message: "no space left on the device (12 kB free)", "the folder
 // ... is not writable", "the folder ... does not exist", or the system's reason. Call right after the
 // failure (it reads errno).

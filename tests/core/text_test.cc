@@ -46,6 +46,20 @@ TEST(ParseDouble, AcceptsNumbersAndRejectsGarbage) {
   EXPECT_FALSE(ParseDouble("+"));
 }
 
+TEST(TrimEnd, DropsTrailingLineBreaksAndSpacesOnly) {
+  EXPECT_EQ(TrimEnd("12345\n"), "12345");
+  EXPECT_EQ(TrimEnd("  a b \r\n \n"), "  a b");
+  EXPECT_EQ(TrimEnd("\n\n"), "");
+  EXPECT_EQ(TrimEnd("x\t"), "x\t");
+}
+
+// The published FNV-1a 64-bit test vectors.
+TEST(Fnv1a64, KnownValues) {
+  EXPECT_EQ(Fnv1a64(""), 0xcbf29ce484222325ull);
+  EXPECT_EQ(Fnv1a64("a"), 0xaf63dc4c8601ec8cull);
+  EXPECT_EQ(Fnv1a64("foobar"), 0x85944171f73967e8ull);
+}
+
 TEST(FormatNumber, ShortestTextThatReadsBack) {
   EXPECT_EQ(FormatNumber(0.5), "0.5");
   EXPECT_EQ(FormatNumber(2.0), "2");

@@ -55,17 +55,10 @@ struct SweepFlags {
   std::string collect;  // --collect OUT
 };
 
-std::string Trim(std::string s) {
-  while (!s.empty() && (s.back() == '\n' || s.back() == '\r' || s.back() == ' ')) s.pop_back();
-  return s;
-}
-
 // FNV-1a, 64 bit, as hex: the fingerprint of a job's inputs.
 std::string Fingerprint(const std::string& text) {
-  uint64_t h = 1469598103934665603ull;
-  for (unsigned char c : text) h = (h ^ c) * 1099511628211ull;
   char buf[20];
-  std::snprintf(buf, sizeof(buf), "%016llx", static_cast<unsigned long long>(h));
+  std::snprintf(buf, sizeof(buf), "%016llx", static_cast<unsigned long long>(Fnv1a64(text)));
   return buf;
 }
 
@@ -337,6 +330,13 @@ std::string JoinIds(const std::vector<std::string>& ids, const char* separator =
   return s;
 }
 
+// The refusal to start a sweep into a folder whose earlier Slurm arrays still have tasks queued or running.
+InputError StillActive(const std::filesystem::path& out, const std::vector<std::string>& active) {
+  return InputError(out.string() + ": Slurm array " + JoinIds(active, ", ") +
+                    " of an earlier sweep still has tasks queued or running; wait for it (doe sweep --collect " +
+                    out.string() + ") or cancel it (scancel " + JoinIds(active) + ")");
+}
+
 // Local engine: `workers` processes at a time. Returns the ids of the jobs that failed.
 std::vector<std::string> RunLocal(const SweepPlan& plan, const std::vector<size_t>& pending, const std::filesystem::path& jobs_dir,
                                   int workers, int threads, int total_done_before, bool quiet) {
@@ -480,7 +480,7 @@ int CollectSweep(const SweepFlags& flags) {
   if (!std::filesystem::exists(record, ec))
     throw InputError(out.string() + " holds no sweep submitted with --engine slurm (no " + record.string() + ")");
   const SweepLock lock(out);
-  const SweepPlan plan = Plan(Trim(ReadTextFile(record)));
+  const SweepPlan plan = Plan(TrimEnd(ReadTextFile(record)));
   SlurmEngine slurm(MakeSlurmOptions(flags, out));
   const std::filesystem::path jobs_dir = out / "jobs";
   std::vector<std::string> not_done;
@@ -554,18 +554,14 @@ int RunSweep(const SweepFlags& flags) {
                              "its arrays still run: %s\n", out.c_str(), e.what());
     }
     if (!active.empty())
-      throw InputError(out.string() + ": Slurm array " + JoinIds(active, ", ") +
-                       " of an earlier sweep still has tasks queued or running; wait for it (doe sweep --collect " +
-                       out.string() + ") or cancel it (scancel " + JoinIds(active) + ")");
+      throw StillActive(out, active);
   }
   if (slurm) {
     WriteTextFileAtomic(out / "slurm" / "manifest.txt",
                         std::filesystem::absolute(flags.manifest).lexically_normal().string() + "\n");
     if (const std::vector<std::string> active = slurm->ActiveArrays(); !active.empty()) {
       if (flags.submit_only)
-        throw InputError(out.string() + ": Slurm array " + JoinIds(active, ", ") +
-                         " of an earlier sweep still has tasks queued or running; wait for it (doe sweep --collect " +
-                         out.string() + ") or cancel it (scancel " + JoinIds(active) + ")");
+        throw StillActive(out, active);
       if (!flags.quiet)
         std::fprintf(stderr, "doe sweep: waiting for Slurm array %s, submitted earlier into %s\n",
                      JoinIds(active, ", ").c_str(), out.c_str());

@@ -25,11 +25,6 @@ namespace {
 // Slurm's default MaxArraySize is 1001 (indices 0..1000); larger sweeps get several arrays.
 constexpr size_t kMaxArrayTasks = 1000;
 
-std::string Trim(std::string s) {
-  while (!s.empty() && (s.back() == '\n' || s.back() == '\r' || s.back() == ' ')) s.pop_back();
-  return s;
-}
-
 // "JobState=RUNNING" style fields of one `scontrol -o` line.
 std::map<std::string, std::string> Fields(const std::string& line) {
   std::map<std::string, std::string> fields;
@@ -56,7 +51,7 @@ std::string LastLines(const std::filesystem::path& path, int lines) {
     return "";
   }
   std::vector<std::string> all;
-  std::istringstream in(Trim(text));
+  std::istringstream in(TrimEnd(text));
   for (std::string line; std::getline(in, line);) all.push_back(line);
   const size_t first = all.size() > static_cast<size_t>(lines) ? all.size() - static_cast<size_t>(lines) : 0;
   std::string indented;
@@ -164,10 +159,8 @@ SlurmEngine::SlurmEngine(SlurmOptions options) : options_(std::move(options)) {
 std::string SlurmEngine::JobName() const {
   // Unique per sweep folder, so that squeue -n finds this sweep's tasks and no one else's.
   const std::string path = std::filesystem::absolute(options_.out).lexically_normal().string();
-  uint64_t h = 1469598103934665603ull;
-  for (unsigned char c : path) h = (h ^ c) * 1099511628211ull;
   char buf[20];
-  std::snprintf(buf, sizeof(buf), "%08llx", static_cast<unsigned long long>(h & 0xffffffffull));
+  std::snprintf(buf, sizeof(buf), "%08llx", static_cast<unsigned long long>(Fnv1a64(path) & 0xffffffffull));
   return "doe-sweep-" + std::string(buf);
 }
 
@@ -193,7 +186,7 @@ std::vector<SlurmTaskState> SlurmEngine::Queue() const {
     r = RunProcess({"squeue", "-h", "-r", "-n", JobName(), "-o", "%F|%K|%T"});
     if (r.Ok()) break;
     if (attempt + 1 >= options_.squeue_attempts)
-      throw InputError("squeue failed: " + Trim(r.err) +
+      throw InputError("squeue failed: " + TrimEnd(r.err) +
                        "; the sweep's arrays may still be running: run the same command again to resume "
                        "(scancel -n " + JobName() + " cancels them)");
     std::this_thread::sleep_for(std::chrono::seconds(2));
@@ -263,17 +256,17 @@ std::vector<std::string> SlurmEngine::Submit(const std::vector<SlurmTask>& tasks
                              "--chdir=" + options_.out.string(), script_path.string()});
     const ProcessResult r = RunProcess(argv);
     if (!r.Ok()) {
-      std::string message = Trim(r.err.empty() ? r.out : r.err);
+      std::string message = TrimEnd(r.err.empty() ? r.out : r.err);
       if (message.empty()) message = "exit status " + std::to_string(WIFEXITED(r.status) ? WEXITSTATUS(r.status) : -1);
       std::string submitted;
       for (const std::string& a : arrays) submitted += " " + a;
       throw InputError("sbatch refused the sweep's array: " + message +
                        (arrays.empty() ? std::string() : " (arrays already submitted:" + submitted + ")"));
     }
-    std::string id = Trim(r.out);
+    std::string id = TrimEnd(r.out);
     id = id.substr(0, id.find(';'));
     if (id.empty() || !std::all_of(id.begin(), id.end(), [](char c) { return c >= '0' && c <= '9'; }))
-      throw InputError("sbatch --parsable printed '" + Trim(r.out) + "', not a job id");
+      throw InputError("sbatch --parsable printed '" + TrimEnd(r.out) + "', not a job id");
     std::ofstream table(Folder() / "arrays.tsv", std::ios::app);
     for (size_t i = 0; i < n; ++i) table << id << "\t" << i << "\t" << tasks[first + i].job->id << "\n";
     table.close();
