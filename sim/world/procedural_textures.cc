@@ -168,12 +168,44 @@ uint64_t HashCell(int64_t x, int64_t y, uint64_t seed) {
   return Hash64(seed ^ Hash64(static_cast<uint64_t>(x) ^ Hash64(static_cast<uint64_t>(y) + 0x51ed27ULL)));
 }
 
+namespace {
+
+// The hashes of a noise cell's four corners, (ix, iy), (ix + 1, iy), (ix, iy + 1), (ix + 1, iy + 1),
+// memoised per thread: neighbouring texels fall into the same cell of every octave, and hashing the
+// corners was most of the noise's cost (half of building an office). A direct-mapped table, so the
+// cells of a texel's octaves (different seeds) rarely evict each other; the values are the hashes
+// themselves, so results do not change.
+struct CornerHashes {
+  int64_t ix = 0, iy = 0;
+  uint64_t seed = 0;
+  int period_x = 0, period_y = 0;
+  bool filled = false;
+  uint64_t hash[4] = {0, 0, 0, 0};
+};
+
+const uint64_t* CellCorners(int64_t ix, int64_t iy, uint64_t seed, int period_x, int period_y) {
+  thread_local std::array<CornerHashes, 64> table;
+  const uint64_t key = seed ^ (static_cast<uint64_t>(ix) * 0x9E3779B97F4A7C15ULL) ^
+                       (static_cast<uint64_t>(iy) * 0xC2B2AE3D27D4EB4FULL);
+  CornerHashes& e = table[(key ^ (key >> 29)) & 63];
+  if (!e.filled || e.ix != ix || e.iy != iy || e.seed != seed || e.period_x != period_x || e.period_y != period_y) {
+    e.ix = ix, e.iy = iy, e.seed = seed, e.period_x = period_x, e.period_y = period_y, e.filled = true;
+    const int64_t x0 = Wrap(ix, period_x), x1 = Wrap(ix + 1, period_x);
+    const int64_t y0 = Wrap(iy, period_y), y1 = Wrap(iy + 1, period_y);
+    e.hash[0] = HashCell(x0, y0, seed), e.hash[1] = HashCell(x1, y0, seed);
+    e.hash[2] = HashCell(x0, y1, seed), e.hash[3] = HashCell(x1, y1, seed);
+  }
+  return e.hash;
+}
+
+}  // namespace
+
 float ValueNoise(float x, float y, uint64_t seed, int period_x, int period_y) {
   const float fx = std::floor(x), fy = std::floor(y);
   const int64_t ix = static_cast<int64_t>(fx), iy = static_cast<int64_t>(fy);
   const float tx = Quintic(x - fx), ty = Quintic(y - fy);
-  auto at = [&](int64_t i, int64_t j) { return Unit(HashCell(Wrap(i, period_x), Wrap(j, period_y), seed)); };
-  const float a = at(ix, iy), b = at(ix + 1, iy), c = at(ix, iy + 1), d = at(ix + 1, iy + 1);
+  const uint64_t* h = CellCorners(ix, iy, seed, period_x, period_y);
+  const float a = Unit(h[0]), b = Unit(h[1]), c = Unit(h[2]), d = Unit(h[3]);
   const float top = a + tx * (b - a), bottom = c + tx * (d - c);
   return top + ty * (bottom - top);
 }
@@ -185,12 +217,13 @@ float GradientNoise(float x, float y, uint64_t seed, int period_x, int period_y)
   const float fx = std::floor(x), fy = std::floor(y);
   const int64_t ix = static_cast<int64_t>(fx), iy = static_cast<int64_t>(fy);
   const float rx = x - fx, ry = y - fy;
-  auto dot = [&](int64_t i, int64_t j, float dx, float dy) {
-    const float* g = kDirections[HashCell(Wrap(i, period_x), Wrap(j, period_y), seed) & 7u];
+  const uint64_t* h = CellCorners(ix, iy, seed, period_x, period_y);
+  auto dot = [&](uint64_t hash, float dx, float dy) {
+    const float* g = kDirections[hash & 7u];
     return g[0] * dx + g[1] * dy;
   };
-  const float a = dot(ix, iy, rx, ry), b = dot(ix + 1, iy, rx - 1, ry);
-  const float c = dot(ix, iy + 1, rx, ry - 1), d = dot(ix + 1, iy + 1, rx - 1, ry - 1);
+  const float a = dot(h[0], rx, ry), b = dot(h[1], rx - 1, ry);
+  const float c = dot(h[2], rx, ry - 1), d = dot(h[3], rx - 1, ry - 1);
   const float tx = Quintic(rx), ty = Quintic(ry);
   const float top = a + tx * (b - a), bottom = c + tx * (d - c);
   return 1.41f * (top + ty * (bottom - top));

@@ -1,6 +1,7 @@
 // The per-frame work on the simulator's assets outside the renderers: posing and skinning the
 // procedural humanoid (LocalPose + ForwardKinematics + Skin, once per person per frame) and
-// Texture::Sample (once per shaded sample), on frame-coherent and on random uvs.
+// Texture::Sample (once per shaded sample), on frame-coherent and on random uvs; and the set-up of
+// a render: building the office with its procedural textures.
 // Run: build/bin/doe_bench_assets
 #include <cstdint>
 #include <vector>
@@ -10,6 +11,8 @@
 
 #include "sim/people/human_motion.h"
 #include "sim/people/humanoid.h"
+#include "sim/world/office.h"
+#include "sim/world/procedural_textures.h"
 #include "sim/world/texture.h"
 
 namespace doe::sim {
@@ -31,6 +34,23 @@ void BM_SkinWalkingHumanoid(benchmark::State& state) {
   state.counters["vertices"] = static_cast<double>(mesh.bind.vertex_count());
 }
 BENCHMARK(BM_SkinWalkingHumanoid)->Unit(benchmark::kMillisecond);
+
+// The default office (6 x 5 m, two desks): its meshes and procedural textures, most of a render's set-up.
+void BM_BuildOffice(benchmark::State& state) {
+  for (auto _ : state) benchmark::DoNotOptimize(BuildOffice({}).size());
+}
+BENCHMARK(BM_BuildOffice)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// Six octaves of gradient noise over a 512x512 texture, as the plaster and wood textures use it.
+void BM_FbmTexture(benchmark::State& state) {
+  float sum = 0;
+  for (auto _ : state) {
+    for (int y = 0; y < 512; ++y)
+      for (int x = 0; x < 512; ++x) sum += Fbm(x / 64.0f, y / 64.0f, 7, 6, 0.5f, 8, 8);
+    benchmark::DoNotOptimize(sum);
+  }
+}
+BENCHMARK(BM_FbmTexture)->Unit(benchmark::kMillisecond);
 
 // A 512x512 texture of uniform random texels.
 std::shared_ptr<const Texture> RandomTexture() {

@@ -4,8 +4,10 @@
 #include <cstring>
 #include <functional>
 #include <iostream>
+#include <random>
 #include <set>
 #include <string>
+#include <thread>
 #include <tuple>
 #include <vector>
 
@@ -129,6 +131,46 @@ std::vector<NamedTexture> AllTextures() {
       {"whiteboard", [](cv::Size s, uint64_t seed) { return WhiteboardTexture(s, seed); }},
       {"leaves", [](cv::Size s, uint64_t seed) { return LeavesTexture(s, seed); }},
   };
+}
+
+// The noise memoises its cells' corner hashes per thread (a 64-entry table): whatever the order of
+// the calls, whichever entries collide, and on a thread with an empty table, every value is the same.
+TEST(Noise, ValuesDoNotDependOnTheOrderOfCallsOrTheThread) {
+  struct Point {
+    float x, y;
+    uint64_t seed;
+    int px, py;
+  };
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> coordinate(-3.0f, 3.0f);  // few cells: each seen with many seeds and periods
+  std::mt19937_64 rng64(5);
+  std::vector<uint64_t> seeds(40);  // 64-bit seeds, as Fbm's octaves use (small ones never collide in the table)
+  for (uint64_t& seed : seeds) seed = rng64();
+  std::vector<Point> points;
+  for (int i = 0; i < 20000; ++i)
+    points.push_back({coordinate(rng), coordinate(rng), seeds[rng() % 40], static_cast<int>(rng() % 3) * 4,
+                      static_cast<int>(rng() % 3) * 8});
+  const auto values = [](const std::vector<Point>& ps) {
+    std::vector<std::pair<float, float>> v;
+    for (const Point& p : ps) v.emplace_back(GradientNoise(p.x, p.y, p.seed, p.px, p.py), ValueNoise(p.x, p.y, p.seed, p.px, p.py));
+    return v;
+  };
+  // In order along rows (the cache hits), then shuffled (it misses and evicts), then on a new thread.
+  std::vector<Point> sorted = points;
+  std::sort(sorted.begin(), sorted.end(), [](const Point& a, const Point& b) { return std::tie(a.seed, a.y, a.x) < std::tie(b.seed, b.y, b.x); });
+  const auto in_order = values(sorted);
+  std::vector<size_t> order(sorted.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::shuffle(order.begin(), order.end(), rng);
+  std::vector<Point> shuffled;
+  for (size_t i : order) shuffled.push_back(sorted[i]);
+  const auto out_of_order = values(shuffled);
+  std::vector<std::pair<float, float>> on_thread;
+  std::thread([&] { on_thread = values(sorted); }).join();
+  for (size_t k = 0; k < order.size(); ++k) {
+    ASSERT_EQ(std::memcmp(&out_of_order[k], &in_order[order[k]], sizeof(in_order[0])), 0) << k;
+    ASSERT_EQ(std::memcmp(&on_thread[k], &in_order[k], sizeof(in_order[0])), 0) << k;
+  }
 }
 
 TEST(ProceduralTextures, DeterministicBySeedAndSized) {
