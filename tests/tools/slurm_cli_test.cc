@@ -100,6 +100,18 @@ class SlurmCli : public ::testing::Test {
     // Nothing of this test may keep running into the next one.
     const std::string left = SweepTasks();
     if (!left.empty()) Shell("scancel -n $(squeue -h -o %j | grep doe-sweep- | sort -u | tr '\\n' ',')");
+    // A task cancelled as it started can outlive its listing in squeue for a moment, and its `doe run`
+    // would recreate OUT/jobs after the folder is removed: wait until no process works in the folder.
+    // (The pattern's first character in brackets, so that it does not match the shell running pgrep.)
+    const std::string out = Out().string();
+    const std::string pattern = "'[" + out.substr(0, 1) + "]" + out.substr(1) + "'";
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+    int status = 0;
+    while (std::chrono::steady_clock::now() < deadline) {
+      Shell("pgrep -f " + pattern, &status);
+      if (status != 0) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    }
   }
   std::filesystem::path Manifest() const { return dir.path() / "m.yaml"; }
   std::filesystem::path Out() const { return dir.path() / "out"; }
