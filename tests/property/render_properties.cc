@@ -251,6 +251,12 @@ DOE_PROPERTY(SceneProperty, GeneratedScenesParseBackToTheirValues, 100, ()) {
   RC_ASSERT(near3(s.motion.eye, g.eye) && near3(s.motion.look_at, g.look_at));
   RC_ASSERT(s.motion.type == (g.amplitude.isZero() ? sim::MotionType::kStatic : sim::MotionType::kXyz));
   RC_ASSERT(s.sensor.profile == g.sensor);
+  RC_ASSERT(s.lights.size() == g.lights.size() && s.render.shadows == g.render_shadows);
+  for (size_t i = 0; i < g.lights.size(); ++i) {
+    const sim::LightDesc& l = s.lights[i];
+    RC_ASSERT((l.type == sim::LightDesc::Type::kPoint) == g.lights[i].point && l.shadows == g.lights[i].shadows);
+    RC_ASSERT(near3(g.lights[i].point ? l.position : l.direction, g.lights[i].at));
+  }
   if (g.sensor != "clean") RC_ASSERT(s.sensor.seed == static_cast<uint64_t>(g.sensor_seed));
 }
 

@@ -1,6 +1,7 @@
 // Generated worlds for the rendering properties: a scene file's worth of parameters (the office's size
-// and desks, boxes and cylinders with textures, walking, standing and sitting people, a pushed box, a
-// light, a small camera anywhere in the room), written out as scene-file text. The text is what the
+// and desks, boxes and cylinders with textures, walking, standing and sitting people, a pushed box,
+// directional and point lights with or without shadows, a small camera anywhere in the room, a sensor
+// profile), written out as scene-file text. The text is what the
 // properties parse and render, so a counterexample is a scene file anyone can render with `doe render`.
 #pragma once
 
@@ -44,6 +45,12 @@ struct GeneratedMover {
   double speed = 0.5;
 };
 
+struct GeneratedLight {
+  bool point = false;
+  Eigen::Vector3d at{0.3, 0.5, -1.0};  // directional: the travel direction; point: the position
+  bool shadows = true;
+};
+
 struct GeneratedScene {
   int seed = 1;
   double width = 6, depth = 5, height = 2.8;
@@ -52,7 +59,8 @@ struct GeneratedScene {
   std::vector<GeneratedObject> objects;
   std::vector<GeneratedPerson> people;
   std::vector<GeneratedMover> movers;
-  Eigen::Vector3d light{0.3, 0.5, -1.0};  // a directional light's travel direction
+  std::vector<GeneratedLight> lights = {GeneratedLight{}};
+  bool render_shadows = false;            // render: {shadows}
   int image_width = 160, image_height = 120;
   int frames = 3;
   Eigen::Vector3d eye{0, -1.8, 1.3}, look_at{0, 1, 0.9};
@@ -92,7 +100,11 @@ struct GeneratedScene {
           << kGeneratedTextures[static_cast<size_t>(o.texture)] << "}\n";
       }
     }
-    y << "lighting:\n  lights:\n    - {type: directional, direction: " << v3(light) << "}\n";
+    y << "lighting:\n  lights:\n";
+    for (const GeneratedLight& l : lights)
+      y << "    - {type: " << (l.point ? "point, position: " : "directional, direction: ") << v3(l.at)
+        << ", shadows: " << (l.shadows ? "true" : "false") << "}\n";
+    if (render_shadows) y << "render: {shadows: true}\n";
     if (!people.empty()) {
       y << "people:\n";
       for (size_t i = 0; i < people.size(); ++i) {
@@ -200,7 +212,18 @@ inline rc::Gen<GeneratedScene> Scene(SceneOptions options = {}) {
       m.speed = *Real(0.2, 1.0, 8);
       s.movers.push_back(m);
     }
-    s.light = Eigen::Vector3d(*Symmetric(1.0, 20), *Symmetric(1.0, 20), -*Real(0.2, 1.0, 8));
+    s.lights.resize(static_cast<size_t>(*rc::gen::inRange(1, 3)));
+    for (GeneratedLight& l : s.lights) {
+      l.point = *rc::gen::arbitrary<bool>();
+      if (l.point) {
+        const Eigen::Vector2d at = *FloorPoint(s.width, s.depth, 0.2);
+        l.at = Eigen::Vector3d(at.x(), at.y(), *Real(0.5, s.height - 0.1, 20));
+      } else {
+        l.at = Eigen::Vector3d(*Symmetric(1.0, 20), *Symmetric(1.0, 20), -*Real(0.2, 1.0, 8));
+      }
+      l.shadows = *rc::gen::arbitrary<bool>();
+    }
+    s.render_shadows = *rc::gen::arbitrary<bool>();
     const int size = *rc::gen::inRange(0, 3);
     s.image_width = 80 * (size + 1), s.image_height = 60 * (size + 1);
     s.frames = *rc::gen::inRange(2, 5);
