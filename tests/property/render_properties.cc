@@ -108,6 +108,7 @@ DOE_PROPERTY(RenderProperty, EmbreeAndOsmesaAgree, 12, ()) {
 #else
   GeneratedScene g = *Scene();
   g.image_width = std::max(g.image_width, 160), g.image_height = std::max(g.image_height, 120);
+  g.pinhole = true;  // the OSMesa backend renders pinhole cameras only
   StagedWorld w = Build(g);
   const auto rt = sim::MakeEmbreeRenderer(w.world);
   const auto gl = sim::MakeOsmesaRenderer(w.world);
@@ -220,6 +221,9 @@ DOE_PROPERTY(SceneProperty, GeneratedScenesParseBackToTheirValues, 100, ()) {
     return near(a.x(), b.x()) && near(a.y(), b.y()) && near(a.z(), b.z());
   };
   RC_ASSERT(s.camera.width == g.image_width && s.camera.height == g.image_height);
+  if (g.explicit_intrinsics)
+    RC_ASSERT(near(s.camera.fx, g.fx) && near(s.camera.fy, g.fy) && near(s.camera.cx, g.cx) && near(s.camera.cy, g.cy));
+  RC_ASSERT(s.camera.distortion.IsZero() == (g.pinhole || g.preset == "fr3"));
   RC_ASSERT(s.frames == g.frames);
   RC_ASSERT(s.office.enabled && near(s.office.width, g.width) && near(s.office.depth, g.depth) &&
             near(s.office.height, g.height) && s.office.desks == g.desks &&

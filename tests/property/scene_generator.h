@@ -62,6 +62,10 @@ struct GeneratedScene {
   std::vector<GeneratedLight> lights = {GeneratedLight{}};
   bool render_shadows = false;            // render: {shadows}
   int image_width = 160, image_height = 120;
+  std::string preset = "fr3";              // the camera preset: fr1 and fr2 have the TUM lenses' distortion
+  bool pinhole = false;                    // distortion [0, 0, 0, 0, 0] whatever the preset
+  bool explicit_intrinsics = false;        // fx, fy, cx, cy as below rather than the preset's, scaled
+  double fx = 535.4, fy = 539.2, cx = 320.1, cy = 247.6;
   int frames = 3;
   Eigen::Vector3d eye{0, -1.8, 1.3}, look_at{0, 1, 0.9};
   Eigen::Vector3d amplitude{0, 0, 0};     // xyz motion when non-zero, else static (no jitter)
@@ -83,8 +87,11 @@ struct GeneratedScene {
       return std::string(b);
     };
     y << "# A generated world (tests/property/scene_generator.h).\nname: generated\nseed: " << seed
-      << "\nframes: " << frames << "\ncamera: {preset: fr3, width: " << image_width << ", height: " << image_height
-      << "}\nworld:\n  office: {width: " << width << ", depth: " << depth << ", height: " << height
+      << "\nframes: " << frames << "\ncamera: {preset: " << preset << ", width: " << image_width
+      << ", height: " << image_height;
+    if (explicit_intrinsics) y << ", fx: " << fx << ", fy: " << fy << ", cx: " << cx << ", cy: " << cy;
+    if (pinhole) y << ", distortion: [0, 0, 0, 0, 0]";
+    y << "}\nworld:\n  office: {width: " << width << ", depth: " << depth << ", height: " << height
       << ", desks: " << desks << ", detail: " << detail << "}\n";
     if (!objects.empty()) {
       y << "  objects:\n";
@@ -226,6 +233,14 @@ inline rc::Gen<GeneratedScene> Scene(SceneOptions options = {}) {
     s.render_shadows = *rc::gen::arbitrary<bool>();
     const int size = *rc::gen::inRange(0, 3);
     s.image_width = 80 * (size + 1), s.image_height = 60 * (size + 1);
+    s.preset = *rc::gen::element<std::string>("fr3", "fr1", "fr2");
+    if (*rc::gen::arbitrary<bool>()) {
+      s.explicit_intrinsics = true;
+      s.fx = s.image_width * *Real(0.5, 1.5, 20);  // fields of view of about 37-90 degrees
+      s.fy = s.fx * *Real(0.95, 1.05, 10);
+      s.cx = s.image_width / 2.0 + *Symmetric(0.1 * s.image_width, 8);
+      s.cy = s.image_height / 2.0 + *Symmetric(0.1 * s.image_height, 8);
+    }
     s.frames = *rc::gen::inRange(2, 5);
     const Eigen::Vector2d eye = *FloorPoint(s.width, s.depth, 0.3);
     s.eye = Eigen::Vector3d(eye.x(), eye.y(), *Real(0.3, s.height - 0.3, 100));
