@@ -70,12 +70,23 @@ Reprojection Reproject(const PinholeCamera& camera, const Pose& a, const cv::Mat
 }
 
 // Static geometry is where it was: the depth of one view, re-projected into a second view nearby,
-// matches that view's depth on at least 99 % of the pixels both see (Embree; the world frozen at t = 0).
+// matches that view's depth on at least 99 % of the pixels both see (Embree or OSMesa, either at random; the world frozen at t = 0).
 DOE_PROPERTY(RenderProperty, StaticPixelsReprojectBetweenTwoViews, 12, ()) {
-  const GeneratedScene g = *Scene({3, 2, 1, false});
+  GeneratedScene g = *Scene({3, 2, 1, false});
   const Eigen::Vector3d step = *Vector(0.3), turn = *Vector(0.5);
+#if DOE_HAVE_OSMESA
+  const bool osmesa = *rc::gen::arbitrary<bool>();
+#else
+  const bool osmesa = false;
+#endif
+  if (osmesa) g.pinhole = true;  // the OSMesa backend renders pinhole cameras only
+  RC_TAG(osmesa ? "osmesa" : "embree");
   StagedWorld w = Build(g);
+#if DOE_HAVE_OSMESA
+  const auto renderer = osmesa ? sim::MakeOsmesaRenderer(w.world) : sim::MakeEmbreeRenderer(w.world);
+#else
   const auto renderer = sim::MakeEmbreeRenderer(w.world);
+#endif
   Stage(w, *renderer, 0.0);
   const PinholeCamera camera = w.scene.camera;
   const Pose a = w.motion->WorldFromCamera(0.0);
@@ -95,7 +106,7 @@ DOE_PROPERTY(RenderProperty, StaticPixelsReprojectBetweenTwoViews, 12, ()) {
     m << "re-projected depth agrees on " << ab.agree << " of " << ab.visible << " mutually visible pixels ("
       << ab.Fraction() << "); second view: eye " << (g.eye + step).transpose() << ", look_at "
       << (g.look_at + turn).transpose();
-    FailWith(g, m.str());
+    FailWith(g, m.str(), osmesa ? "# with render: {backend: osmesa} in the scene file\n" : "");
   }
 }
 
