@@ -70,7 +70,8 @@ Reprojection Reproject(const PinholeCamera& camera, const Pose& a, const cv::Mat
 }
 
 // Static geometry is where it was: the depth of one view, re-projected into a second view nearby,
-// matches that view's depth on at least 99 % of the pixels both see (Embree or OSMesa, either at random; the world frozen at t = 0).
+// matches that view's depth on at least 99 % of the pixels both see (Embree or OSMesa, either at
+// random; the world frozen at t = 0).
 DOE_PROPERTY(RenderProperty, StaticPixelsReprojectBetweenTwoViews, 12, ()) {
   GeneratedScene g = *Scene({3, 2, 1, false});
   const Eigen::Vector3d step = *Vector(0.3), turn = *Vector(0.5);
