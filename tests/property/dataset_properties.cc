@@ -200,13 +200,15 @@ nlohmann::json RunFilter(const std::filesystem::path& dataset, const std::string
 
 // The filter's reference variants are exact on any dataset: the oracle removes every keypoint on a
 // moving pixel and nothing else (no false positive, no false negative), `none` removes nothing and
-// keeps every static keypoint, and both see the same keypoints and the same truth.
+// keeps every static keypoint, and both see the same keypoints and the same truth. The camera looks
+// at the world's first person or mover.
 DOE_PROPERTY(FilterProperty, OracleIsExactAndNoneRemovesNothing, 6, ()) {
   SceneOptions options;
   options.sensors = true;
   options.min_actors = 1;
   GeneratedScene g = *Scene(options);
   g.image_width = std::max(g.image_width, 320), g.image_height = std::max(g.image_height, 240);
+  if (!AimAtFirstActor(&g, 0.0)) RC_DISCARD("the camera stands at the person or mover");
   const sim::SceneDescription scene = Parse(g);
   const ScratchFolder root("filter");
   const auto dataset = Render(scene, root.path / "dataset");

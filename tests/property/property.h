@@ -12,6 +12,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -56,7 +57,11 @@ void Check(const char* suite, const char* name, int runs, Testable&& testable) {
   rc::detail::TestParams params = rc::detail::configuration().testParams;
   params.maxSuccess = Runs(runs);
   const auto result = rc::detail::checkTestable(std::forward<Testable>(testable), metadata, params);
-  if (!result.template is<rc::detail::SuccessResult>()) {
+  if (result.template is<rc::detail::SuccessResult>()) {
+    // "OK, passed N tests" and how the inputs fell into the property's tags (RC_TAG), if it has any.
+    rc::detail::printResultMessage(result, std::cout);
+    std::cout << std::endl;
+  } else {
     std::ostringstream message;
     rc::detail::printResultMessage(result, message);
     FAIL() << message.str() << "\nseed " << params.seed << ", " << params.maxSuccess

@@ -182,12 +182,13 @@ cv::Mat MovedPixels(const cv::Mat3f& displacement, float threshold) {
 // to it: in the later frame (its motion since the earlier one, as moving/ records it) or in the
 // earlier one (its motion until the later one). How many of the changes the 2 mm threshold of
 // moving/ covers as well is tagged, not asserted: slower motion still moves a silhouette across a
-// pixel centre now and then.
+// pixel centre now and then. The camera looks at the world's first person or mover.
 DOE_PROPERTY(RenderProperty, ChangedPixelsSawAMovingSurface, 12, ()) {
   SceneOptions options;
   options.min_actors = 1;
-  const GeneratedScene g = *Scene(options);
+  GeneratedScene g = *Scene(options);
   const double t0 = *Real(0.0, 4.0, 400);
+  if (!AimAtFirstActor(&g, t0)) RC_DISCARD("the camera stands at the person or mover");
   StagedWorld w = Build(g);
   const double t1 = t0 + 1.0 / w.scene.fps;
   const auto renderer = sim::MakeEmbreeRenderer(w.world);
