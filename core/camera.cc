@@ -17,6 +17,7 @@ Eigen::Vector2d Distortion::Apply(const Eigen::Vector2d& p) const {
 
 Eigen::Vector2d Distortion::Remove(const Eigen::Vector2d& distorted) const {
   if (IsZero()) return distorted;
+  // OpenCV's fixed-point iteration: fast, and exact where the lens bends little.
   Eigen::Vector2d p = distorted;
   for (int iteration = 0; iteration < 50; ++iteration) {
     const double x = p.x(), y = p.y();
@@ -28,7 +29,32 @@ Eigen::Vector2d Distortion::Remove(const Eigen::Vector2d& distorted) const {
     if ((next - p).squaredNorm() < 1e-24) return next;
     p = next;
   }
-  return p;
+  // Far from the centre of a strong lens (a wide camera with a TUM lens) it oscillates instead:
+  // Newton's method on Apply(q) = distorted with a backtracking step, from the better of the
+  // distorted point and the fixed point's last iterate.
+  const auto residual = [&](const Eigen::Vector2d& q) -> Eigen::Vector2d { return Apply(q) - distorted; };
+  Eigen::Vector2d q = residual(p).squaredNorm() < residual(distorted).squaredNorm() ? p : distorted;
+  double error = residual(q).squaredNorm();
+  for (int iteration = 0; iteration < 100 && error > 1e-26; ++iteration) {
+    const double x = q.x(), y = q.y();
+    const double r2 = x * x + y * y;
+    const double radial = 1.0 + r2 * (k1 + r2 * (k2 + r2 * k3));
+    const double slope = k1 + r2 * (2.0 * k2 + 3.0 * r2 * k3);  // d radial / d r2
+    // The Jacobian of Apply at q, [a b; b d] (symmetric), and the Newton step -J^-1 r.
+    const double a = radial + 2.0 * x * x * slope + 2.0 * p1 * y + 6.0 * p2 * x;
+    const double b = 2.0 * x * y * slope + 2.0 * p1 * x + 2.0 * p2 * y;
+    const double d = radial + 2.0 * y * y * slope + 6.0 * p1 * y + 2.0 * p2 * x;
+    const double det = a * d - b * b;
+    const Eigen::Vector2d r = residual(q);
+    const Eigen::Vector2d step(-(d * r.x() - b * r.y()) / det, -(a * r.y() - b * r.x()) / det);
+    if (!step.allFinite()) break;
+    double scale = 1.0;
+    while (scale > 1e-6 && residual(q + scale * step).squaredNorm() >= error) scale *= 0.5;
+    if (scale <= 1e-6) break;  // no step reduces the residual: as close as the lens allows
+    q += scale * step;
+    error = residual(q).squaredNorm();
+  }
+  return q;
 }
 
 PinholeCamera PinholeCamera::TumFr1() {

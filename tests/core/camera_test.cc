@@ -44,6 +44,23 @@ TEST(PinholeCamera, ProjectBackProjectRoundTrip) {
   }
 }
 
+// A strong lens far from its centre: the fr1 and fr2 lenses on a 90-degree camera (80 x 60 pixels,
+// fx = 40), where the distortion factor reaches about 3.6 in the corners. The fixed-point inversion
+// oscillates there; back-projection must still invert projection at every pixel (found by
+// RenderProperty.StaticPixelsReprojectBetweenTwoViews: rays were cast in wrong directions).
+TEST(PinholeCamera, StrongDistortionIsInvertedAtEveryPixel) {
+  for (PinholeCamera camera : {PinholeCamera::TumFr1(), PinholeCamera::TumFr2()}) {
+    camera.width = 80, camera.height = 60;
+    camera.fx = 40, camera.fy = 38, camera.cx = 40, camera.cy = 30;
+    for (int v = 0; v < camera.height; ++v)
+      for (int u = 0; u < camera.width; ++u) {
+        const Eigen::Vector2d pixel(u, v);
+        const Eigen::Vector3d p = camera.BackProject(pixel, 2.0);
+        ASSERT_LT((camera.Project(p) - pixel).norm(), 1e-6) << "pixel " << u << ", " << v;
+      }
+  }
+}
+
 TEST(PinholeCamera, PrincipalPointIsOnTheAxis) {
   const PinholeCamera c = PinholeCamera::TumFr3();
   const Eigen::Vector2d px = c.Project({0, 0, 2});
