@@ -78,12 +78,22 @@ std::optional<cv::Rect> DynamicGeometry::SilhouetteRegion(size_t object, const P
         continue;
       }
       const Eigen::Vector2d px = camera.Project(c);
+      if (!px.allFinite()) {  // a lens polynomial overflowing far outside the view: search everything
+        behind = true;
+        continue;
+      }
       u0 = std::min(u0, px.x()), v0 = std::min(v0, px.y()), u1 = std::max(u1, px.x()), v1 = std::max(v1, px.y());
       any = true;
     }
   }
-  if (!any) return std::nullopt;
+  if (!any && !behind) return std::nullopt;
   if (behind) return cv::Rect(0, 0, camera.width, camera.height);
+  // Clamped before the conversion to int: a vertex just in front of the camera and far to the side
+  // projects to millions of pixels (the conversion was undefined and gave an empty region: a person
+  // filling the view had no silhouette, found by RenderProperty.BoxesAgreeWithTheMasksAndTheSilhouettes).
+  const auto inside = [](double v, int size) { return std::clamp(v, -4.0, size + 4.0); };
+  u0 = inside(u0, camera.width), u1 = inside(u1, camera.width);
+  v0 = inside(v0, camera.height), v1 = inside(v1, camera.height);
   const int x0 = std::max(0, static_cast<int>(std::floor(u0)) - 1), y0 = std::max(0, static_cast<int>(std::floor(v0)) - 1);
   const int x1 = std::min(camera.width, static_cast<int>(std::ceil(u1)) + 2);
   const int y1 = std::min(camera.height, static_cast<int>(std::ceil(v1)) + 2);

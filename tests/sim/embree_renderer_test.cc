@@ -16,6 +16,7 @@
 #include "sim/render/channel_byte.h"
 #include "sim/dataset/camera_motion.h"
 #include "sim/world/office.h"
+#include "tests/sim/test_worlds.h"
 
 namespace doe::sim {
 namespace {
@@ -120,6 +121,25 @@ TEST(EmbreeRenderer, OutputDoesNotDependOnTheThreadCount) {
   EXPECT_EQ(cv::norm(one.color, two.color, cv::NORM_INF), 0.0);
   EXPECT_EQ(cv::norm(one.depth, two.depth, cv::NORM_INF), 0.0);
   EXPECT_EQ(cv::countNonZero(one.instance != two.instance), 0);
+}
+
+// A dynamic plane filling the view 0.5 m in front of a camera with the fr1 lens: its far vertices
+// project to ~1e16 pixels through the lens polynomial, which the silhouette's search region used to
+// convert to int (undefined; it gave an empty region, so a person filling the view had no
+// silhouette and a visible fraction of 0 in boxes.json; found by
+// RenderProperty.BoxesAgreeWithTheMasksAndTheSilhouettes). The silhouette covers every pixel.
+TEST(EmbreeRenderer, SilhouetteOfAnObjectFillingTheViewThroughAStrongLens) {
+  World world;
+  Object plane = test_worlds::Single("plane", 1, {test_worlds::Quad({-50, 0.5f, -50}, {100, 0, 0}, {0, 0, 100})});
+  plane.dynamic = true;
+  world.objects.push_back(plane);
+  const auto renderer = MakeEmbreeRenderer(world);
+  PinholeCamera camera = PinholeCamera::TumFr1();
+  camera.width = 160, camera.height = 120, camera.fx = 129.3, camera.fy = 129.1, camera.cx = 79.6, camera.cy = 63.8;
+  const Pose pose = LookAt({0, 0, 0}, {0, 1, 0});
+  const Silhouette s = renderer->ObjectSilhouette(0, camera, pose);
+  EXPECT_EQ(s.pixels, camera.width * camera.height);
+  EXPECT_EQ(s.full_box, cv::Rect(0, 0, camera.width, camera.height));
 }
 
 }  // namespace
