@@ -287,6 +287,12 @@ class EmbreeRenderer final : public StagingRenderer {
     Eigen::Vector3f ng;
   };
 
+  // The near plane, as the OSMesa backend's (osmesa_renderer.cc) and the silhouettes' (kSilhouetteNearZ):
+  // surfaces nearer than 1 mm to the camera are not seen. With rays from the centre and no near
+  // plane, a camera inside an object saw it at depth 0 (written as "no depth") with its instance id,
+  // where OSMesa saw the object's far side (found by RenderProperty.EmbreeAndOsmesaAgree).
+  static constexpr float kNearZ = 1e-3f;
+
   // Traces up to 16 rays (camera-frame directions (x, y, 1)) from the camera centre.
   void Trace16(RTCScene scene, const Pose& world_from_camera, const Eigen::Vector2f* dirs, const int* valid,
                Hit* hits) const {
@@ -297,7 +303,7 @@ class EmbreeRenderer final : public StagingRenderer {
       const Eigen::Vector3f d = r * Eigen::Vector3f(dirs[k].x(), dirs[k].y(), 1.0f);
       rh.ray.org_x[k] = o.x(), rh.ray.org_y[k] = o.y(), rh.ray.org_z[k] = o.z();
       rh.ray.dir_x[k] = d.x(), rh.ray.dir_y[k] = d.y(), rh.ray.dir_z[k] = d.z();
-      rh.ray.tnear[k] = 0.0f;
+      rh.ray.tnear[k] = kNearZ;  // t is the z-depth: directions have z = 1
       rh.ray.tfar[k] = std::numeric_limits<float>::infinity();
       rh.ray.time[k] = 0.0f;
       rh.ray.mask[k] = 0xFFFFFFFFu;  // Debian's Embree has ray masks on: mask 0 would hit nothing

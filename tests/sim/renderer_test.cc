@@ -99,6 +99,20 @@ TEST_P(RendererTest, BoxRoomHasAnalyticDepthAndBackProjectsOntoItsWalls) {
   EXPECT_LT(worst_surface, 1e-4);
 }
 
+// Both backends have the same near plane, 1 mm in front of the camera: a surface 0.5 mm in front of it
+// is not seen, the one 2 m behind it is (a camera inside an object sees the object's far side).
+TEST_P(RendererTest, SurfacesNearerThanTheNearPlaneAreNotSeen) {
+  World world;
+  world.objects.push_back(test_worlds::Single("near", 1, {test_worlds::Quad({-5, 0.0005f, -5}, {10, 0, 0}, {0, 0, 10})}));
+  world.objects.push_back(test_worlds::Single("far", 2, {test_worlds::Quad({-50, 2, -50}, {100, 0, 0}, {0, 0, 100})}));
+  const auto renderer = Make(world);
+  RenderedFrame frame;
+  renderer->Render(PinholeCamera::TumFr3(), LookAt({0, 0, 0}, {0, 1, 0}), &frame);
+  EXPECT_EQ(frame.instance(240, 320), 2);
+  EXPECT_NEAR(frame.depth(240, 320), 2.0, 1e-4);
+  EXPECT_EQ(cv::countNonZero(frame.instance == 1), 0);
+}
+
 TEST_P(RendererTest, MovingAnObjectRefitsIt) {
   World world;
   Object plane = Single("plane", 1, {Quad({-50, 0, -50}, {100, 0, 0}, {0, 0, 100})});
