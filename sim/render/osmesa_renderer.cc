@@ -34,8 +34,8 @@ namespace {
 
 constexpr int kGlMajor = 4, kGlMinor = 5;
 constexpr int kMaxLights = 32;
-// Metres: the near clipping plane (Embree's rays start at the centre). The silhouette search uses
-// kSilhouetteNearZ (dynamic_geometry.h), the same value in double precision.
+// Metres: the near clipping plane (Embree's rays start at the same plane, kNearZ in embree_renderer.cc).
+// The silhouette search uses kSilhouetteNearZ (dynamic_geometry.h), the same value in double precision.
 constexpr float kNear = 1e-3f;
 
 // Attribute locations shared by both programs.
