@@ -12,6 +12,7 @@
 #include <opencv2/video/tracking.hpp>
 
 #include "core/error.h"
+#include "core/rounding.h"
 
 namespace doe::filter {
 
@@ -26,37 +27,45 @@ constexpr double kExplainedRatio = 1.2, kExplainedSlack = 1.0;
 }  // namespace
 
 float ReliableDepth(const cv::Mat1f& depth, const cv::Point2f& p) {
-  const int x = static_cast<int>(std::lround(p.x)), y = static_cast<int>(std::lround(p.y));
+  const int x = RoundToInt(p.x), y = RoundToInt(p.y);
   std::array<float, 9> values{};
   int n = 0;
-  for (int dy = -1; dy <= 1; ++dy)
+  for (int dy = -1; dy <= 1; ++dy) {
+    const int v = y + dy;
+    if (v < 0 || v >= depth.rows) continue;
+    const float* row = depth[v];
     for (int dx = -1; dx <= 1; ++dx) {
-      const int u = x + dx, v = y + dy;
-      if (u < 0 || v < 0 || u >= depth.cols || v >= depth.rows) continue;
-      const float z = depth(v, u);
-      if (z > 0 && std::isfinite(z)) values[static_cast<size_t>(n++)] = z;
+      const int u = x + dx;
+      if (u < 0 || u >= depth.cols) continue;
+      const float z = row[u];
+      if (!(z > 0) || !std::isfinite(z)) continue;
+      // Insertion into the sorted prefix: at most nine values.
+      int at = n++;
+      for (; at > 0 && values[static_cast<size_t>(at - 1)] > z; --at) values[static_cast<size_t>(at)] = values[static_cast<size_t>(at - 1)];
+      values[static_cast<size_t>(at)] = z;
     }
+  }
   if (n < 5) return 0.0f;
-  const auto [lowest, highest] = std::minmax_element(values.begin(), values.begin() + n);
-  const float spread = *highest - *lowest;
-  std::nth_element(values.begin(), values.begin() + n / 2, values.begin() + n);  // the sorted order's middle
-  const float median = values[static_cast<size_t>(n / 2)];
+  const float spread = values[static_cast<size_t>(n - 1)] - values[0];
+  const float median = values[static_cast<size_t>(n / 2)];  // the sorted order's middle
   if (spread > 0.05f + 0.05f * median) return 0.0f;
   return median;
 }
 
 void DepthRange(const cv::Mat1f& depth, const cv::Point2f& p, float* nearest, float* farthest, int radius) {
-  const int x = static_cast<int>(std::lround(p.x)), y = static_cast<int>(std::lround(p.y));
+  const int x = RoundToInt(p.x), y = RoundToInt(p.y);
   *nearest = *farthest = 0.f;
-  for (int dy = -radius; dy <= radius; ++dy)
-    for (int dx = -radius; dx <= radius; ++dx) {
-      const int u = x + dx, v = y + dy;
-      if (u < 0 || v < 0 || u >= depth.cols || v >= depth.rows) continue;
-      const float z = depth(v, u);
+  const int u0 = std::max(0, x - radius), u1 = std::min(depth.cols - 1, x + radius);
+  const int v0 = std::max(0, y - radius), v1 = std::min(depth.rows - 1, y + radius);
+  for (int v = v0; v <= v1; ++v) {
+    const float* row = depth[v];
+    for (int u = u0; u <= u1; ++u) {
+      const float z = row[u];
       if (!(z > 0) || !std::isfinite(z)) continue;
       if (*nearest == 0.f || z < *nearest) *nearest = z;
       if (z > *farthest) *farthest = z;
     }
+  }
 }
 
 namespace {
@@ -129,8 +138,12 @@ struct Tested {
   float depth = 0;       // reliable depth at the current keypoint (0 = none)
 };
 
+void RefinePose(const std::vector<cv::Point3f>& points, const std::vector<Eigen::Vector2d>& seen, double fx, double fy,
+                int iterations, cv::Matx33d& rot, cv::Vec3d& trans);
+constexpr int kFitRefineIterations = 20;  // Levenberg-Marquardt iterations on the PnP inliers
+
 // The relative pose current_from_previous by PnP (USAC, seeded) on `object` / `image`, refined on its
-// inliers; their number, 0 if there is no pose.
+// inliers by RefinePose; their number, 0 if there is no pose.
 int FitPose(const std::vector<cv::Point3f>& object, const std::vector<cv::Point2f>& image, const cv::Matx33d& k,
             const FilterOptions& options, cv::Vec3d* rvec, cv::Vec3d* tvec) {
   if (static_cast<int>(object.size()) < kMinimumForPose) return 0;
@@ -157,11 +170,19 @@ int FitPose(const std::vector<cv::Point3f>& object, const std::vector<cv::Point2
   }
   if (kept.size() < static_cast<size_t>(kMinimumForPose)) return 0;
   std::vector<cv::Point3f> in_object;
-  std::vector<cv::Point2f> in_image;
-  for (size_t idx : kept) in_object.push_back(object[idx]), in_image.push_back(image[idx]);
-  cv::solvePnPRefineLM(in_object, in_image, cv::Mat(k), cv::noArray(), r, t);
-  *rvec = cv::Vec3d(r.ptr<double>());
-  *tvec = cv::Vec3d(t.ptr<double>());
+  std::vector<Eigen::Vector2d> seen;
+  in_object.reserve(kept.size());
+  seen.reserve(kept.size());
+  for (size_t idx : kept) {
+    in_object.push_back(object[idx]);
+    seen.emplace_back((image[idx].x - k(0, 2)) / k(0, 0), (image[idx].y - k(1, 2)) / k(1, 1));
+  }
+  cv::Matx33d rot;
+  cv::Vec3d trans(t.ptr<double>());
+  cv::Rodrigues(cv::Vec3d(r.ptr<double>()), rot);
+  RefinePose(in_object, seen, k(0, 0), k(1, 1), kFitRefineIterations, rot, trans);
+  cv::Rodrigues(rot, *rvec);
+  *tvec = trans;
   return static_cast<int>(kept.size());
 }
 

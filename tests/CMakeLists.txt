@@ -26,6 +26,7 @@ doe_add_gtest(core_test
     core/png_reader_test.cc
     core/png_writer_test.cc
     core/pose_test.cc
+    core/rounding_test.cc
     core/text_test.cc
     core/trajectory_test.cc
     core/tum_dataset_test.cc

@@ -3,6 +3,7 @@
 // test cannot see. Each test fails when its mechanism is switched off.
 #include <algorithm>
 #include <cmath>
+#include <random>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -433,6 +434,57 @@ TEST(DepthMotion, PreviousMotionStandsInWhileAMoverFillsTheView) {
   EXPECT_EQ(unmatched.coasting, 1);
   EXPECT_NEAR(unmatched.motion(2, 3), 0.0, 1e-9);
   EXPECT_FALSE(FilterPrior(c, cam, false, false).has_geometry) << "without the prior there is no pose";
+}
+
+// The pose (RANSAC on P3P, seeded): with 45 % of the wall's matches gross outliers and the patch
+// moving, the fit is the camera's motion, its inliers are exactly the clean matches, everything else
+// is removed, and a second run gives the same pose bit for bit.
+TEST(DepthMotion, ThePoseIsFittedOnTheMatchesThatAgree) {
+  const PinholeCamera cam;
+  Planted p = Plant(cam, 0.03, {0.1, 0, 0});
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> offset(8.f, 40.f);
+  std::vector<bool> outlier(p.current.size(), false);
+  int clean = 0;
+  for (size_t i = 0; i < p.current.size(); ++i) {
+    if (p.on_patch[i]) continue;
+    if (i % 20 < 9) {
+      cv::Point2f& pt = p.current[i].pt;  // towards the centre: stays in the image
+      pt.x += (pt.x > cam.cx ? -1.f : 1.f) * offset(rng);
+      pt.y += (pt.y > cam.cy ? -1.f : 1.f) * offset(rng);
+      outlier[i] = true;
+    } else {
+      ++clean;
+    }
+  }
+  ASSERT_GE(clean, 200);
+  ASSERT_GE(static_cast<int>(std::count(outlier.begin(), outlier.end(), true)), 150);
+  FilterOptions options;
+  options.variant = Variant::kDoePlus;
+  options.camera = cam;
+  options.plus_vote = false;  // the test alone: neighbours of random outliers would vote
+  FilterInput input;
+  input.current = &p.current;
+  input.previous = &p.previous;
+  input.matches = &p.matches;
+  input.current_depth = &p.current_depth;
+  input.previous_depth = &p.previous_depth;
+  const FilterReport r = DynamicFilter(options).Run(input);
+  ASSERT_TRUE(r.has_geometry);
+  // The pose is fitted on an even subsample of at most 200 matches: its clean share are the inliers.
+  const size_t stride = (p.current.size() + 199) / 200;
+  int clean_sampled = 0;
+  for (size_t i = 0; i < p.current.size(); i += stride) clean_sampled += !p.on_patch[i] && !outlier[i];
+  EXPECT_EQ(r.inliers, clean_sampled);
+  EXPECT_NEAR(r.motion(0, 3), -0.03, 1e-6);  // current_from_previous: the wall shifts by -0.03 m
+  EXPECT_NEAR(r.motion(1, 3), 0.0, 1e-6);
+  EXPECT_NEAR(r.motion(2, 3), 0.0, 1e-6);
+  EXPECT_NEAR(r.motion(0, 0) + r.motion(1, 1) + r.motion(2, 2), 3.0, 1e-9);
+  for (size_t i = 0; i < p.current.size(); ++i)
+    EXPECT_EQ(r.keypoints[i].label, p.on_patch[i] || outlier[i] ? Label::kDynamic : Label::kStatic) << "keypoint " << i;
+  const FilterReport again = DynamicFilter(options).Run(input);
+  for (int a = 0; a < 4; ++a)
+    for (int b = 0; b < 4; ++b) EXPECT_EQ(again.motion(a, b), r.motion(a, b));
 }
 
 TEST(DepthMotion, NeedsTheCamera) {
