@@ -101,6 +101,7 @@ void DepthMotionHistory::Prepare(const cv::Mat& image, const cv::Mat1f& depth, b
   input.previous_labels = previous ? &previous_labels_ : nullptr;
   input.previous_motion = previous && has_previous_motion_ ? &previous_motion_ : nullptr;
   input.previous_coasting = previous ? previous_coasting_ : 0;
+  input.previous_drift = previous ? &previous_drift_ : nullptr;
 }
 
 void DepthMotionHistory::Keep(const FilterReport& report) {
@@ -111,6 +112,7 @@ void DepthMotionHistory::Keep(const FilterReport& report) {
   previous_motion_ = report.motion;
   has_previous_motion_ = report.has_geometry;
   previous_coasting_ = report.coasting;
+  previous_drift_ = report.drift;
 }
 
 namespace {
@@ -135,6 +137,7 @@ double RotationAngle(const cv::Matx33d& r) { return std::acos(std::clamp((cv::tr
 struct Tested {
   bool tested = false;   // matched, with a reliable depth in the previous frame, and a pose
   bool moving = false;
+  bool drifted = false;  // static in this frame's test, moving by its drift
   float depth = 0;       // reliable depth at the current keypoint (0 = none)
 };
 
@@ -498,6 +501,7 @@ void RunDepthMotion(const FilterInput& input, const FilterOptions& options, Filt
     // Per keypoint: static if one hypothesis is, moving if every tested one moves.
     std::vector<int> verdicts(current.size(), 0);  // bit 1: a hypothesis static, bit 2: one moving
     std::vector<double> residuals(current.size(), -1.0);
+    std::vector<cv::Point2f> offsets(current.size(), cv::Point2f(0, 0));  // of the best hypothesis
     for (size_t n = 0; n < hypotheses.size(); ++n) {
       if (!visible[n]) continue;
       const There seen = there(n);
@@ -526,12 +530,27 @@ void RunDepthMotion(const FilterInput& input, const FilterOptions& options, Filt
       const bool moves = image_moves || (z_previous > 0 && depth_moves(z, z_previous));
       verdict |= moves ? 2 : 1;
       double& best = residuals[hypotheses[n].keypoint];
-      if (best < 0 || residual < best) best = residual;
+      if (best < 0 || residual < best) best = residual, offsets[hypotheses[n].keypoint] = to[mu] - prediction[n];
     }
+    // The drift: a surface moving too slowly for one frame's residual adds it up along its matches
+    // (outside the boxes, where nothing else would catch it).
+    report.drift.assign(current.size(), cv::Point2f(0, 0));
     for (size_t i = 0; i < current.size(); ++i) {
       if (!verdicts[i]) continue;
+      const int j = report.keypoints[i].previous;
+      cv::Point2f drift = offsets[i];
+      const size_t jj = static_cast<size_t>(j);
+      if (j >= 0 && input.previous_drift && jj < input.previous_drift->size())
+        drift += static_cast<float>(options.drift_decay) * (*input.previous_drift)[jj];
       tested[i].tested = true;
       tested[i].moving = !(verdicts[i] & 1);
+      // Kept for the next frame only where this frame's test found no motion: a keypoint the test
+      // flags carries nothing on (a wrong match must not hand its residual to a static point).
+      report.drift[i] = tested[i].moving ? cv::Point2f(0, 0) : drift;
+      tested[i].drifted = !tested[i].moving && options.plus_drift && !report.keypoints[i].in_box &&
+                          cv::norm(drift) > options.drift_px && cv::norm(offsets[i]) > options.drift_now_px &&
+                          drift.dot(offsets[i]) > 0;
+      tested[i].moving = tested[i].moving || tested[i].drifted;
       report.keypoints[i].distance = residuals[i];
     }
   } else if (report.has_geometry) {
@@ -602,7 +621,9 @@ void RunDepthMotion(const FilterInput& input, const FilterOptions& options, Filt
       d.label = Label::kDynamic, d.reason = Reason::kRegion;
     } else if (tested[i].tested) {
       d.label = tested[i].moving ? Label::kDynamic : Label::kStatic;
-      d.reason = in_region_box[i] && behind[i] && !tested[i].moving ? Reason::kBackground : Reason::kMotion3d;
+      d.reason = in_region_box[i] && behind[i] && !tested[i].moving ? Reason::kBackground
+                 : tested[i].drifted                                   ? Reason::kDrift
+                                                                       : Reason::kMotion3d;
     } else if (in_region_box[i] && behind[i]) {
       d.label = Label::kStatic, d.reason = Reason::kBackground;
     } else if (foreground[i] || (!options.plus_regions && d.in_box)) {

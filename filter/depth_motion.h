@@ -23,6 +23,9 @@
 //        Lucas-Kanade on the finest level alone from the prediction: where that finds the patch as well,
 //        the point is static; where the window straddles a depth edge, no verdict from the image.
 //      On a depth edge (no reliable depth) both sides' depths are tried: static if either explains it.
+//      Outside the boxes, a keypoint the test finds static is moving when its drift - its residual
+//      plus drift_decay times its previous keypoint's drift, along the ORB matches - exceeds drift_px
+//      while this frame's residual points the same way (FilterReport::drift; reason kDrift).
 //      Motion along the epipolar lines and towards the camera, invisible to Eq. 2's distance, shows
 //      in the track or the depth. Without the image pyramids the matched previous keypoints are
 //      moved into the current frame instead (reprojection residual `reprojection_px` x 1.2^level).
@@ -60,7 +63,7 @@ void DepthRange(const cv::Mat1f& depth, const cv::Point2f& p, float* nearest, fl
 // (FilterInput::current_pyramid / previous_pyramid).
 std::vector<cv::Mat> LkPyramid(const cv::Mat& image);
 
-// What doe+ carries from one frame to the next: the depth, the image pyramid and the labels.
+// What doe+ carries from one frame to the next: the depth, the image pyramid, the labels and the drift.
 class DepthMotionHistory {
  public:
   // Fills input's doe+ fields for a frame (colour BGR or grey, depth in metres); the previous
@@ -75,6 +78,7 @@ class DepthMotionHistory {
   cv::Mat grey_;
   std::vector<cv::Mat> pyramid_, previous_pyramid_;
   std::vector<Label> previous_labels_;
+  std::vector<cv::Point2f> previous_drift_;
   cv::Matx44d previous_motion_ = cv::Matx44d::eye();
   bool has_previous_motion_ = false;
   int previous_coasting_ = 0;

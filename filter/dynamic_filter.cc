@@ -34,7 +34,7 @@ constexpr EnumNames<Variant, 6> kVariants{"variant",
                                            {Variant::kDoe, "doe"},
                                            {Variant::kOracle, "oracle"},
                                            {Variant::kDoePlus, "doe+"}}}};
-constexpr EnumNames<Reason, 12> kReasons{"reason",
+constexpr EnumNames<Reason, 13> kReasons{"reason",
                                         {{{Reason::kKept, "kept"},
                                           {Reason::kInBox, "in_box"},
                                           {Reason::kOutsideBox, "outside_box"},
@@ -46,7 +46,8 @@ constexpr EnumNames<Reason, 12> kReasons{"reason",
                                           {Reason::kRegion, "region"},
                                           {Reason::kBackground, "background"},
                                           {Reason::kUntested, "untested"},
-                                          {Reason::kPropagated, "propagated"}}}};
+                                          {Reason::kPropagated, "propagated"},
+                                          {Reason::kDrift, "drift"}}}};
 constexpr EnumNames<Degeneracy, kDegeneracyCount> kDegeneracies{"degeneracy",
                                                                 {{{Degeneracy::kNone, "none"},
                                                                   {Degeneracy::kTooFewMatches, "too_few_matches"},
@@ -77,6 +78,8 @@ void FilterOptions::Check() const {
   if (region_min < 1 || !(region_share >= 0 && region_share <= 1)) fail("region_min must be >= 1, region_share in [0, 1]");
   if (!(layer_m > 0 && propagate_px > 0 && propagate_m > 0)) fail("layer_m, propagate_px and propagate_m must be positive");
   if (!(velocity_jump_m > 0)) fail("velocity_jump_m must be positive");
+  if (!(drift_decay >= 0 && drift_decay < 1) || !(drift_px > 0) || !(drift_now_px >= 0))
+    fail("drift_decay must be in [0, 1), drift_px positive, drift_now_px >= 0");
 }
 
 namespace {
@@ -84,7 +87,8 @@ const std::pair<const char*, bool FilterOptions::*> kDoePlusParts[] = {{"trackin
                                                                       {"history", &FilterOptions::plus_history},
                                                                       {"regions", &FilterOptions::plus_regions},
                                                                       {"vote", &FilterOptions::plus_vote},
-                                                                      {"prior", &FilterOptions::plus_prior}};
+                                                                      {"prior", &FilterOptions::plus_prior},
+                                                                      {"drift", &FilterOptions::plus_drift}};
 }  // namespace
 
 void SwitchOffDoePlusParts(const std::string& list, FilterOptions& options) {

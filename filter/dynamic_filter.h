@@ -53,6 +53,7 @@ enum class Reason : uint8_t {
   kBackground,        // doe+: in a box with moving evidence, clearly behind its layer, and still
   kUntested,          // doe+: no match or no reliable depth: dynamic in a box, static outside
   kPropagated,        // doe+: untested, outside the boxes, next to moving keypoints at its depth
+  kDrift,             // doe+: outside the boxes, static in this frame's test but drifting over the last frames
 };
 const char* ReasonName(Reason reason);
 
@@ -82,12 +83,18 @@ struct FilterOptions {
   double layer_m = 0.35;                         // half-thickness of a region's depth layer (m)
   double propagate_px = 48, propagate_m = 0.3;   // propagation radius (pixels) and depth window (m)
   double velocity_jump_m = 0.012;                // a change of the camera's translation per frame beyond it is a mover's motion
+  // The drift (outside the boxes): each tested keypoint's residual (found - predicted) plus drift_decay
+  // times its previous keypoint's drift (kept only where that one's own test found no motion); moving when the sum exceeds drift_px
+  // while this frame's residual, at least drift_now_px, points the same way. A surface moving by
+  // 0.75-1.6 px per frame (below track_px) is caught within a few frames.
+  double drift_decay = 0.7, drift_px = 2.4, drift_now_px = 0.4;
   // doe+'s parts, each of which can be switched off for an ablation (`doe filter --without`).
   bool plus_tracking = true;                     // every keypoint tracked in the images (else the matches alone)
   bool plus_history = true;                      // the pose fitted on what was static in the previous frame
   bool plus_regions = true;                      // boxes as depth regions (else: untested in a box = dynamic)
   bool plus_vote = true;                         // the neighbours' vote
   bool plus_prior = true;                        // the previous frame's motion competes with the fit (constant velocity)
+  bool plus_drift = true;                        // residuals summed along the matches, outside the boxes
   void Check() const;                            // throws InputError
 };
 
@@ -118,6 +125,7 @@ struct FilterInput {
   // constant-velocity prior that decides between two rigid motions.
   const cv::Matx44d* previous_motion = nullptr;
   int previous_coasting = 0;                             // the previous report's coasting
+  const std::vector<cv::Point2f>* previous_drift = nullptr;  // doe+: the previous report's drift
 };
 
 struct KeypointDecision {
@@ -140,6 +148,9 @@ struct FilterReport {
   int static_count = 0, dynamic_count = 0;
   // doe+: the relative pose fitted (current_from_previous, metres), when has_geometry.
   cv::Matx44d motion = cv::Matx44d::eye();
+  // doe+: per keypoint, the decayed sum of its image residuals (found - predicted, pixels) along its
+  // chain of matches: a slowly moving surface adds the same residual frame after frame.
+  std::vector<cv::Point2f> drift;
   int coasting = 0;  // doe+: frames in a row (this one included) whose pose is the previous motion, unseen
 };
 
@@ -156,7 +167,7 @@ class DynamicFilter {
 // Switches off the doe+ parts named in `list` (comma-separated, from DoePlusPartNames); InputError
 // naming an unknown part. DoePlusPartsOff lists those switched off, in that order.
 void SwitchOffDoePlusParts(const std::string& list, FilterOptions& options);
-std::string DoePlusPartNames();  // "tracking, history, regions, vote, prior"
+std::string DoePlusPartNames();  // "tracking, history, regions, vote, prior, drift"
 std::vector<std::string> DoePlusPartsOff(const FilterOptions& options);
 
 // The boxes of `detections` that count as priors: a dynamic class and at least the minimum confidence.

@@ -24,7 +24,7 @@ struct Planted {
   cv::Rect2d patch_box;        // the patch's image box in the current frame
 };
 
-constexpr double kWall = 3.0, kPatch = 1.5, kHalf = 0.2;
+constexpr double kWall = 3.0, kPatch = 1.5, kHalf = 0.2, kShelf = 1.0;
 
 // The camera moves by `camera_x` metres along its x axis; the patch moves by `patch_motion` (metres,
 // previous camera frame) on top of being seen from the moved camera.
@@ -307,6 +307,9 @@ TEST(DepthMotion, PreviousLabelsKeepThePoseOnTheBackgroundWhenAMoverIsTheMajorit
 struct PlaneScene {
   cv::Mat wall = Texture(3, cv::Size(1600, 1200)), panel = Texture(4, cv::Size(1600, 1200));
   cv::Vec2d panel_half;
+  // Optionally a static shelf: the plane z = kShelf for world x < shelf_edge (in front of the wall,
+  // behind the panel; textured like the wall). A background at two depths.
+  double shelf_edge = -1e9;
   void Render(const PinholeCamera& cam, const cv::Vec3d& camera, const cv::Vec3d& panel_offset, cv::Mat* image, cv::Mat1f* depth,
               cv::Mat1b* on_panel) const {
     cv::Mat1f wall_x(cam.height, cam.width), wall_y(cam.height, cam.width), panel_x(cam.height, cam.width), panel_y(cam.height, cam.width);
@@ -323,7 +326,13 @@ struct PlaneScene {
         wall_y(v, u) = static_cast<float>((camera[1] + ry * wz) * 200 + wall.rows / 2);
         panel_x(v, u) = static_cast<float>(px * 200 + panel.cols / 2);
         panel_y(v, u) = static_cast<float>(py * 200 + panel.rows / 2);
-        (*depth)(v, u) = static_cast<float>(hit ? panel_z : wz);
+        const double sz = kShelf - camera[2], sx = camera[0] + rx * sz;
+        const bool shelf = !hit && sx < shelf_edge;
+        if (shelf) {
+          wall_x(v, u) = static_cast<float>(sx * 200 + wall.cols / 4);
+          wall_y(v, u) = static_cast<float>((camera[1] + ry * sz) * 200 + wall.rows / 4);
+        }
+        (*depth)(v, u) = static_cast<float>(hit ? panel_z : shelf ? sz : wz);
         (*on_panel)(v, u) = hit ? 255 : 0;
       }
     cv::Mat from_wall, from_panel;
@@ -485,6 +494,83 @@ TEST(DepthMotion, ThePoseIsFittedOnTheMatchesThatAgree) {
   const FilterReport again = DynamicFilter(options).Run(input);
   for (int a = 0; a < 4; ++a)
     for (int b = 0; b < 4; ++b) EXPECT_EQ(again.motion(a, b), r.motion(a, b));
+}
+
+// A mover outside any box that is too slow for one frame's test: a panel 1.5 m away moving sideways by
+// 1.1 px per frame (3 mm, 0.09 m/s) in front of the wall and a shelf 2 m away (two depths: against one
+// fronto-parallel plane - or two close ones - a sideways translation with a matching turn explains the
+// panel's motion, and the pose refined on the tracks takes it),
+// still camera, eight frames with the history carried by DepthMotionHistory. Each frame's residual stays below track_px (1.6 px); summed along the
+// matches it passes drift_px by the fourth frame, and from then on the panel is removed (reason
+// drift) while the wall is kept. Without the drift the panel is never removed.
+TEST(DepthMotion, SlowMoverOutsideTheBoxesIsCaughtByItsDrift) {
+  const PinholeCamera cam;
+  PlaneScene scene;
+  scene.panel_half = {0.2, 0.2};
+  scene.shelf_edge = -0.3;  // the shelf: the left quarter of the view, 1 m away
+  const double step = 1.1 * kPatch / cam.fx;  // metres per frame
+  const double shelf_u = cam.cx - 0.3 * cam.fx / kShelf;  // the shelf's edge in the image
+  // Keypoints: a background grid clear of the panel and the shelf's edge, and a grid on the panel.
+  std::vector<cv::Point2f> wall_points;
+  for (int y = 40; y < cam.height - 40; y += 20)
+    for (int x = 40; x < cam.width - 40; x += 20)
+      if ((std::abs(x - cam.cx) > 0.2 * cam.fx / kPatch + 30 || std::abs(y - cam.cy) > 0.2 * cam.fy / kPatch + 30) &&
+          std::abs(x - shelf_u) > 12)
+        wall_points.emplace_back(static_cast<float>(x), static_cast<float>(y));
+  auto run = [&](bool drift, std::vector<std::pair<int, int>>* removed, std::vector<int>* drifted) {
+    FilterOptions options;
+    options.variant = Variant::kDoePlus;
+    options.camera = cam;
+    options.plus_drift = drift;
+    const DynamicFilter filter(options);
+    DepthMotionHistory history;
+    std::vector<cv::KeyPoint> previous;
+    for (int k = 0; k < 8; ++k) {
+      cv::Mat image;
+      cv::Mat1f depth;
+      cv::Mat1b on_panel;
+      scene.Render(cam, {0, 0, 0}, {k * step, 0, 0}, &image, &depth, &on_panel);
+      std::vector<cv::KeyPoint> current;
+      for (const cv::Point2f& p : wall_points) current.emplace_back(p, 31.f);
+      const size_t panel_first = current.size();
+      for (int y = -50; y <= 50; y += 25)
+        for (int x = -50; x <= 50; x += 25)
+          current.emplace_back(cv::Point2f(static_cast<float>(cam.cx + x + k * 1.1), static_cast<float>(cam.cy + y)), 31.f);
+      std::vector<cv::DMatch> matches;
+      if (k > 0)
+        for (size_t i = 0; i < current.size(); ++i) matches.emplace_back(static_cast<int>(i), static_cast<int>(i), 0.f);
+      FilterInput input;
+      input.current = &current;
+      input.previous = k > 0 ? &previous : nullptr;
+      input.matches = &matches;
+      history.Prepare(image, depth, k > 0, input);
+      const FilterReport report = filter.Run(input);
+      history.Keep(report);
+      int panel = 0, wall = 0, by_drift = 0;
+      for (size_t i = 0; i < current.size(); ++i) {
+        if (report.keypoints[i].label == Label::kDynamic) (i >= panel_first ? panel : wall) += 1;
+        by_drift += report.keypoints[i].reason == Reason::kDrift;
+      }
+      removed->emplace_back(panel, wall);
+      drifted->push_back(by_drift);
+      previous = current;
+    }
+  };
+  std::vector<std::pair<int, int>> with, without;
+  std::vector<int> drifted, drifted_without;
+  run(true, &with, &drifted);
+  run(false, &without, &drifted_without);
+  for (int k = 0; k < 8; ++k) {
+    EXPECT_EQ(without[static_cast<size_t>(k)].first, 0) << "frame " << k << ": one frame's residual is below track_px";
+    EXPECT_EQ(without[static_cast<size_t>(k)].second, 0) << "frame " << k;
+    EXPECT_EQ(with[static_cast<size_t>(k)].second, 0) << "frame " << k << ": the wall does not drift";
+    EXPECT_EQ(drifted_without[static_cast<size_t>(k)], 0);
+  }
+  for (int k = 0; k < 3; ++k) EXPECT_EQ(with[static_cast<size_t>(k)].first, 0) << "frame " << k << ": not yet";
+  for (int k = 4; k < 8; ++k) {
+    EXPECT_EQ(with[static_cast<size_t>(k)].first, 25) << "frame " << k << ": the whole panel";
+    EXPECT_EQ(drifted[static_cast<size_t>(k)], 25) << "frame " << k;
+  }
 }
 
 TEST(DepthMotion, NeedsTheCamera) {
