@@ -84,9 +84,9 @@ struct FilterOptions {
   double propagate_px = 48, propagate_m = 0.3;   // propagation radius (pixels) and depth window (m)
   double velocity_jump_m = 0.012;                // a change of the camera's translation per frame beyond it is a mover's motion
   // The drift (outside the boxes): each tested keypoint's residual (found - predicted) plus drift_decay
-  // times its previous keypoint's drift (kept only where that one's own test found no motion); moving when the sum exceeds drift_px
-  // while this frame's residual, at least drift_now_px, points the same way. A surface moving by
-  // 0.75-1.6 px per frame (below track_px) is caught within a few frames.
+  // times its previous keypoint's drift (kept only where that one's own test found no motion); moving
+  // when the sum exceeds drift_px while this frame's residual, at least drift_now_px, points the same
+  // way. A surface moving by 0.75-1.6 px per frame (below track_px) is caught within a few frames.
   double drift_decay = 0.7, drift_px = 2.4, drift_now_px = 0.4;
   // doe+'s parts, each of which can be switched off for an ablation (`doe filter --without`).
   bool plus_tracking = true;                     // every keypoint tracked in the images (else the matches alone)

@@ -64,10 +64,15 @@ Planted Plant(const PinholeCamera& cam, double camera_x, const cv::Vec3d& patch_
   return p;
 }
 
-FilterReport Filter(const Planted& p, Variant variant, const PinholeCamera& cam, bool with_box) {
+FilterOptions Options(Variant variant, const PinholeCamera& cam) {
   FilterOptions options;
   options.variant = variant;
   options.camera = cam;
+  return options;
+}
+
+// The filter on planted matches and depth (no image pyramids), with the patch's box if `with_box`.
+FilterReport Filter(const Planted& p, const FilterOptions& options, bool with_box) {
   const std::vector<Detection> boxes = {{"person", p.patch_box, 1.0, -1}};
   FilterInput input;
   input.current = &p.current;
@@ -77,6 +82,10 @@ FilterReport Filter(const Planted& p, Variant variant, const PinholeCamera& cam,
   input.current_depth = &p.current_depth;
   input.previous_depth = &p.previous_depth;
   return DynamicFilter(options).Run(input);
+}
+
+FilterReport Filter(const Planted& p, Variant variant, const PinholeCamera& cam, bool with_box) {
+  return Filter(p, Options(variant, cam), with_box);
 }
 
 // Removed (dynamic) keypoints on the patch and on the wall.
@@ -308,7 +317,7 @@ struct PlaneScene {
   cv::Mat wall = Texture(3, cv::Size(1600, 1200)), panel = Texture(4, cv::Size(1600, 1200));
   cv::Vec2d panel_half;
   // Optionally a static shelf: the plane z = kShelf for world x < shelf_edge (in front of the wall,
-  // behind the panel; textured like the wall). A background at two depths.
+  // beside the panel in the image; textured like the wall). A background at two depths.
   double shelf_edge = -1e9;
   void Render(const PinholeCamera& cam, const cv::Vec3d& camera, const cv::Vec3d& panel_offset, cv::Mat* image, cv::Mat1f* depth,
               cv::Mat1b* on_panel) const {
@@ -468,17 +477,9 @@ TEST(DepthMotion, ThePoseIsFittedOnTheMatchesThatAgree) {
   }
   ASSERT_GE(clean, 200);
   ASSERT_GE(static_cast<int>(std::count(outlier.begin(), outlier.end(), true)), 150);
-  FilterOptions options;
-  options.variant = Variant::kDoePlus;
-  options.camera = cam;
+  FilterOptions options = Options(Variant::kDoePlus, cam);
   options.plus_vote = false;  // the test alone: neighbours of random outliers would vote
-  FilterInput input;
-  input.current = &p.current;
-  input.previous = &p.previous;
-  input.matches = &p.matches;
-  input.current_depth = &p.current_depth;
-  input.previous_depth = &p.previous_depth;
-  const FilterReport r = DynamicFilter(options).Run(input);
+  const FilterReport r = Filter(p, options, false);
   ASSERT_TRUE(r.has_geometry);
   // The pose is fitted on an even subsample of at most 200 matches: its clean share are the inliers.
   const size_t stride = (p.current.size() + 199) / 200;
@@ -491,13 +492,13 @@ TEST(DepthMotion, ThePoseIsFittedOnTheMatchesThatAgree) {
   EXPECT_NEAR(r.motion(0, 0) + r.motion(1, 1) + r.motion(2, 2), 3.0, 1e-9);
   for (size_t i = 0; i < p.current.size(); ++i)
     EXPECT_EQ(r.keypoints[i].label, p.on_patch[i] || outlier[i] ? Label::kDynamic : Label::kStatic) << "keypoint " << i;
-  const FilterReport again = DynamicFilter(options).Run(input);
+  const FilterReport again = Filter(p, options, false);
   for (int a = 0; a < 4; ++a)
     for (int b = 0; b < 4; ++b) EXPECT_EQ(again.motion(a, b), r.motion(a, b));
 }
 
 // A mover outside any box that is too slow for one frame's test: a panel 1.5 m away moving sideways by
-// 1.1 px per frame (3 mm, 0.09 m/s) in front of the wall and a shelf 2 m away (two depths: against one
+// 1.1 px per frame (3 mm, 0.09 m/s) in front of the wall and a shelf 1 m away (two depths: against one
 // fronto-parallel plane - or two close ones - a sideways translation with a matching turn explains the
 // panel's motion, and the pose refined on the tracks takes it),
 // still camera, eight frames with the history carried by DepthMotionHistory. Each frame's residual stays below track_px (1.6 px); summed along the
