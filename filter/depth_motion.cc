@@ -102,6 +102,7 @@ void DepthMotionHistory::Prepare(const cv::Mat& image, const cv::Mat1f& depth, b
   input.previous_motion = previous && has_previous_motion_ ? &previous_motion_ : nullptr;
   input.previous_coasting = previous ? previous_coasting_ : 0;
   input.previous_drift = previous ? &previous_drift_ : nullptr;
+  input.previous_boxes = previous ? &previous_boxes_ : nullptr;
 }
 
 void DepthMotionHistory::Keep(const FilterReport& report) {
@@ -113,6 +114,7 @@ void DepthMotionHistory::Keep(const FilterReport& report) {
   has_previous_motion_ = report.has_geometry;
   previous_coasting_ = report.coasting;
   previous_drift_ = report.drift;
+  previous_boxes_ = report.boxes;
 }
 
 namespace {
@@ -575,11 +577,28 @@ void RunDepthMotion(const FilterInput& input, const FilterOptions& options, Filt
   std::vector<bool> behind(current.size(), false);       // in a region box, clearly behind its layer
   std::vector<bool> in_region_box(current.size(), false);
   std::vector<bool> foreground(current.size(), false);   // in a box without evidence, on its near layer
+  std::vector<bool> persistent(current.size(), false);   // in a remembered box, on its last moving layer
+  // The remembered box a box continues: the previous one it overlaps most, at persist_iou or more.
+  const size_t previous_boxes = input.previous_boxes ? input.previous_boxes->size() : 0;
+  std::vector<bool> continued(previous_boxes, false);
+  auto remembered = [&](const cv::Rect2d& box) -> const BoxMemory* {
+    if (!options.plus_persistence) return nullptr;
+    const BoxMemory* best = nullptr;
+    double best_iou = options.persist_iou;
+    for (size_t j = 0; j < previous_boxes; ++j) {
+      const BoxMemory& m = (*input.previous_boxes)[j];
+      const double overlap = (box & m.box).area(), iou = overlap / (box.area() + m.box.area() - overlap);
+      if (m.since < options.persist_frames && iou >= best_iou) best = &m, best_iou = iou;
+    }
+    if (best) continued[static_cast<size_t>(best - input.previous_boxes->data())] = true;
+    return best;
+  };
   for (size_t b = 0; b < (options.plus_regions ? boxes.size() : 0); ++b) {
     const cv::Rect2d& box = boxes[b];
     auto inside = [&](const cv::Point2f& p) {
       return p.x >= box.x && p.x < box.x + box.width && p.y >= box.y && p.y < box.y + box.height;
     };
+    const BoxMemory* memory = remembered(box);  // every box continues its predecessor, with evidence or not
     std::vector<float> evidence;
     int tested_in_box = 0;
     for (size_t i = 0; i < current.size(); ++i) {
@@ -589,6 +608,23 @@ void RunDepthMotion(const FilterInput& input, const FilterOptions& options, Filt
     }
     if (static_cast<int>(evidence.size()) < options.region_min ||
         static_cast<double>(evidence.size()) < options.region_share * tested_in_box) {
+      // No moving evidence now, but earlier: the keypoints on that evidence's layer stay dynamic
+      // whatever their test says (a person who stopped still breathes and sways, below one frame's
+      // threshold), those clearly behind it are background.
+      if (const BoxMemory* m = memory) {
+        for (size_t i = 0; i < current.size(); ++i) {
+          if (!inside(current[i].pt)) continue;
+          in_region_box[i] = true;
+          const float z = tested[i].depth;
+          if (tested[i].moving) continue;
+          if (z <= 0 ? !tested[i].tested : std::abs(z - m->layer) <= options.layer_m)
+            persistent[i] = true;
+          else if (z > m->layer + options.layer_m && !tested[i].tested && region_of[i] < 0)
+            behind[i] = true;
+        }
+        report.boxes.push_back({box, m->layer, m->since + 1, 0});
+        continue;
+      }
       // No moving evidence: the box's foreground (the near quarter of its depths, where a person
       // stands in front of the background) is suspect where the test cannot speak.
       std::vector<float> depths;
@@ -604,6 +640,7 @@ void RunDepthMotion(const FilterInput& input, const FilterOptions& options, Filt
     }
     std::nth_element(evidence.begin(), evidence.begin() + static_cast<long>(evidence.size() / 2), evidence.end());
     const float layer = evidence[evidence.size() / 2];
+    report.boxes.push_back({box, layer, 0, 0});
     for (size_t i = 0; i < current.size(); ++i) {
       if (!inside(current[i].pt)) continue;
       in_region_box[i] = true;
@@ -614,11 +651,20 @@ void RunDepthMotion(const FilterInput& input, const FilterOptions& options, Filt
     }
   }
 
+  // A remembered box the detector missed in this frame is carried on for a few frames.
+  for (size_t j = 0; j < previous_boxes; ++j) {
+    const BoxMemory& m = (*input.previous_boxes)[j];
+    if (!continued[j] && options.plus_persistence && m.missed < options.persist_missed && m.since < options.persist_frames)
+      report.boxes.push_back({m.box, m.layer, m.since + 1, m.missed + 1});
+  }
+
   // Labels: regions first, then the test; then 3. the neighbours' vote.
   for (size_t i = 0; i < current.size(); ++i) {
     KeypointDecision& d = report.keypoints[i];
     if (region_of[i] >= 0) {
       d.label = Label::kDynamic, d.reason = Reason::kRegion;
+    } else if (persistent[i]) {
+      d.label = Label::kDynamic, d.reason = Reason::kPersistent;
     } else if (tested[i].tested) {
       d.label = tested[i].moving ? Label::kDynamic : Label::kStatic;
       d.reason = in_region_box[i] && behind[i] && !tested[i].moving ? Reason::kBackground
@@ -672,7 +718,9 @@ void RunDepthMotion(const FilterInput& input, const FilterOptions& options, Filt
   std::vector<Label> voted(current.size());
   for (size_t i = 0; i < current.size(); ++i) {
     voted[i] = report.keypoints[i].label;
-    if (!options.plus_vote || region_of[i] >= 0 || tested[i].depth <= 0 || report.keypoints[i].reason == Reason::kBackground) continue;
+    if (!options.plus_vote || region_of[i] >= 0 || persistent[i] || tested[i].depth <= 0 ||
+        report.keypoints[i].reason == Reason::kBackground)
+      continue;
     int moving = 0, still = 0, cx, cy;
     cell_of(current[i].pt, &cx, &cy);
     const float xi = current[i].pt.x, yi = current[i].pt.y, zi = tested[i].depth;

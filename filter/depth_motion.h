@@ -32,8 +32,12 @@
 //   3. The person as a region. Inside a detector box with moving evidence (at least `region_min`
 //      moving keypoints and a share `region_share` of the box's tested keypoints), the untested
 //      keypoints on the depth layer of that evidence (its median depth +- `layer_m`, or without depth)
-//      are dynamic and those clearly behind it static ("background"). In a box without moving
-//      evidence, untested keypoints of the box's near layer are dynamic.
+//      are dynamic and those clearly behind it static ("background"). A box without moving evidence
+//      that continues one with evidence (the previous frame's box it overlaps most, IoU >= persist_iou;
+//      a box the detector misses is carried on for up to persist_missed frames) keeps that evidence's
+//      layer: every keypoint on it that its test does not find moving is dynamic ("persistent"), for
+//      up to persist_frames - a person who stopped still sways and breathes, below one frame's test.
+//      In any other box without moving evidence, untested keypoints of the box's near layer are dynamic.
 //   4. Propagation. An untested keypoint outside the boxes is dynamic when at least two moving
 //      keypoints lie within `propagate_px` at a depth within `propagate_m` of its own; a tested one
 //      flips with a clear majority of its neighbours (an isolated residual among still ones is noise).
@@ -79,6 +83,7 @@ class DepthMotionHistory {
   std::vector<cv::Mat> pyramid_, previous_pyramid_;
   std::vector<Label> previous_labels_;
   std::vector<cv::Point2f> previous_drift_;
+  std::vector<BoxMemory> previous_boxes_;
   cv::Matx44d previous_motion_ = cv::Matx44d::eye();
   bool has_previous_motion_ = false;
   int previous_coasting_ = 0;

@@ -34,7 +34,7 @@ constexpr EnumNames<Variant, 6> kVariants{"variant",
                                            {Variant::kDoe, "doe"},
                                            {Variant::kOracle, "oracle"},
                                            {Variant::kDoePlus, "doe+"}}}};
-constexpr EnumNames<Reason, 13> kReasons{"reason",
+constexpr EnumNames<Reason, 14> kReasons{"reason",
                                         {{{Reason::kKept, "kept"},
                                           {Reason::kInBox, "in_box"},
                                           {Reason::kOutsideBox, "outside_box"},
@@ -47,7 +47,8 @@ constexpr EnumNames<Reason, 13> kReasons{"reason",
                                           {Reason::kBackground, "background"},
                                           {Reason::kUntested, "untested"},
                                           {Reason::kPropagated, "propagated"},
-                                          {Reason::kDrift, "drift"}}}};
+                                          {Reason::kDrift, "drift"},
+                                          {Reason::kPersistent, "persistent"}}}};
 constexpr EnumNames<Degeneracy, kDegeneracyCount> kDegeneracies{"degeneracy",
                                                                 {{{Degeneracy::kNone, "none"},
                                                                   {Degeneracy::kTooFewMatches, "too_few_matches"},
@@ -80,6 +81,8 @@ void FilterOptions::Check() const {
   if (!(velocity_jump_m > 0)) fail("velocity_jump_m must be positive");
   if (!(drift_decay >= 0 && drift_decay < 1) || !(drift_px > 0) || !(drift_now_px >= 0))
     fail("drift_decay must be in [0, 1), drift_px positive, drift_now_px >= 0");
+  if (persist_frames < 0 || persist_missed < 0 || !(persist_iou > 0 && persist_iou <= 1))
+    fail("persist_frames and persist_missed must be >= 0, persist_iou in (0, 1]");
 }
 
 namespace {
@@ -88,7 +91,8 @@ const std::pair<const char*, bool FilterOptions::*> kDoePlusParts[] = {{"trackin
                                                                       {"regions", &FilterOptions::plus_regions},
                                                                       {"vote", &FilterOptions::plus_vote},
                                                                       {"prior", &FilterOptions::plus_prior},
-                                                                      {"drift", &FilterOptions::plus_drift}};
+                                                                      {"drift", &FilterOptions::plus_drift},
+                                                                      {"persistence", &FilterOptions::plus_persistence}};
 }  // namespace
 
 void SwitchOffDoePlusParts(const std::string& list, FilterOptions& options) {

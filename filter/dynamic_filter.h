@@ -54,6 +54,7 @@ enum class Reason : uint8_t {
   kUntested,          // doe+: no match or no reliable depth: dynamic in a box, static outside
   kPropagated,        // doe+: untested, outside the boxes, next to moving keypoints at its depth
   kDrift,             // doe+: outside the boxes, static in this frame's test but drifting over the last frames
+  kPersistent,        // doe+: in a box without moving evidence now, on the depth layer of its last evidence
 };
 const char* ReasonName(Reason reason);
 
@@ -88,6 +89,12 @@ struct FilterOptions {
   // when the sum exceeds drift_px while this frame's residual, at least drift_now_px, points the same
   // way. A surface moving by 0.75-1.6 px per frame (below track_px) is caught within a few frames.
   double drift_decay = 0.7, drift_px = 2.4, drift_now_px = 0.4;
+  // The persistence: a box that showed moving evidence and now shows none (a person who stopped, or
+  // moves too slowly for one frame) keeps the depth layer of its last evidence while the detector
+  // keeps the box (matched frame to frame at an IoU of persist_iou or more), for persist_frames.
+  int persist_frames = 900;
+  double persist_iou = 0.3;
+  int persist_missed = 10;  // frames in a row a remembered box may be missing from the detections
   // doe+'s parts, each of which can be switched off for an ablation (`doe filter --without`).
   bool plus_tracking = true;                     // every keypoint tracked in the images (else the matches alone)
   bool plus_history = true;                      // the pose fitted on what was static in the previous frame
@@ -95,7 +102,16 @@ struct FilterOptions {
   bool plus_vote = true;                         // the neighbours' vote
   bool plus_prior = true;                        // the previous frame's motion competes with the fit (constant velocity)
   bool plus_drift = true;                        // residuals summed along the matches, outside the boxes
+  bool plus_persistence = true;                  // a box that moved keeps its moving layer while it is seen
   void Check() const;                            // throws InputError
+};
+
+// doe+: a detector box of this frame and the moving evidence it showed, now or in an earlier frame.
+struct BoxMemory {
+  cv::Rect2d box;
+  float layer = 0;  // median depth (m) of the box's last moving evidence
+  int since = 0;    // frames since that evidence (0: this frame)
+  int missed = 0;   // frames in a row the detector has not given the box (it is carried on meanwhile)
 };
 
 // One frame's input. Keypoints are the current frame's; matches pair current (queryIdx) with previous
@@ -126,6 +142,7 @@ struct FilterInput {
   const cv::Matx44d* previous_motion = nullptr;
   int previous_coasting = 0;                             // the previous report's coasting
   const std::vector<cv::Point2f>* previous_drift = nullptr;  // doe+: the previous report's drift
+  const std::vector<BoxMemory>* previous_boxes = nullptr;  // doe+: the previous report's boxes
 };
 
 struct KeypointDecision {
@@ -152,6 +169,7 @@ struct FilterReport {
   // chain of matches: a slowly moving surface adds the same residual frame after frame.
   std::vector<cv::Point2f> drift;
   int coasting = 0;  // doe+: frames in a row (this one included) whose pose is the previous motion, unseen
+  std::vector<BoxMemory> boxes;  // doe+: the boxes with moving evidence, now or remembered
 };
 
 class DynamicFilter {
@@ -167,7 +185,7 @@ class DynamicFilter {
 // Switches off the doe+ parts named in `list` (comma-separated, from DoePlusPartNames); InputError
 // naming an unknown part. DoePlusPartsOff lists those switched off, in that order.
 void SwitchOffDoePlusParts(const std::string& list, FilterOptions& options);
-std::string DoePlusPartNames();  // "tracking, history, regions, vote, prior, drift"
+std::string DoePlusPartNames();  // "tracking, history, regions, vote, prior, drift, persistence"
 std::vector<std::string> DoePlusPartsOff(const FilterOptions& options);
 
 // The boxes of `detections` that count as priors: a dynamic class and at least the minimum confidence.

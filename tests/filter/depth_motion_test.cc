@@ -574,10 +574,116 @@ TEST(DepthMotion, SlowMoverOutsideTheBoxesIsCaughtByItsDrift) {
   }
 }
 
+// A person who stops: a panel 1.5 m away in a detector box moves sideways by 4 px per frame for three
+// frames, then stands, swaying by 0.3 px from frame to frame (a standing person breathes and shifts
+// their weight: below track_px, and the drift does not look inside boxes). Still camera, a wall and a
+// shelf behind. With the persistence the box keeps the depth layer of its last moving evidence: the
+// panel stays removed (reason persistent) while the wall inside the box is kept, also after a frame in
+// which the detector missed the box. Without it, the standing panel is kept from the fourth frame on.
+TEST(DepthMotion, PersonWhoStopsStaysRemovedWhileTheBoxIsSeen) {
+  const PinholeCamera cam;
+  PlaneScene scene;
+  scene.panel_half = {0.2, 0.2};
+  scene.shelf_edge = -0.3;
+  const double half_px = 0.2 * cam.fx / kPatch;
+  auto offset_px = [](int k) { return k <= 3 ? 4.0 * k : 12.0 + (k % 2 ? 0.3 : 0.0); };
+  constexpr int kFrames = 12, kMissed = 8;  // the detector misses the box in frame kMissed
+  const double shelf_u = cam.cx - 0.3 * cam.fx / kShelf;
+  std::vector<cv::Point2f> wall_points;  // clear of the panel's edges wherever it is, and of the shelf's
+  for (int y = 40; y < cam.height - 40; y += 20)
+    for (int x = 40; x < cam.width - 40; x += 20)
+      if ((std::abs(x - cam.cx - 6) > half_px + 36 || std::abs(y - cam.cy) > half_px + 30) && std::abs(x - shelf_u) > 12)
+        wall_points.emplace_back(static_cast<float>(x), static_cast<float>(y));
+  struct Frame {
+    int panel = 0, wall = 0, wall_in_box = 0, persistent = 0;
+  };
+  auto run = [&](bool persistence) {
+    FilterOptions options;
+    options.variant = Variant::kDoePlus;
+    options.camera = cam;
+    options.plus_persistence = persistence;
+    const DynamicFilter filter(options);
+    DepthMotionHistory history;
+    std::vector<cv::KeyPoint> previous;
+    std::vector<Frame> frames;
+    for (int k = 0; k < kFrames; ++k) {
+      const double dx = offset_px(k);
+      cv::Mat image;
+      cv::Mat1f depth;
+      cv::Mat1b on_panel;
+      scene.Render(cam, {0, 0, 0}, {dx * kPatch / cam.fx, 0, 0}, &image, &depth, &on_panel);
+      const cv::Rect2d box(cam.cx + dx - half_px - 60, cam.cy - half_px - 60, 2 * half_px + 120, 2 * half_px + 120);
+      const std::vector<Detection> boxes = {{"person", box, 0.9, -1}};
+      std::vector<cv::KeyPoint> current;
+      for (const cv::Point2f& p : wall_points) current.emplace_back(p, 31.f);
+      const size_t panel_first = current.size();
+      for (int y = -50; y <= 50; y += 25)
+        for (int x = -50; x <= 50; x += 25)
+          current.emplace_back(cv::Point2f(static_cast<float>(cam.cx + x + dx), static_cast<float>(cam.cy + y)), 31.f);
+      std::vector<cv::DMatch> matches;
+      if (k > 0)
+        for (size_t i = 0; i < current.size(); ++i) matches.emplace_back(static_cast<int>(i), static_cast<int>(i), 0.f);
+      FilterInput input;
+      input.current = &current;
+      input.previous = k > 0 ? &previous : nullptr;
+      input.matches = &matches;
+      input.detections = k == kMissed ? nullptr : &boxes;
+      history.Prepare(image, depth, k > 0, input);
+      const FilterReport report = filter.Run(input);
+      history.Keep(report);
+      Frame f;
+      for (size_t i = 0; i < current.size(); ++i) {
+        const bool removed = report.keypoints[i].label == Label::kDynamic;
+        if (i >= panel_first) f.panel += removed;
+        else f.wall += removed, f.wall_in_box += report.keypoints[i].in_box;
+        f.persistent += report.keypoints[i].reason == Reason::kPersistent;
+      }
+      frames.push_back(f);
+      previous = current;
+    }
+    return frames;
+  };
+  const std::vector<Frame> with = run(true), without = run(false);
+  for (int k = 1; k <= 3; ++k) {
+    EXPECT_EQ(with[static_cast<size_t>(k)].panel, 25) << "frame " << k << ": moving";
+    EXPECT_EQ(without[static_cast<size_t>(k)].panel, 25) << "frame " << k << ": moving";
+  }
+  for (int k = 0; k < kFrames; ++k) {
+    const Frame& w = with[static_cast<size_t>(k)];
+    EXPECT_EQ(w.wall, 0) << "frame " << k << ": the wall is kept, inside the box as well";
+    EXPECT_EQ(without[static_cast<size_t>(k)].wall, 0) << "frame " << k;
+    EXPECT_EQ(without[static_cast<size_t>(k)].persistent, 0) << "frame " << k;
+    if (k == kMissed) {
+      EXPECT_EQ(w.wall_in_box, 0) << "no box in this frame";
+      EXPECT_EQ(w.persistent, 0) << "frame " << k << ": no box, nothing to persist";
+    } else {
+      EXPECT_GE(w.wall_in_box, 10) << "frame " << k << ": the box holds wall keypoints too";
+    }
+    if (k < 4) continue;
+    EXPECT_EQ(without[static_cast<size_t>(k)].panel, 0) << "frame " << k << ": standing, each frame's test finds it still";
+    if (k == kMissed) continue;
+    EXPECT_EQ(w.panel, 25) << "frame " << k << ": the box remembers its moving layer";
+    EXPECT_EQ(w.persistent, 25) << "frame " << k;
+  }
+}
+
 TEST(DepthMotion, NeedsTheCamera) {
   FilterOptions options;
   options.variant = Variant::kDoePlus;
   EXPECT_THROW(DynamicFilter{options}, InputError);
+}
+
+TEST(DepthMotion, PersistenceOptionsAreChecked) {
+  FilterOptions options;
+  options.variant = Variant::kDoePlus;
+  options.camera = PinholeCamera();
+  EXPECT_NO_THROW(DynamicFilter{options});
+  for (auto bad : {+[](FilterOptions& o) { o.persist_frames = -1; }, +[](FilterOptions& o) { o.persist_missed = -1; },
+                   +[](FilterOptions& o) { o.persist_iou = 0; }, +[](FilterOptions& o) { o.persist_iou = 1.5; }}) {
+    FilterOptions o = options;
+    bad(o);
+    EXPECT_THROW(DynamicFilter{o}, InputError);
+  }
 }
 
 TEST(DepthMotion, ReliableDepthRejectsDiscontinuities) {
