@@ -640,7 +640,13 @@ void RunDepthMotion(const FilterInput& input, const FilterOptions& options, Filt
     }
     std::nth_element(evidence.begin(), evidence.begin() + static_cast<long>(evidence.size() / 2), evidence.end());
     const float layer = evidence[evidence.size() / 2];
-    report.boxes.push_back({box, layer, 0, 0});
+    // The box remembers this layer when its body moved as a whole (a hand's gesture is not enough:
+    // the persistence would take a sitting person's desk and chair with them); else it carries on
+    // what it remembered.
+    if (static_cast<double>(evidence.size()) >= options.persist_share * tested_in_box)
+      report.boxes.push_back({box, layer, 0, 0});
+    else if (memory)
+      report.boxes.push_back({box, memory->layer, memory->since + 1, 0});
     for (size_t i = 0; i < current.size(); ++i) {
       if (!inside(current[i].pt)) continue;
       in_region_box[i] = true;

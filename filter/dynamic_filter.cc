@@ -81,8 +81,9 @@ void FilterOptions::Check() const {
   if (!(velocity_jump_m > 0)) fail("velocity_jump_m must be positive");
   if (!(drift_decay >= 0 && drift_decay < 1) || !(drift_px > 0) || !(drift_now_px >= 0))
     fail("drift_decay must be in [0, 1), drift_px positive, drift_now_px >= 0");
-  if (persist_frames < 0 || persist_missed < 0 || !(persist_iou > 0 && persist_iou <= 1))
-    fail("persist_frames and persist_missed must be >= 0, persist_iou in (0, 1]");
+  if (persist_frames < 0 || persist_missed < 0 || !(persist_iou > 0 && persist_iou <= 1) ||
+      !(persist_share >= 0 && persist_share <= 1))
+    fail("persist_frames and persist_missed must be >= 0, persist_iou in (0, 1], persist_share in [0, 1]");
 }
 
 namespace {

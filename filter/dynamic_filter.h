@@ -92,7 +92,10 @@ struct FilterOptions {
   // The persistence: a box that showed moving evidence and now shows none (a person who stopped, or
   // moves too slowly for one frame) keeps the depth layer of its last evidence while the detector
   // keeps the box (matched frame to frame at an IoU of persist_iou or more), for persist_frames.
+  // Only evidence from at least persist_share of the box's tested keypoints is remembered: a body
+  // that moved as a whole, not a sitting person's hand.
   int persist_frames = 900;
+  double persist_share = 0.5;
   double persist_iou = 0.3;
   int persist_missed = 10;  // frames in a row a remembered box may be missing from the detections
   // doe+'s parts, each of which can be switched off for an ablation (`doe filter --without`).

@@ -580,6 +580,9 @@ TEST(DepthMotion, SlowMoverOutsideTheBoxesIsCaughtByItsDrift) {
 // shelf behind. With the persistence the box keeps the depth layer of its last moving evidence: the
 // panel stays removed (reason persistent) while the wall inside the box is kept, also after a frame in
 // which the detector missed the box. Without it, the standing panel is kept from the fourth frame on.
+// The box is the panel and 40 px around it, so the panel is more than half of the box's keypoints
+// (persist_share): a body that moved as a whole. In a box 60 px wider on each side the wall is the
+// majority - a moving hand in a box of a sitting person - and the box remembers nothing.
 TEST(DepthMotion, PersonWhoStopsStaysRemovedWhileTheBoxIsSeen) {
   const PinholeCamera cam;
   PlaneScene scene;
@@ -597,7 +600,7 @@ TEST(DepthMotion, PersonWhoStopsStaysRemovedWhileTheBoxIsSeen) {
   struct Frame {
     int panel = 0, wall = 0, wall_in_box = 0, persistent = 0;
   };
-  auto run = [&](bool persistence) {
+  auto run = [&](bool persistence, double margin) {
     FilterOptions options;
     options.variant = Variant::kDoePlus;
     options.camera = cam;
@@ -612,7 +615,8 @@ TEST(DepthMotion, PersonWhoStopsStaysRemovedWhileTheBoxIsSeen) {
       cv::Mat1f depth;
       cv::Mat1b on_panel;
       scene.Render(cam, {0, 0, 0}, {dx * kPatch / cam.fx, 0, 0}, &image, &depth, &on_panel);
-      const cv::Rect2d box(cam.cx + dx - half_px - 60, cam.cy - half_px - 60, 2 * half_px + 120, 2 * half_px + 120);
+      const cv::Rect2d box(cam.cx + dx - half_px - margin, cam.cy - half_px - margin, 2 * (half_px + margin),
+                           2 * (half_px + margin));
       const std::vector<Detection> boxes = {{"person", box, 0.9, -1}};
       std::vector<cv::KeyPoint> current;
       for (const cv::Point2f& p : wall_points) current.emplace_back(p, 31.f);
@@ -643,7 +647,7 @@ TEST(DepthMotion, PersonWhoStopsStaysRemovedWhileTheBoxIsSeen) {
     }
     return frames;
   };
-  const std::vector<Frame> with = run(true), without = run(false);
+  const std::vector<Frame> with = run(true, 40), without = run(false, 40), wide = run(true, 60);
   for (int k = 1; k <= 3; ++k) {
     EXPECT_EQ(with[static_cast<size_t>(k)].panel, 25) << "frame " << k << ": moving";
     EXPECT_EQ(without[static_cast<size_t>(k)].panel, 25) << "frame " << k << ": moving";
@@ -659,8 +663,11 @@ TEST(DepthMotion, PersonWhoStopsStaysRemovedWhileTheBoxIsSeen) {
     } else {
       EXPECT_GE(w.wall_in_box, 10) << "frame " << k << ": the box holds wall keypoints too";
     }
+    EXPECT_EQ(wide[static_cast<size_t>(k)].wall, 0) << "frame " << k;
+    EXPECT_EQ(wide[static_cast<size_t>(k)].persistent, 0) << "frame " << k << ": the panel was a minority of the wide box";
     if (k < 4) continue;
     EXPECT_EQ(without[static_cast<size_t>(k)].panel, 0) << "frame " << k << ": standing, each frame's test finds it still";
+    EXPECT_EQ(wide[static_cast<size_t>(k)].panel, 0) << "frame " << k;
     if (k == kMissed) continue;
     EXPECT_EQ(w.panel, 25) << "frame " << k << ": the box remembers its moving layer";
     EXPECT_EQ(w.persistent, 25) << "frame " << k;
@@ -679,7 +686,8 @@ TEST(DepthMotion, PersistenceOptionsAreChecked) {
   options.camera = PinholeCamera();
   EXPECT_NO_THROW(DynamicFilter{options});
   for (auto bad : {+[](FilterOptions& o) { o.persist_frames = -1; }, +[](FilterOptions& o) { o.persist_missed = -1; },
-                   +[](FilterOptions& o) { o.persist_iou = 0; }, +[](FilterOptions& o) { o.persist_iou = 1.5; }}) {
+                   +[](FilterOptions& o) { o.persist_iou = 0; }, +[](FilterOptions& o) { o.persist_iou = 1.5; },
+                   +[](FilterOptions& o) { o.persist_share = -0.1; }, +[](FilterOptions& o) { o.persist_share = 1.1; }}) {
     FilterOptions o = options;
     bad(o);
     EXPECT_THROW(DynamicFilter{o}, InputError);
