@@ -497,6 +497,52 @@ TEST(DepthMotion, ThePoseIsFittedOnTheMatchesThatAgree) {
     for (int b = 0; b < 4; ++b) EXPECT_EQ(again.motion(a, b), r.motion(a, b));
 }
 
+// A still camera looking at a PlaneScene whose panel slides sideways, frame after frame through one
+// DepthMotionHistory: keypoints on fixed wall points and a 5 x 5 grid on the panel (the last 25), each
+// matched to the same keypoint of the previous frame.
+class SlidingPanel {
+ public:
+  SlidingPanel(const PlaneScene& scene, const PinholeCamera& cam, const std::vector<cv::Point2f>& wall_points,
+               const FilterOptions& options)
+      : scene_(scene), cam_(cam), wall_points_(wall_points), filter_(options) {}
+  // The next frame, with the panel dx_px pixels (at its depth) right of where it started.
+  const FilterReport& Next(double dx_px, const std::vector<Detection>* detections = nullptr) {
+    cv::Mat image;
+    cv::Mat1f depth;
+    cv::Mat1b on_panel;
+    scene_.Render(cam_, {0, 0, 0}, {dx_px * kPatch / cam_.fx, 0, 0}, &image, &depth, &on_panel);
+    std::vector<cv::KeyPoint> current;
+    for (const cv::Point2f& p : wall_points_) current.emplace_back(p, 31.f);
+    for (int y = -50; y <= 50; y += 25)
+      for (int x = -50; x <= 50; x += 25)
+        current.emplace_back(cv::Point2f(static_cast<float>(cam_.cx + x + dx_px), static_cast<float>(cam_.cy + y)), 31.f);
+    const bool first = previous_.empty();
+    std::vector<cv::DMatch> matches;
+    if (!first)
+      for (size_t i = 0; i < current.size(); ++i) matches.emplace_back(static_cast<int>(i), static_cast<int>(i), 0.f);
+    FilterInput input;
+    input.current = &current;
+    input.previous = first ? nullptr : &previous_;
+    input.matches = &matches;
+    input.detections = detections;
+    history_.Prepare(image, depth, !first, input);
+    report_ = filter_.Run(input);
+    history_.Keep(report_);
+    previous_ = std::move(current);
+    return report_;
+  }
+  bool OnPanel(size_t i) const { return i >= wall_points_.size(); }
+
+ private:
+  const PlaneScene& scene_;
+  const PinholeCamera& cam_;
+  std::vector<cv::Point2f> wall_points_;
+  DynamicFilter filter_;
+  DepthMotionHistory history_;
+  std::vector<cv::KeyPoint> previous_;
+  FilterReport report_;
+};
+
 // A mover outside any box that is too slow for one frame's test: a panel 1.5 m away moving sideways by
 // 1.1 px per frame (3 mm, 0.09 m/s) in front of the wall and a shelf 1 m away (two depths: against one
 // fronto-parallel plane - or two close ones - a sideways translation with a matching turn explains the
@@ -509,7 +555,6 @@ TEST(DepthMotion, SlowMoverOutsideTheBoxesIsCaughtByItsDrift) {
   PlaneScene scene;
   scene.panel_half = {0.2, 0.2};
   scene.shelf_edge = -0.3;  // the shelf: the left quarter of the view, 1 m away
-  const double step = 1.1 * kPatch / cam.fx;  // metres per frame
   const double shelf_u = cam.cx - 0.3 * cam.fx / kShelf;  // the shelf's edge in the image
   // Keypoints: a background grid clear of the panel and the shelf's edge, and a grid on the panel.
   std::vector<cv::Point2f> wall_points;
@@ -523,38 +568,16 @@ TEST(DepthMotion, SlowMoverOutsideTheBoxesIsCaughtByItsDrift) {
     options.variant = Variant::kDoePlus;
     options.camera = cam;
     options.plus_drift = drift;
-    const DynamicFilter filter(options);
-    DepthMotionHistory history;
-    std::vector<cv::KeyPoint> previous;
+    SlidingPanel frames(scene, cam, wall_points, options);
     for (int k = 0; k < 8; ++k) {
-      cv::Mat image;
-      cv::Mat1f depth;
-      cv::Mat1b on_panel;
-      scene.Render(cam, {0, 0, 0}, {k * step, 0, 0}, &image, &depth, &on_panel);
-      std::vector<cv::KeyPoint> current;
-      for (const cv::Point2f& p : wall_points) current.emplace_back(p, 31.f);
-      const size_t panel_first = current.size();
-      for (int y = -50; y <= 50; y += 25)
-        for (int x = -50; x <= 50; x += 25)
-          current.emplace_back(cv::Point2f(static_cast<float>(cam.cx + x + k * 1.1), static_cast<float>(cam.cy + y)), 31.f);
-      std::vector<cv::DMatch> matches;
-      if (k > 0)
-        for (size_t i = 0; i < current.size(); ++i) matches.emplace_back(static_cast<int>(i), static_cast<int>(i), 0.f);
-      FilterInput input;
-      input.current = &current;
-      input.previous = k > 0 ? &previous : nullptr;
-      input.matches = &matches;
-      history.Prepare(image, depth, k > 0, input);
-      const FilterReport report = filter.Run(input);
-      history.Keep(report);
+      const FilterReport& report = frames.Next(1.1 * k);
       int panel = 0, wall = 0, by_drift = 0;
-      for (size_t i = 0; i < current.size(); ++i) {
-        if (report.keypoints[i].label == Label::kDynamic) (i >= panel_first ? panel : wall) += 1;
+      for (size_t i = 0; i < report.keypoints.size(); ++i) {
+        if (report.keypoints[i].label == Label::kDynamic) (frames.OnPanel(i) ? panel : wall) += 1;
         by_drift += report.keypoints[i].reason == Reason::kDrift;
       }
       removed->emplace_back(panel, wall);
       drifted->push_back(by_drift);
-      previous = current;
     }
   };
   std::vector<std::pair<int, int>> with, without;
@@ -605,45 +628,22 @@ TEST(DepthMotion, PersonWhoStopsStaysRemovedWhileTheBoxIsSeen) {
     options.variant = Variant::kDoePlus;
     options.camera = cam;
     options.plus_persistence = persistence;
-    const DynamicFilter filter(options);
-    DepthMotionHistory history;
-    std::vector<cv::KeyPoint> previous;
+    SlidingPanel sliding(scene, cam, wall_points, options);
     std::vector<Frame> frames;
     for (int k = 0; k < kFrames; ++k) {
       const double dx = offset_px(k);
-      cv::Mat image;
-      cv::Mat1f depth;
-      cv::Mat1b on_panel;
-      scene.Render(cam, {0, 0, 0}, {dx * kPatch / cam.fx, 0, 0}, &image, &depth, &on_panel);
       const cv::Rect2d box(cam.cx + dx - half_px - margin, cam.cy - half_px - margin, 2 * (half_px + margin),
                            2 * (half_px + margin));
       const std::vector<Detection> boxes = {{"person", box, 0.9, -1}};
-      std::vector<cv::KeyPoint> current;
-      for (const cv::Point2f& p : wall_points) current.emplace_back(p, 31.f);
-      const size_t panel_first = current.size();
-      for (int y = -50; y <= 50; y += 25)
-        for (int x = -50; x <= 50; x += 25)
-          current.emplace_back(cv::Point2f(static_cast<float>(cam.cx + x + dx), static_cast<float>(cam.cy + y)), 31.f);
-      std::vector<cv::DMatch> matches;
-      if (k > 0)
-        for (size_t i = 0; i < current.size(); ++i) matches.emplace_back(static_cast<int>(i), static_cast<int>(i), 0.f);
-      FilterInput input;
-      input.current = &current;
-      input.previous = k > 0 ? &previous : nullptr;
-      input.matches = &matches;
-      input.detections = k == kMissed ? nullptr : &boxes;
-      history.Prepare(image, depth, k > 0, input);
-      const FilterReport report = filter.Run(input);
-      history.Keep(report);
+      const FilterReport& report = sliding.Next(dx, k == kMissed ? nullptr : &boxes);
       Frame f;
-      for (size_t i = 0; i < current.size(); ++i) {
+      for (size_t i = 0; i < report.keypoints.size(); ++i) {
         const bool removed = report.keypoints[i].label == Label::kDynamic;
-        if (i >= panel_first) f.panel += removed;
+        if (sliding.OnPanel(i)) f.panel += removed;
         else f.wall += removed, f.wall_in_box += report.keypoints[i].in_box;
         f.persistent += report.keypoints[i].reason == Reason::kPersistent;
       }
       frames.push_back(f);
-      previous = current;
     }
     return frames;
   };
