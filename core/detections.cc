@@ -1,5 +1,7 @@
 #include "core/detections.h"
 
+#include <algorithm>
+
 #include "core/json_reader.h"
 
 namespace doe {
@@ -33,6 +35,14 @@ DetectionsByTimestamp ReadDetections(const JsonFileReader& r) {
 }
 
 }  // namespace
+
+double IntersectionOverUnion(const cv::Rect2d& a, const cv::Rect2d& b) {
+  const double iw = std::min(a.x + a.width, b.x + b.width) - std::max(a.x, b.x);
+  const double ih = std::min(a.y + a.height, b.y + b.height) - std::max(a.y, b.y);
+  const double inter = (iw > 0 && ih > 0) ? iw * ih : 0.0;
+  const double uni = a.area() + b.area() - inter;
+  return uni > 0 ? inter / uni : 0.0;
+}
 
 DetectionsByTimestamp ReadDetectionsJson(const std::filesystem::path& path) {
   return ReadDetections(JsonFileReader(path));

@@ -32,6 +32,9 @@ struct Detection {
   int instance_id = -1;
 };
 
+// Intersection over union of two boxes (0 when both are empty).
+double IntersectionOverUnion(const cv::Rect2d& a, const cv::Rect2d& b);
+
 // One frame's entry: {"timestamp": timestamp, "detections": [...]}.
 nlohmann::json DetectionsToJson(const std::string& timestamp, const std::vector<Detection>& detections);
 

@@ -11,6 +11,7 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/video/tracking.hpp>
 
+#include "core/detections.h"
 #include "core/error.h"
 #include "core/rounding.h"
 
@@ -587,7 +588,7 @@ void RunDepthMotion(const FilterInput& input, const FilterOptions& options, Filt
     double best_iou = options.persist_iou;
     for (size_t j = 0; j < previous_boxes; ++j) {
       const BoxMemory& m = (*input.previous_boxes)[j];
-      const double overlap = (box & m.box).area(), iou = overlap / (box.area() + m.box.area() - overlap);
+      const double iou = IntersectionOverUnion(box, m.box);
       if (m.since < options.persist_frames && iou >= best_iou) best = &m, best_iou = iou;
     }
     if (best) continued[static_cast<size_t>(best - input.previous_boxes->data())] = true;

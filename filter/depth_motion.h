@@ -67,7 +67,8 @@ void DepthRange(const cv::Mat1f& depth, const cv::Point2f& p, float* nearest, fl
 // (FilterInput::current_pyramid / previous_pyramid).
 std::vector<cv::Mat> LkPyramid(const cv::Mat& image);
 
-// What doe+ carries from one frame to the next: the depth, the image pyramid, the labels and the drift.
+// What doe+ carries from one frame to the next: the depth, the image pyramid, the labels, the motion,
+// the drift and the remembered boxes.
 class DepthMotionHistory {
  public:
   // Fills input's doe+ fields for a frame (colour BGR or grey, depth in metres); the previous

@@ -259,14 +259,6 @@ std::vector<Detection> SimulatedDetector::DetectImage(int frame_index,
   return out;
 }
 
-double IntersectionOverUnion(const cv::Rect2d& a, const cv::Rect2d& b) {
-  const double iw = std::min(a.x + a.width, b.x + b.width) - std::max(a.x, b.x);
-  const double ih = std::min(a.y + a.height, b.y + b.height) - std::max(a.y, b.y);
-  const double inter = (iw > 0 && ih > 0) ? iw * ih : 0.0;
-  const double uni = a.area() + b.area() - inter;
-  return uni > 0 ? inter / uni : 0.0;
-}
-
 // ---------------------------------------------------------------------------------------------------------
 // JSON
 

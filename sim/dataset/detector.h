@@ -192,9 +192,6 @@ class SimulatedDetector {
   std::vector<GroundTruthBox> previous_truth_;
 };
 
-// Intersection over union of two boxes (0 when both are empty).
-double IntersectionOverUnion(const cv::Rect2d& a, const cv::Rect2d& b);
-
 // One frame's entry of boxes.json / detections.json (see the file comment):
 // {"timestamp": timestamp, "boxes": [...]} and {"timestamp": timestamp, "detections": [...]}.
 nlohmann::json BoxesToJson(const std::string& timestamp, const std::vector<GroundTruthBox>& boxes);
