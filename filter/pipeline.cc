@@ -48,27 +48,60 @@ void Undistort(Features& features, const PinholeCamera& camera) {
                       camera.CameraMatrixCv());
 }
 
-SequencePipeline::SequencePipeline(const TumDataset& dataset, PipelineOptions options)
+SequencePipeline::SequencePipeline(const TumDataset& dataset, PipelineOptions options, FrameSource* source)
     : dataset_(dataset),
       options_((options.Check(), std::move(options))),
-      boxes_(dataset, options_.detections, options_.detections_file, options_.hog),
+      source_(source),
+      source_detections_(source && options_.detections == DetectionSource::kDataset),
+      boxes_(dataset, source_detections_ ? DetectionSource::kNone : options_.detections, options_.detections_file,
+             options_.hog),
+      detections_(source_detections_ ? (dataset.root() / "detections.json").string() : boxes_.description()),
       ground_truth_(dataset) {
   if (dataset.size() == 0) throw InputError(dataset.root().string() + ": the dataset has no frames");
   frames_ = FramesToRun(dataset, options_.max_frames);
 }
 
 void SequencePipeline::LoadInputs(size_t k, PipelineFrame& s) const {
-  s.index = k;
-  s.stamp = dataset_.stamp(k);
   s.images = dataset_.LoadFrame(k, options_.depth_scale);
-  if (options_.camera && (s.images.color.cols != options_.camera->width || s.images.color.rows != options_.camera->height))
-    throw InputError(dataset_.root().string() + ": frame " + FormatStamp(s.stamp) + " has another image size");
+  CheckImageSize(k, s.images);
+  s.has_ground_truth = ground_truth_.available();
+  if (s.has_ground_truth) ground_truth_.Load(k, s.images.color.size(), &s.moving, &s.instance);
+  s.detections = boxes_.At(dataset_.stamp(k), s.images.color);
+  FinishInputs(k, s);
+}
+
+void SequencePipeline::LoadFromSource(size_t k, PipelineFrame& s) const {
+  SourceFrame in;
+  source_->Next(k, &in);
+  const std::string what = dataset_.root().string() + ": frame " + FormatStamp(dataset_.stamp(k));
+  if (in.color.type() != CV_8UC3 || in.depth.type() != CV_16UC1 || in.depth.size() != in.color.size())
+    throw InputError(what + ": the source gave no 8-bit colour and 16-bit depth of one size");
+  s.images.timestamp = dataset_.stamp(k);
+  s.images.color = in.color.clone();
+  s.images.depth = DepthFromPngValues(in.depth, options_.depth_scale);
+  CheckImageSize(k, s.images);
   s.has_ground_truth = ground_truth_.available();
   if (s.has_ground_truth) {
-    ground_truth_.Load(k, s.images.color.size(), &s.moving, &s.instance);
-    s.share = FrameShare{{cv::countNonZero(s.moving), static_cast<long>(s.moving.total())}, std::nullopt};
+    if (in.moving.type() != CV_8UC1 || in.moving.size() != in.color.size() ||
+        (!in.instance.empty() && (in.instance.type() != CV_16UC1 || in.instance.size() != in.color.size())))
+      throw InputError(what + ": the source gave no 8-bit moving mask and 16-bit instance mask of the image size");
+    s.moving = in.moving.clone();
+    s.instance = in.instance.clone();
   }
-  s.detections = boxes_.At(s.stamp, s.images.color);
+  s.detections = source_detections_ ? std::move(in.detections) : boxes_.At(dataset_.stamp(k), s.images.color);
+  FinishInputs(k, s);
+}
+
+void SequencePipeline::CheckImageSize(size_t k, const RgbdFrame& images) const {
+  if (options_.camera && (images.color.cols != options_.camera->width || images.color.rows != options_.camera->height))
+    throw InputError(dataset_.root().string() + ": frame " + FormatStamp(dataset_.stamp(k)) + " has another image size");
+}
+
+void SequencePipeline::FinishInputs(size_t k, PipelineFrame& s) const {
+  s.index = k;
+  s.stamp = dataset_.stamp(k);
+  if (s.has_ground_truth)
+    s.share = FrameShare{{cv::countNonZero(s.moving), static_cast<long>(s.moving.total())}, std::nullopt};
   s.name = std::filesystem::path(dataset_.rgb()[dataset_.frames()[k].first].path).filename().string();
 }
 
@@ -134,14 +167,27 @@ PipelineTimings SequencePipeline::Run(const std::vector<FrameConsumer*>& consume
   using Item = FrameInFlight*;
   flow::graph g;
   size_t next = 0;
+  bool source_failed = false;
+  // A frame source is called here, where frames are handed out one at a time and in order; files are
+  // read in the parallel stage below.
   flow::input_node<Item> source(g, [&](tbb::flow_control& control) -> Item {
-    if (next >= frames_ || stop.load()) {
+    if (next >= frames_ || stop.load() || source_failed) {
       control.stop();
       return nullptr;
     }
     std::unique_ptr<FrameInFlight>& slot = ring[next % slots];
     slot = std::make_unique<FrameInFlight>();
     slot->index = next++;
+    if (source_) {
+      try {
+        const auto t0 = Clock::now();
+        LoadFromSource(slot->index, slot->frame);
+        slot->io_ms = Ms(t0, Clock::now());
+      } catch (...) {
+        slot->error = std::current_exception();
+        source_failed = true;  // nothing more is asked of it
+      }
+    }
     return slot.get();
   });
   flow::limiter_node<Item> limit(g, tokens);
@@ -154,16 +200,17 @@ PipelineTimings SequencePipeline::Run(const std::vector<FrameConsumer*>& consume
     limit.decrementer().try_put(flow::continue_msg());
   };
   flow::function_node<Item, Item> read(g, flow::unlimited, [&](Item item) -> Item {
-    if (stop.load()) return item;  // marked skipped in order, below
+    if (stop.load() || item->error) return item;  // marked skipped in order, below
     try {
       const auto t0 = Clock::now();
-      LoadInputs(item->index, item->frame);
+      if (!source_) LoadInputs(item->index, item->frame);
       const auto t1 = Clock::now();
       if (options_.features) {
         item->features = std::make_shared<Features>(orb.Extract(item->frame.images.color));
         if (options_.camera) Undistort(*item->features, *options_.camera);
       }
-      item->io_ms = Ms(t0, t1), item->orb_ms = Ms(t1, Clock::now());
+      if (!source_) item->io_ms = Ms(t0, t1);
+      item->orb_ms = Ms(t1, Clock::now());
     } catch (...) {
       item->error = std::current_exception();
     }

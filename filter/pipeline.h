@@ -66,6 +66,24 @@ struct PipelineFrame {
   std::optional<FrameShare> share;
 };
 
+// Frames handed over in memory in place of the dataset's image files: a render that feeds the run as
+// it goes (sim::DatasetRender in `doe run`). Each frame holds exactly what the dataset's files of that
+// frame decode to, so that a run over the source gives the results of a run over the written dataset.
+struct SourceFrame {
+  cv::Mat color;                      // CV_8UC3, BGR
+  cv::Mat depth;                      // CV_16UC1, the depth PNG's values
+  cv::Mat moving, instance;           // CV_8UC1 / CV_16UC1 ground truth (the dataset's moving/, mask/)
+  std::vector<Detection> detections;  // the frame's entry of the dataset's detections.json
+};
+
+class FrameSource {
+ public:
+  virtual ~FrameSource() = default;
+  // Frame k's inputs, for k = 0, 1, ... in order, one call at a time. The images may be reused by the
+  // next call: the pipeline copies what it keeps.
+  virtual void Next(size_t k, SourceFrame* frame) = 0;
+};
+
 class FrameConsumer {
  public:
   virtual ~FrameConsumer() = default;
@@ -83,11 +101,13 @@ struct PipelineTimings {
 class SequencePipeline {
  public:
   // Reads the detections file and the ground truth's instance table; InputError for bad options,
-  // an empty dataset or a bad file.
-  SequencePipeline(const TumDataset& dataset, PipelineOptions options);
+  // an empty dataset or a bad file. With a `source`, the frames' images, masks and (for the dataset's
+  // own detections) boxes come from it, in order, instead of from the dataset's files; everything else
+  // (stamps, names, the instance table) still comes from the dataset. The source must outlive Run.
+  SequencePipeline(const TumDataset& dataset, PipelineOptions options, FrameSource* source = nullptr);
   bool has_ground_truth() const { return ground_truth_.available(); }
   // Where the boxes come from (for messages and metrics).
-  const std::string& detections() const { return boxes_.description(); }
+  const std::string& detections() const { return detections_; }
   size_t frames() const { return frames_; }  // the frames a run processes (max_frames applied)
 
   // Runs every frame through the consumers, each in order; the next frames' inputs are read and their
@@ -101,10 +121,18 @@ class SequencePipeline {
 
  private:
   void LoadInputs(size_t k, PipelineFrame& frame) const;
+  void LoadFromSource(size_t k, PipelineFrame& frame) const;
+  // What both loaders share: the image size against the camera, and the rest of the frame once the
+  // images and masks are in it.
+  void CheckImageSize(size_t k, const RgbdFrame& images) const;
+  void FinishInputs(size_t k, PipelineFrame& frame) const;
 
   const TumDataset& dataset_;
   PipelineOptions options_;
+  FrameSource* source_;
+  bool source_detections_;  // the boxes come with the source's frames
   DetectionProvider boxes_;
+  std::string detections_;
   GroundTruthMasks ground_truth_;
   size_t frames_ = 0;
 };

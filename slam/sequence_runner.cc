@@ -229,7 +229,8 @@ class VariantConsumer : public filter::FrameConsumer {
 };
 
 // The camera of the run and checks of the first frame a tracker needs.
-void ResolveCamera(const TumDataset& dataset, const SequenceOptions& options, RunContext& context, double* depth_scale) {
+void ResolveCamera(const TumDataset& dataset, const SequenceOptions& options, bool images_from_files,
+                   RunContext& context, double* depth_scale) {
   std::optional<DatasetCamera> camera;
   if (options.kind == TrackerKind::kNone && !options.camera) camera = FindDatasetCamera(dataset);
   else camera = CameraForDataset(dataset, options.camera);
@@ -241,7 +242,7 @@ void ResolveCamera(const TumDataset& dataset, const SequenceOptions& options, Ru
   context.camera = camera->camera;
   context.has_camera = true;
   context.camera_source = camera->source;
-  if (options.kind == TrackerKind::kNone) return;
+  if (options.kind == TrackerKind::kNone || !images_from_files) return;
   const RgbdFrame first = dataset.LoadFrame(0, *depth_scale);
   if (first.color.cols != context.camera.width || first.color.rows != context.camera.height)
     throw InputError(camera->source + ": the camera is " + std::to_string(context.camera.width) + "x" +
@@ -280,7 +281,7 @@ TrackerFrame MakeTrackerFrame(double stamp, const filter::Features& features, co
 
 std::vector<VariantResult> RunSequence(const TumDataset& dataset, const SequenceOptions& options,
                                        const std::vector<VariantRun>& runs, const std::function<void(int)>& progress,
-                                       const std::atomic<bool>* cancel) {
+                                       const std::atomic<bool>* cancel, filter::FrameSource* source) {
   if (runs.empty()) throw InputError("track: no variants to run");
   for (const VariantRun& run : runs) {
     options.Check(run.variant);
@@ -291,11 +292,11 @@ std::vector<VariantResult> RunSequence(const TumDataset& dataset, const Sequence
   context.dataset = &dataset;
   context.options = &options;
   filter::PipelineOptions pipeline_options = options.pipeline;
-  ResolveCamera(dataset, options, context, &pipeline_options.depth_scale);
+  ResolveCamera(dataset, options, source == nullptr, context, &pipeline_options.depth_scale);
   if (context.camera.width > 0) pipeline_options.camera = context.camera;
   pipeline_options.features = options.kind != TrackerKind::kOpencvRgbd;
   pipeline_options.threads = options.threads;
-  filter::SequencePipeline pipeline(dataset, pipeline_options);
+  filter::SequencePipeline pipeline(dataset, pipeline_options, source);
   context.has_ground_truth = pipeline.has_ground_truth();
   for (const VariantRun& run : runs)
     if (run.variant == filter::Variant::kOracle && !context.has_ground_truth)

@@ -53,10 +53,14 @@ struct VariantRun {
   std::filesystem::path output;
 };
 
+// Runs every variant over one pass of the dataset's frames. With a `source` the images come from it
+// as they are made (filter::FrameSource: a render in the same pass) instead of from the dataset's
+// image files; the first frame's images are then not checked before the run.
 std::vector<VariantResult> RunSequence(const TumDataset& dataset, const SequenceOptions& options,
                                        const std::vector<VariantRun>& runs,
                                        const std::function<void(int)>& progress = {},
-                                       const std::atomic<bool>* cancel = nullptr);
+                                       const std::atomic<bool>* cancel = nullptr,
+                                       filter::FrameSource* source = nullptr);
 
 // The tracker's view of one frame: the keypoints at their undistorted positions (features.undistorted,
 // required when the camera has lens distortion), their depth looked up at the image position (0 where

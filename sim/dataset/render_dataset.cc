@@ -190,11 +190,10 @@ struct RenderSetup {
   std::optional<double> state_time;  // the time of the renderer's current state, once staged
 };
 
-// What the frames add up to besides their images: the ground-truth trajectory, the clean depth's list,
-// the boxes and detections per frame, and the moving pixels of each frame's moving mask (counted by
-// the task that encodes the mask; complete once the ring has finished).
+// What the frames add up to besides their images: the clean depth's list, the boxes and detections
+// per frame, and the moving pixels of each frame's moving mask (counted by the task that encodes the
+// mask, or when the frame is handed to the caller; complete once the ring has finished).
 struct FrameRecords {
-  Trajectory groundtruth;
   std::vector<ShareCount> moving_pixels;
   std::vector<TumListEntry> depth_gt_list;
   nlohmann::json boxes_frames = nlohmann::json::array(), detection_frames = nlohmann::json::array();
@@ -211,6 +210,13 @@ struct PngEncodings {
   PngEncoding color, depth, label, mask;
 };
 
+// A frame's capture and, once derived, the 16-bit depth values and the moving mask its PNGs hold.
+struct FrameSlot {
+  SensorFrame frame;
+  cv::Mat depth_values, moving;
+  bool derived = false;
+};
+
 // A ring of frames in flight: frame k is rendered into slot k % kSlots while the PNGs of the previous
 // frames are encoded as separate tasks on the same TBB pool.
 class FrameRing {
@@ -218,32 +224,56 @@ class FrameRing {
   // write_depth_gt: false when the depth images are the clean depth (depth_gt.txt then lists depth/).
   FrameRing(const std::filesystem::path& folder, float moving_threshold, int png_compression, bool write_depth_gt)
       : folder_(folder), threshold_(moving_threshold), png_(png_compression), write_depth_gt_(write_depth_gt) {}
+  // No task may outlive the buffers and folders it writes. Their errors are raised by Slot and
+  // WaitAll; one still pending here (the ring is dropped because of another error) is not.
+  ~FrameRing() {
+    for (auto& e : encoders_) {
+      try {
+        e.wait();
+      } catch (...) {
+      }
+    }
+  }
 
   // Frame k's slot, once the frame that used it before is on disk (its buffers may be reused).
-  SensorFrame& Slot(int k) {
+  FrameSlot& Slot(int k) {
     encoders_[k % kSlots].wait();
-    return frames_[k % kSlots];
+    FrameSlot& slot = slots_[k % kSlots];
+    slot.derived = false;
+    return slot;
+  }
+
+  // Computes the slot's depth values and moving mask now (for a caller that takes the frame), and
+  // counts the mask's pixels into `moving`; Encode then writes them as they are.
+  void Derive(FrameSlot& slot, ShareCount* moving) const {
+    slot.depth_values = DepthToPngValues(slot.frame.depth, kTumDepthScale);
+    slot.moving = MovingMask(slot.frame.truth.displacement, threshold_);
+    *moving = {cv::countNonZero(slot.moving), static_cast<long>(slot.moving.total())};
+    slot.derived = true;
   }
 
   // Encodes frame k's images as `name` in rgb/, depth/, depth_gt/ (unless the depth is clean), mask/
-  // and moving/, and counts the moving mask's pixels into `moving` (valid after WaitAll).
+  // and moving/; counts the moving mask's pixels into `moving` (valid after WaitAll) unless derived.
   void Encode(int k, const std::string& name, ShareCount* moving) {
-    const int slot = k % kSlots;
-    tbb::task_group& encoder = encoders_[slot];
+    const int index = k % kSlots;
+    tbb::task_group& encoder = encoders_[index];
+    FrameSlot* slot = &slots_[index];
     encoder.run([this, name, slot, moving] {
-      const cv::Mat mask = MovingMask(frames_[slot].truth.displacement, threshold_);
+      if (slot->derived) return WritePng(folder_ / "moving" / name, slot->moving, png_.mask);
+      const cv::Mat mask = MovingMask(slot->frame.truth.displacement, threshold_);
       *moving = {cv::countNonZero(mask), static_cast<long>(mask.total())};
       WritePng(folder_ / "moving" / name, mask, png_.mask);
     });
-    encoder.run([this, name, slot] { WritePng(folder_ / "rgb" / name, frames_[slot].color, png_.color); });
+    encoder.run([this, name, slot] { WritePng(folder_ / "rgb" / name, slot->frame.color, png_.color); });
     encoder.run([this, name, slot] {
-      WritePng(folder_ / "depth" / name, DepthToPngValues(frames_[slot].depth, kTumDepthScale), png_.depth);
+      WritePng(folder_ / "depth" / name,
+               slot->derived ? slot->depth_values : DepthToPngValues(slot->frame.depth, kTumDepthScale), png_.depth);
     });
     if (write_depth_gt_)
       encoder.run([this, name, slot] {
-        WritePng(folder_ / "depth_gt" / name, DepthToPngValues(frames_[slot].truth.depth, kTumDepthScale), png_.depth);
+        WritePng(folder_ / "depth_gt" / name, DepthToPngValues(slot->frame.truth.depth, kTumDepthScale), png_.depth);
       });
-    encoder.run([this, name, slot] { WritePng(folder_ / "mask" / name, frames_[slot].truth.instance, png_.label); });
+    encoder.run([this, name, slot] { WritePng(folder_ / "mask" / name, slot->frame.truth.instance, png_.label); });
   }
 
   void WaitAll() {
@@ -256,77 +286,173 @@ class FrameRing {
   float threshold_;
   PngEncodings png_;
   bool write_depth_gt_;
-  SensorFrame frames_[kSlots];
+  FrameSlot slots_[kSlots];
   tbb::task_group encoders_[kSlots];
 };
 
-// Captures every frame, records its ground truth, boxes and detections and has its images encoded
-// (`cancel` polled between frames). Returns the seconds spent capturing.
-double RenderFrames(const SceneDescription& scene, RenderSetup& setup, TumDatasetWriter& writer, FrameRing& ring,
-                    FrameRecords* records, const std::function<void(int)>& progress, const std::atomic<bool>* cancel,
-                    const std::filesystem::path& output) {
-  const SensorCapture::StageFn stage = [&](double previous, double current) { setup.Stage(previous, current); };
-  const SensorCapture::PoseFn pose_at = [&](double t) { return setup.motion->WorldFromCamera(t); };
-  DetectorProfile profile = DetectorProfile::FromName(scene.detector.profile);
-  profile.one_frame_latency = scene.detector.latency;
-  SimulatedDetector detector(profile, scene.detector.seed, cv::Size(scene.camera.width, scene.camera.height));
-  double render_seconds = 0;
-  records->moving_pixels.resize(static_cast<size_t>(scene.frames));  // not resized again: the encoders write into it
-  try {
-    for (int k = 0; k < scene.frames; ++k) {
-      if (cancel && cancel->load()) throw InputError("interrupted: " + output.string() + " was not written");
-      SensorFrame& frame = ring.Slot(k);
-      const double t = k / scene.fps, t_previous = (k - 1) / scene.fps;
-      const double stamp = scene.output.start_time + t;
-      const Pose world_from_camera = setup.motion->WorldFromCamera(t);  // mid-exposure pose: the ground truth
-      const auto render_start = std::chrono::steady_clock::now();
-      setup.capture.Capture(*setup.renderer, static_cast<uint64_t>(k), t, t_previous, pose_at, stage, &frame);
-      render_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - render_start).count();
-      records->groundtruth.Add(stamp, world_from_camera);
-      writer.ListFrame(stamp);
-      const std::string name = TumDatasetWriter::FileName(stamp);
-      records->depth_gt_list.push_back({stamp, (setup.capture.CleanDepth() ? "depth/" : "depth_gt/") + name});
-      const std::vector<GroundTruthBox> truth = DynamicBoxes(setup.world, setup.actors, *setup.renderer,
-                                                             setup.capture.camera(), world_from_camera,
-                                                             frame.truth.instance);
-      records->boxes_frames.push_back(BoxesToJson(FormatStamp(stamp), truth));
-      records->detection_frames.push_back(DetectionsToJson(FormatStamp(stamp), detector.Detect(k, truth)));
-      ring.Encode(k, name, &records->moving_pixels[static_cast<size_t>(k)]);
-      if (progress) progress(k + 1);
-    }
-    ring.WaitAll();
-  } catch (...) {
-    ring.WaitAll();  // no task may outlive the buffers and folders it writes
-    throw;
+// The files known before the first frame: instances, camera.yaml, scene.yaml, the lists and the
+// ground truth (the camera motion's mid-exposure pose at each frame's time).
+void WriteFilesBeforeFrames(const SceneDescription& scene, const RenderSetup& setup, TumDatasetWriter& writer,
+                            const std::filesystem::path& folder) {
+  WriteTextFileAtomic(folder / "instances.json", InstancesJson(setup.world));
+  CameraSettings settings;
+  settings.camera = setup.capture.camera();  // with the sensor's lens distortion, if any
+  settings.fps = scene.fps;
+  WriteCameraYaml(folder / "camera.yaml", settings);
+  WriteTextFileAtomic(folder / "scene.yaml", scene.text);
+  Trajectory groundtruth;
+  for (int k = 0; k < scene.frames; ++k) {
+    const double t = k / scene.fps;
+    const double stamp = scene.output.start_time + t;
+    groundtruth.Add(stamp, setup.motion->WorldFromCamera(t));
+    writer.ListFrame(stamp);
   }
-  return render_seconds;
+  writer.Finish(groundtruth, "doe render " + scene.name);
 }
 
-// Everything but the images: instances, boxes, detections, camera.yaml, scene.yaml, the lists, the
-// ground truth and manifest.json (with the moving pixels' share over the frames).
-void WriteDatasetFiles(const SceneDescription& scene, const RenderDatasetOptions& options, const RenderSetup& setup,
-                       const FrameRecords& records, TumDatasetWriter& writer, const std::filesystem::path& partial) {
-  WriteTextFileAtomic(partial / "instances.json", InstancesJson(setup.world));
-  WriteTextFileAtomic(partial / "boxes.json", nlohmann::json{{"frames", records.boxes_frames}}.dump(1) + "\n");
-  WriteTextFileAtomic(partial / "detections.json",
+// The files complete only after the last frame: boxes, detections, the clean depth's list and
+// manifest.json (with the moving pixels' share over the frames).
+void WriteFilesAfterFrames(const SceneDescription& scene, const std::string& program_version, const RenderSetup& setup,
+                           const FrameRecords& records, const std::filesystem::path& folder) {
+  WriteTextFileAtomic(folder / "boxes.json", nlohmann::json{{"frames", records.boxes_frames}}.dump(1) + "\n");
+  WriteTextFileAtomic(folder / "detections.json",
                       nlohmann::json{{"profile", scene.detector.profile}, {"seed", scene.detector.seed},
                                      {"frames", records.detection_frames}}
                               .dump(1) +
                           "\n");
-  CameraSettings settings;
-  settings.camera = setup.capture.camera();  // with the sensor's lens distortion, if any
-  settings.fps = scene.fps;
-  WriteCameraYaml(partial / "camera.yaml", settings);
-  WriteTextFileAtomic(partial / "scene.yaml", scene.text);
-  WriteTextFileAtomic(partial / "depth_gt.txt",
+  WriteTextFileAtomic(folder / "depth_gt.txt",
                       FormatTumList(records.depth_gt_list, "doe render " + scene.name + ": clean depth (ground truth)"));
-  writer.Finish(records.groundtruth, "doe render " + scene.name);
   DynamicShareAccumulator share;
   for (const ShareCount& moving : records.moving_pixels) share.Add({moving, std::nullopt});
-  WriteTextFileAtomic(partial / "manifest.json", ManifestJson(scene, options, setup.world, share.Summary()));
+  RenderDatasetOptions options;
+  options.program_version = program_version;
+  WriteTextFileAtomic(folder / "manifest.json", ManifestJson(scene, options, setup.world, share.Summary()));
+}
+
+std::filesystem::path PrepareFolder(const std::filesystem::path& folder) {
+  std::error_code ec;
+  std::filesystem::create_directories(folder, ec);
+  if (ec) throw InputError(folder.string() + ": cannot create folder: " + ec.message());
+  return folder;
 }
 
 }  // namespace
+
+struct DatasetRender::State {
+  State(const SceneDescription& s, const std::filesystem::path& f, const std::string& version, bool write_images)
+      : scene(s),
+        folder(PrepareFolder(f)),
+        program_version(version),
+        images(write_images),
+        start(std::chrono::steady_clock::now()),
+        setup((CheckRendererBackend(s.render.backend), s)),
+        writer(folder),
+        ring(folder, static_cast<float>(s.ground_truth.moving_threshold), s.output.png_compression,
+             !setup.capture.CleanDepth()),
+        detector(Profile(s), s.detector.seed, cv::Size(s.camera.width, s.camera.height)) {
+    setup_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    for (const char* sub : {"mask", "moving"}) PrepareFolder(folder / sub);
+    if (!setup.capture.CleanDepth()) PrepareFolder(folder / "depth_gt");
+    WriteFilesBeforeFrames(scene, setup, writer, folder);
+    records.moving_pixels.resize(static_cast<size_t>(scene.frames));  // not resized again: encoders write into it
+  }
+
+  static DetectorProfile Profile(const SceneDescription& s) {
+    DetectorProfile profile = DetectorProfile::FromName(s.detector.profile);
+    profile.one_frame_latency = s.detector.latency;
+    return profile;
+  }
+
+  const SceneDescription scene;
+  const std::filesystem::path folder;
+  const std::string program_version;
+  const bool images;
+  const std::chrono::steady_clock::time_point start;
+  double setup_seconds = 0, render_seconds = 0;
+  RenderSetup setup;
+  TumDatasetWriter writer;
+  FrameRecords records;
+  FrameRing ring;  // after everything its tasks use (records): destroyed, i.e. waited for, before them
+  SimulatedDetector detector;
+  DatasetFrame current;
+  int next = 0;
+};
+
+DatasetRender::DatasetRender(const SceneDescription& scene, const std::filesystem::path& folder,
+                             const std::string& program_version, bool images)
+    : state_(std::make_unique<State>(scene, folder, program_version, images)) {}
+
+DatasetRender::~DatasetRender() = default;
+
+int DatasetRender::frames() const { return state_->scene.frames; }
+int DatasetRender::rendered() const { return state_->next; }
+double DatasetRender::setup_seconds() const { return state_->setup_seconds; }
+
+const DatasetFrame& DatasetRender::Next() {
+  Advance(true);
+  return state_->current;
+}
+
+void DatasetRender::RenderNext() { Advance(false); }
+
+void DatasetRender::Advance(bool hand_over) {
+  State& s = *state_;
+  const SceneDescription& scene = s.scene;
+  if (s.next >= scene.frames)
+    throw InputError("render of " + scene.name + ": all " + std::to_string(scene.frames) + " frames are rendered");
+  const int k = s.next;
+  // Without images, one slot serves every frame: nothing is encoded from it.
+  FrameSlot& slot = s.ring.Slot(s.images ? k : 0);
+  SensorFrame& frame = slot.frame;
+  const double t = k / scene.fps, t_previous = (k - 1) / scene.fps;
+  const double stamp = scene.output.start_time + t;
+  const Pose world_from_camera = s.setup.motion->WorldFromCamera(t);  // mid-exposure pose: the ground truth
+  const SensorCapture::StageFn stage = [&](double previous, double current) { s.setup.Stage(previous, current); };
+  const SensorCapture::PoseFn pose_at = [&](double time) { return s.setup.motion->WorldFromCamera(time); };
+  const auto render_start = std::chrono::steady_clock::now();
+  s.setup.capture.Capture(*s.setup.renderer, static_cast<uint64_t>(k), t, t_previous, pose_at, stage, &frame);
+  s.render_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - render_start).count();
+  const std::string name = TumDatasetWriter::FileName(stamp);
+  s.records.depth_gt_list.push_back({stamp, (s.setup.capture.CleanDepth() ? "depth/" : "depth_gt/") + name});
+  const std::vector<GroundTruthBox> truth = DynamicBoxes(s.setup.world, s.setup.actors, *s.setup.renderer,
+                                                         s.setup.capture.camera(), world_from_camera,
+                                                         frame.truth.instance);
+  s.records.boxes_frames.push_back(BoxesToJson(FormatStamp(stamp), truth));
+  s.records.detection_frames.push_back(DetectionsToJson(FormatStamp(stamp), s.detector.Detect(k, truth)));
+  ShareCount* moving = &s.records.moving_pixels[static_cast<size_t>(k)];
+  if (hand_over) s.ring.Derive(slot, moving);
+  if (s.images) s.ring.Encode(k, name, moving);
+  ++s.next;
+  if (!hand_over) return;
+
+  DatasetFrame& out = s.current;
+  out.index = k;
+  out.stamp = stamp;
+  out.color = frame.color;
+  out.depth = slot.depth_values;
+  out.instance = frame.truth.instance;
+  out.moving = slot.moving;
+  // The detections as detections.json gives them back (its number format is the one that counts).
+  const std::string text = nlohmann::json{{"frames", nlohmann::json::array({s.records.detection_frames.back()})}}.dump();
+  const DetectionsByTimestamp parsed = ParseDetectionsJson(text, (s.folder / "detections.json").string());
+  out.detections = parsed.empty() ? std::vector<Detection>{} : parsed.begin()->second;
+}
+
+RenderDatasetReport DatasetRender::Finish() {
+  State& s = *state_;
+  if (s.next != s.scene.frames)
+    throw InputError("render of " + s.scene.name + ": " + std::to_string(s.next) + " of " +
+                     std::to_string(s.scene.frames) + " frames rendered");
+  s.ring.WaitAll();
+  WriteFilesAfterFrames(s.scene, s.program_version, s.setup, s.records, s.folder);
+  RenderDatasetReport report;
+  report.frames = s.scene.frames;
+  report.triangles = s.setup.world.triangle_count();
+  report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - s.start).count();
+  report.setup_seconds = s.setup_seconds;
+  report.render_seconds = s.render_seconds;
+  return report;
+}
 
 RenderDatasetReport RenderDataset(const SceneDescription& scene, const RenderDatasetOptions& options,
                                   const std::function<void(int)>& progress, const std::atomic<bool>* cancel) {
@@ -336,28 +462,18 @@ RenderDatasetReport RenderDataset(const SceneDescription& scene, const RenderDat
   const std::filesystem::path output = std::filesystem::absolute(options.output, ec);
   std::filesystem::create_directories(output.parent_path(), ec);
   OutputFolder folder(output, options.force);  // refuses an existing output before the slow set-up
-  const std::filesystem::path& partial = folder.path();
-  CheckRendererBackend(scene.render.backend);
-
-  RenderSetup setup(scene);
-  const double setup_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  TumDatasetWriter writer(partial);
-  folder.Subfolder("mask");
-  if (!setup.capture.CleanDepth()) folder.Subfolder("depth_gt");
-  folder.Subfolder("moving");
-  FrameRing ring(partial, static_cast<float>(scene.ground_truth.moving_threshold), scene.output.png_compression,
-                 !setup.capture.CleanDepth());
-  FrameRecords records;
-  const double render_seconds = RenderFrames(scene, setup, writer, ring, &records, progress, cancel, output);
-  WriteDatasetFiles(scene, options, setup, records, writer, partial);
-  folder.Commit();
-
   RenderDatasetReport report;
-  report.frames = scene.frames;
-  report.triangles = setup.world.triangle_count();
+  {
+    DatasetRender render(scene, folder.path(), options.program_version);
+    for (int k = 0; k < scene.frames; ++k) {
+      if (cancel && cancel->load()) throw InputError("interrupted: " + output.string() + " was not written");
+      render.RenderNext();
+      if (progress) progress(k + 1);
+    }
+    report = render.Finish();
+  }
+  folder.Commit();
   report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  report.setup_seconds = setup_seconds;
-  report.render_seconds = render_seconds;
   return report;
 }
 

@@ -14,14 +14,19 @@
 // Everything is written into a hidden temporary folder beside the output and renamed into place at
 // the end, so an interrupted render never leaves a folder that looks complete. PNG encoding of one
 // frame overlaps the rendering of the next. Output bytes do not depend on the thread count.
+// DatasetRender below is the same render frame by frame, for a caller that uses the frames directly.
 #pragma once
 
 #include <atomic>
 #include <filesystem>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
+#include <opencv2/core/mat.hpp>
+
+#include "core/detections.h"
 #include "sim/scene/scene.h"
 
 namespace doe::sim {
@@ -46,5 +51,53 @@ struct RenderDatasetReport {
 RenderDatasetReport RenderDataset(const SceneDescription& scene, const RenderDatasetOptions& options,
                                   const std::function<void(int)>& progress = {},
                                   const std::atomic<bool>* cancel = nullptr);
+
+// One rendered frame as the dataset's files hold it: the pixels its PNGs decode to, and its entry of
+// detections.json as that file reads back.
+struct DatasetFrame {
+  int index = 0;
+  double stamp = 0;
+  cv::Mat color;     // CV_8UC3, BGR (rgb/)
+  cv::Mat depth;     // CV_16UC1, metres x 5000 (depth/)
+  cv::Mat instance;  // CV_16UC1 instance ids (mask/)
+  cv::Mat moving;    // CV_8UC1, 255 where the surface moved (moving/)
+  std::vector<Detection> detections;
+};
+
+// The render behind RenderDataset, frame by frame, for a caller that uses every frame as soon as it
+// is rendered (`doe run` tracks it in the same pass, without reading the images back). Output bytes
+// are those of RenderDataset. The caller owns the folder and its atomicity (RenderDataset renders
+// into a temporary folder that it renames at the end).
+class DatasetRender {
+ public:
+  // Builds the world, the camera motion, the sensor and the renderer (InputError for a bad scene) and
+  // writes into `folder` (created if missing; must be empty) what is known before the first frame:
+  // rgb.txt, depth.txt, associations.txt, groundtruth.txt, camera.yaml, instances.json and scene.yaml,
+  // and the image folders. With `images` false no image is written (the folders stay empty): the
+  // frames are only handed to the caller.
+  DatasetRender(const SceneDescription& scene, const std::filesystem::path& folder, const std::string& program_version,
+                bool images = true);
+  ~DatasetRender();  // waits for the PNG encoders still running
+  DatasetRender(const DatasetRender&) = delete;
+  DatasetRender& operator=(const DatasetRender&) = delete;
+
+  int frames() const;    // the scene's
+  int rendered() const;  // frames rendered so far
+  double setup_seconds() const;
+  // Renders the next frame and queues its PNGs (encoded while the next frames render). The frame
+  // stays valid until the next call. InputError once every frame is rendered.
+  const DatasetFrame& Next();
+  // Renders the next frame for the files alone (what RenderDataset does): its depth values and
+  // moving mask are computed by the encoders, off the caller's thread.
+  void RenderNext();
+  // After the last frame: waits for the PNGs, then writes boxes.json, detections.json, depth_gt.txt
+  // and manifest.json. `seconds` of the report is the time since construction.
+  RenderDatasetReport Finish();
+
+ private:
+  void Advance(bool hand_over);
+  struct State;
+  std::unique_ptr<State> state_;
+};
 
 }  // namespace doe::sim

@@ -3,6 +3,7 @@
 // regressions of filter and tracker. The full-length runs are behind the ctest label "long".
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 #include <unistd.h>
@@ -137,6 +138,60 @@ TEST(RunCli, ReportIsSelfContainedWithPlotsAndOverlays) {
   // (libstdc++'s std::regex recurses per character: no regex over the megabytes of base64.)
   EXPECT_GE(Count(html, "<img class=\"overlay\""), 4);
   EXPECT_EQ(Count(html, "<img class=\"overlay\""), Count(html, "src=\"data:image/jpeg;base64,"));
+}
+
+// Every regular file under `root`, by its path relative to it.
+std::map<std::string, std::filesystem::path> FilesUnder(const std::filesystem::path& root) {
+  std::map<std::string, std::filesystem::path> files;
+  for (const auto& e : std::filesystem::recursive_directory_iterator(root))
+    if (e.is_regular_file()) files[e.path().lexically_relative(root).string()] = e.path();
+  return files;
+}
+
+// metrics.json without what names the dataset's place or times the run.
+nlohmann::json WithoutPlacesAndTimes(nlohmann::json m) {
+  for (const char* key : {"dataset", "camera", "detections", "ms_per_frame"}) m.erase(key);
+  return m;
+}
+
+// `doe run SCENE` renders and tracks in one pass, the frames going from the renderer to the variants
+// in memory: its dataset is the one `doe render` writes, byte for byte, and every variant's output is
+// that of `doe run` over that written dataset (which reads the images back from the files); with
+// --no-dataset, the same results and no dataset.
+TEST(RunCli, OnePassGivesTheDatasetAndResultsOfRenderThenRun) {
+  const RunOutput& run = Walking();
+  ASSERT_EQ(run.result.exit_code, 0) << run.result.err;
+  testing::TempDir dir;
+  const std::string scene = std::string(DOE_SOURCE_DIR) + "/scenes/walking_xyz.yaml";
+  const auto rendered = dir.path() / "rendered", tracked = dir.path() / "tracked", bare = dir.path() / "bare";
+  auto r = RunDoe({"render", scene, "-o", rendered.string(), "--frames", "60", "--size", "320x240", "--quiet"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto dataset_files = FilesUnder(rendered);
+  ASSERT_EQ(FilesUnder(run.path / "dataset").size(), dataset_files.size());
+  for (const auto& [name, path] : dataset_files) EXPECT_EQ(Slurp(run.path / "dataset" / name), Slurp(path)) << name;
+
+  r = RunDoe({"run", rendered.string(), "-o", tracked.string(), "--overlays", "20", "-q"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = RunDoe({"run", scene, "-o", bare.string(), "--frames", "60", "--size", "320x240", "--overlays", "20",
+              "--no-dataset", "-q"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(bare / "dataset"));
+  EXPECT_TRUE(nlohmann::json::parse(Slurp(bare / "summary.json"))["dataset"].is_null());
+  for (const char* v : {"none", "semantic", "geometric", "doe", "oracle"}) {
+    const auto files = FilesUnder(tracked / v);
+    EXPECT_GE(files.size(), 4u) << v;
+    for (const auto* other : {&run.path, &bare}) {
+      ASSERT_EQ(FilesUnder(*other / v).size(), files.size()) << v;
+      for (const auto& [name, path] : files) {
+        if (name == "metrics.json")
+          EXPECT_EQ(WithoutPlacesAndTimes(nlohmann::json::parse(Slurp(*other / v / name))),
+                    WithoutPlacesAndTimes(nlohmann::json::parse(Slurp(path))))
+              << v << "/" << name;
+        else
+          EXPECT_EQ(Slurp(*other / v / name), Slurp(path)) << v << "/" << name;
+      }
+    }
+  }
 }
 
 // Regression gates, set below what the current code measures (in parentheses, 60 frames at 320x240):

@@ -52,6 +52,7 @@ TEST_F(SweepCli, RunsAggregatesAndResumes) {
   for (const char* id : {"walking_xyz__default__s1", "walking_xyz__default__s2", "office_xyz__default__s1"}) {
     EXPECT_TRUE(std::filesystem::exists(Out() / "jobs" / id / "summary.json")) << id;
     EXPECT_TRUE(std::filesystem::exists(Out() / "jobs" / (std::string(id) + ".done"))) << id;
+    EXPECT_FALSE(std::filesystem::exists(Out() / "jobs" / id / "dataset")) << id << ": datasets are not kept by default";
   }
   // Seeds change the people and the detector's errors: the spread of doe's recall across them is not zero.
   const size_t row = csv.find("walking_xyz,default,doe,2,");
@@ -113,6 +114,23 @@ TEST_F(SweepCli, RunsAggregatesAndResumes) {
   r = RunDoe({"sweep", Manifest().string(), "-o", Out().string()});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_THAT(r.err, HasSubstr("2 already finished, 2 to run"));
+}
+
+// keep_datasets: true keeps each job's rendered dataset, and the job's results do not change with it.
+TEST_F(SweepCli, KeepsDatasetsWhenAsked) {
+  Write(Manifest(), "scenes: [walking_xyz.yaml]\nvariants: [doe]\nframes: 8\nsize: 160x120\n");
+  auto r = RunDoe({"sweep", Manifest().string(), "-o", Out().string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto job = Out() / "jobs" / "walking_xyz__default__s1";
+  EXPECT_FALSE(std::filesystem::exists(job / "dataset"));
+  const std::string trajectory = Slurp(job / "doe" / "trajectory.txt");
+  EXPECT_FALSE(trajectory.empty());
+  Write(Manifest(), "scenes: [walking_xyz.yaml]\nvariants: [doe]\nframes: 8\nsize: 160x120\nkeep_datasets: true\n");
+  r = RunDoe({"sweep", Manifest().string(), "-o", Out().string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("0 already finished, 1 to run"));  // the job's arguments changed
+  EXPECT_TRUE(std::filesystem::exists(job / "dataset" / "rgb.txt"));
+  EXPECT_EQ(Slurp(job / "doe" / "trajectory.txt"), trajectory);
 }
 
 TEST_F(SweepCli, InterruptedSweepLeavesNoFinishedLookingJobAndResumes) {

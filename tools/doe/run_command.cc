@@ -17,6 +17,7 @@
 #include "core/output_folder.h"
 #include "core/text.h"
 #include "core/tum_dataset.h"
+#include "filter/pipeline.h"
 #include "sim/dataset/render_dataset.h"
 #include "sim/dataset/world_builder.h"
 #include "sim/scene/scene.h"
@@ -37,7 +38,30 @@ struct RunFlags {
   std::optional<uint64_t> seed;
   std::optional<double> theta;
   int threads = 0, overlays = 90;
-  bool force = false, quiet = false, json = false;
+  bool force = false, quiet = false, json = false, no_dataset = false;
+};
+
+// The render as the pipeline's frame source: frame k is rendered when the pipeline asks for it, and
+// handed over as its files hold it (sim::DatasetFrame); its PNGs are written meanwhile.
+class RenderSource : public filter::FrameSource {
+ public:
+  explicit RenderSource(sim::DatasetRender& render) : render_(render) {}
+  void Next(size_t k, filter::SourceFrame* out) override {
+    DOE_CHECK(static_cast<int>(k) == render_.rendered(), "the render's frames are asked for in order");
+    const auto t0 = std::chrono::steady_clock::now();
+    const sim::DatasetFrame& frame = render_.Next();
+    seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    out->color = frame.color;
+    out->depth = frame.depth;
+    out->moving = frame.moving;
+    out->instance = frame.instance;
+    out->detections = frame.detections;
+  }
+  double seconds() const { return seconds_; }  // wall time inside the renderer
+
+ private:
+  sim::DatasetRender& render_;
+  double seconds_ = 0;
 };
 
 std::vector<filter::Variant> ParseVariants(const std::string& list) {
@@ -61,9 +85,10 @@ int RunRun(const RunFlags& flags) {
   const bool is_dataset = std::filesystem::is_directory(flags.input, ec);
   if (!is_dataset && !std::filesystem::is_regular_file(flags.input, ec))
     throw InputError(flags.input + ": neither a scene file nor a dataset folder");
-  if (is_dataset && (flags.seed || !flags.size.empty() || !flags.detector_profile.empty() || !flags.sensor.empty()))
-    throw InputError("--seed, --size, --detector-profile and --sensor apply to scene files, and " + flags.input +
-                     " is a dataset folder");
+  if (is_dataset && (flags.seed || !flags.size.empty() || !flags.detector_profile.empty() || !flags.sensor.empty() ||
+                     flags.no_dataset))
+    throw InputError("--seed, --size, --detector-profile, --sensor and --no-dataset apply to scene files, and " +
+                     flags.input + " is a dataset folder");
   const int threads = flags.threads > 0 ? flags.threads : static_cast<int>(tbb::info::default_concurrency());
   const std::atomic<bool>* interrupted = CatchInterrupts();
 
@@ -92,41 +117,54 @@ int RunRun(const RunFlags& flags) {
   options.filter.fixed_theta = flags.theta;
   options.kind = slam::TrackerKindFromName(flags.tracker);
   options.overlay_every = flags.overlays;
-  options.threads = std::min<int>(threads, static_cast<int>(variants.size()));
+  // A render in the same pass uses every thread; a dataset's variants can use at most one each.
+  options.threads = scene ? threads : std::min<int>(threads, static_cast<int>(variants.size()));
   if (is_dataset && flags.frames) options.pipeline.max_frames = *flags.frames;
   for (filter::Variant v : variants) options.Check(v);
 
+  const auto t0 = Clock::now();
   OutputFolder folder(flags.output, flags.force);
   RunSummary run;
   run.source = flags.input;
   run.output = flags.output;
   run.rendered = !is_dataset;
+  run.dataset_kept = !flags.no_dataset;
   std::filesystem::path dataset_path = flags.input;
+  // A scene is rendered in the same pass as the variants run: each frame goes from the renderer to
+  // the pipeline in memory (no PNG is read back) while its PNGs are written into OUT/dataset.
+  tbb::global_control parallelism(tbb::global_control::max_allowed_parallelism, static_cast<size_t>(threads));
+  std::unique_ptr<sim::DatasetRender> render;
   if (scene) {
-    tbb::global_control parallelism(tbb::global_control::max_allowed_parallelism, static_cast<size_t>(threads));
-    sim::RenderDatasetOptions render;
-    render.output = folder.path() / "dataset";
-    render.program_version = DOE_VERSION;
-    Progress progress("render", scene->frames, flags.quiet);
-    const auto report = sim::RenderDataset(*scene, render, [&](int d) { progress.Update(d); }, interrupted);
-    progress.Finish("");
-    run.render_seconds = report.seconds;
-    dataset_path = render.output;
+    dataset_path = folder.path() / "dataset";
+    render = std::make_unique<sim::DatasetRender>(*scene, dataset_path, DOE_VERSION, !flags.no_dataset);
   }
   const TumDataset dataset = TumDataset::Open(dataset_path);
   for (const std::string& w : dataset.warnings()) std::fprintf(stderr, "doe: warning: %s\n", w.c_str());
   run.dataset = scene ? std::filesystem::path(flags.output) / "dataset" : dataset_path;
-  if (scene) options.dataset_name = run.dataset;
+  if (scene) options.dataset_name = flags.no_dataset ? std::filesystem::path("(not kept)") : run.dataset;
   std::vector<slam::VariantRun> runs;
   for (filter::Variant v : variants) runs.push_back({v, folder.path() / filter::VariantName(v)});
   const long total = static_cast<long>(filter::FramesToRun(dataset, options.pipeline.max_frames));
-  const auto t0 = Clock::now();
+  std::optional<RenderSource> source;
+  if (render) source.emplace(*render);
   {
-    Progress progress("track " + std::to_string(variants.size()) + " variants", total, flags.quiet);
-    run.results = slam::RunSequence(dataset, options, runs, [&](int d) { progress.Update(d); }, interrupted);
+    Progress progress((scene ? "render and track " : "track ") + std::to_string(variants.size()) + " variants", total,
+                      flags.quiet);
+    run.results = slam::RunSequence(dataset, options, runs, [&](int d) { progress.Update(d); }, interrupted,
+                                    source ? &*source : nullptr);
     progress.Finish("");
   }
-  run.track_seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  if (render) {
+    render->Finish();
+    run.render_seconds = render->setup_seconds() + source->seconds();
+    render.reset();
+    if (flags.no_dataset) {
+      std::filesystem::remove_all(dataset_path, ec);
+      if (ec) throw InputError(dataset_path.string() + ": cannot remove: " + ec.message());
+    }
+  }
+  run.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  run.track_seconds = run.seconds - run.render_seconds;
   WriteRunReport(run, dataset, folder.path());
   folder.Commit();
   if (flags.json) {
@@ -166,6 +204,9 @@ Command AddRunCommand(CLI::App& root) {
       ->check(CLI::Range(0, 256));
   app->add_option("--overlays", flags->overlays, "overlay images of every N-th frame per variant (0 = none; default 90)")
       ->check(CLI::Range(0, 1000000));
+  app->add_flag("--no-dataset", flags->no_dataset,
+                "scene only: keep no dataset (the frames go to the variants in memory; doe render with the same "
+                "options writes it byte for byte)");
   app->add_flag("--force", flags->force, "replace the output folder if it exists");
   app->add_flag("-q,--quiet", flags->quiet, "no progress on stderr");
   app->add_flag("--json", flags->json, "print summary.json instead of the tables");

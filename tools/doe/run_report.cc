@@ -152,8 +152,9 @@ double ImprovementPercent(double baseline, double value) {
 
 nlohmann::json SummaryJson(const RunSummary& run) {
   nlohmann::json j = {{"source", run.source},
-                      {"dataset", run.dataset.string()},
+                      {"dataset", run.dataset_kept ? nlohmann::json(run.dataset.string()) : nlohmann::json(nullptr)},
                       {"rendered", run.rendered},
+                      {"seconds", run.seconds},
                       {"render_seconds", run.render_seconds},
                       {"track_seconds", run.track_seconds},
                       {"variants", nlohmann::json::object()}};
@@ -207,9 +208,14 @@ void HtmlHead(std::ostream& h, const RunSummary& run) {
        "figcaption{font-size:12px;color:#555}img{max-width:480px}"
        ".side-by-side{display:flex;gap:12px}.side-by-side>div{flex:1;min-width:0}.side-by-side svg{width:100%;height:auto}"
        "</style></head><body>\n";
-  h << "<h1>doe run: " << XmlEscape(run.source) << "</h1>\n<p>Dataset <code>" << XmlEscape(run.dataset.string())
-    << "</code>" << (run.rendered ? ", rendered by this run in " + Fixed(run.render_seconds, 1) + " s" : "")
-    << "; filter and tracking of all variants " << Fixed(run.track_seconds, 1) << " s.</p>\n";
+  h << "<h1>doe run: " << XmlEscape(run.source) << "</h1>\n<p>";
+  if (run.dataset_kept) h << "Dataset <code>" << XmlEscape(run.dataset.string()) << "</code>";
+  else h << "Dataset not kept (<code>--no-dataset</code>; <code>doe render</code> writes it)";
+  if (run.rendered)
+    h << ", rendered by this run in the same pass as the variants ran: " << Fixed(run.seconds, 1)
+      << " s in all, of which " << Fixed(run.render_seconds, 1) << " s in the renderer.</p>\n";
+  else
+    h << "; filter and tracking of all variants " << Fixed(run.track_seconds, 1) << " s.</p>\n";
 }
 
 // The tables (the same content as summary.md).

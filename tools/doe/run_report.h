@@ -25,7 +25,10 @@ struct RunSummary {
   std::filesystem::path dataset;      // the dataset tracked
   std::filesystem::path output;       // the run's folder once committed (the variants' folders are inside)
   bool rendered = false;
-  double render_seconds = 0, track_seconds = 0;
+  bool dataset_kept = true;           // false: rendered in memory only (doe run --no-dataset)
+  // Wall times: the whole run; of which the renderer's set-up and frames (a scene is rendered in the
+  // same pass as the variants run, so with several threads both overlap); the rest.
+  double seconds = 0, render_seconds = 0, track_seconds = 0;
   std::vector<slam::VariantResult> results;  // one per variant, folders committed
 };
 

@@ -91,6 +91,7 @@ SweepManifest ParseSweepManifest(const std::string& text, const std::filesystem:
   m.size = map.String("size", "");
   if (!m.size.empty()) ParseImageSize(m.size, file + ": size");
   m.workers = static_cast<int>(map.Int("workers", 0, 0, 256));
+  m.keep_datasets = map.Bool("keep_datasets", false);
   if (const YAML::Node o = map.Node("overrides")) {
     if (!o.IsSequence() || o.size() == 0) throw InputError(sim::WhereIs(file, o) + ": overrides: expected a non-empty list");
     std::set<std::string> names;
@@ -140,6 +141,7 @@ std::vector<SweepJob> SweepJobs(const SweepManifest& m) {
           j.run_arguments.insert(j.run_arguments.end(), {"--theta", buf});
         }
         if (!o.sensor.empty()) j.run_arguments.insert(j.run_arguments.end(), {"--sensor", o.sensor});
+        if (!m.keep_datasets) j.run_arguments.push_back("--no-dataset");
         jobs.push_back(j);
       }
   return jobs;

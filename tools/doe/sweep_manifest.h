@@ -7,6 +7,8 @@
 //   frames: 300            # optional: frames per scene (default: the scene's duration)
 //   size: 320x240          # optional: image size (intrinsics scaled)
 //   workers: 2             # optional: parallel jobs (default: the machine's cores; --workers overrides)
+//   keep_datasets: false   # optional: keep each job's rendered dataset (default: not kept, since
+//                          #   `doe render SCENE --seed N` writes it byte for byte; 420 MB per 900 frames)
 //   overrides:             # optional named option sets; default one set named "default"
 //     - {name: default}
 //     - {name: perfect-boxes, detector_profile: perfect}
@@ -35,6 +37,7 @@ struct SweepManifest {
   std::optional<int> frames;
   std::string size;
   int workers = 0;                            // 0 = cores
+  bool keep_datasets = false;                 // jobs keep OUT/dataset (doe run without --no-dataset)
   std::vector<SweepOverride> overrides;
 };
 
