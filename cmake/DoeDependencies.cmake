@@ -5,9 +5,10 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d features2d objdetect video)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
-# core: PNG encoding of the datasets (libdeflate-dev; see core/png_writer.h)
+# core: PNG encoding and decoding of the datasets (libdeflate-dev, libisal-dev; see core/png_writer.h)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBDEFLATE REQUIRED IMPORTED_TARGET libdeflate)  # target: PkgConfig::LIBDEFLATE
+pkg_check_modules(LIBISAL REQUIRED IMPORTED_TARGET libisal)  # target: PkgConfig::LIBISAL (Intel ISA-L igzip)
 
 if(DOE_BUILD_TESTS)
   find_package(GTest REQUIRED)

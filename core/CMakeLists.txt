@@ -23,4 +23,5 @@ doe_add_library(core
     nlohmann_json::nlohmann_json
     opencv_core opencv_imgproc opencv_imgcodecs
     PkgConfig::LIBDEFLATE
+    PkgConfig::LIBISAL
 )

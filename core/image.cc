@@ -27,8 +27,16 @@ cv::Mat DepthToPngValues(const cv::Mat1f& depth, double scale) {
     const float* in = depth.ptr<float>(y);
     auto* out = values.ptr<uint16_t>(y);
     for (int x = 0; x < depth.cols; ++x) {
-      const double v = std::round(static_cast<double>(in[x]) * scale);
-      out[x] = (std::isfinite(v) && v > 0 && v <= 65535.0) ? static_cast<uint16_t>(v) : 0;
+      // std::round(v) without the libm call (2.6 % of a `doe render`): round(v) is in [1, 65535] exactly
+      // for v in [0.5, 65535.5), where v - trunc(v) is exact, so it is trunc(v) + (fraction >= 0.5);
+      // everything else (<= 0, beyond the range, not finite: NaN fails the comparison) becomes 0.
+      const double v = static_cast<double>(in[x]) * scale;
+      if (v >= 0.5 && v < 65535.5) {
+        const int i = static_cast<int>(v);
+        out[x] = static_cast<uint16_t>(i + (v - static_cast<double>(i) >= 0.5 ? 1 : 0));
+      } else {
+        out[x] = 0;
+      }
     }
   }
   return values;

@@ -92,7 +92,8 @@ class FrameConsumer {
 };
 
 // Mean milliseconds per frame of the shared stages: reading the inputs (images, ground truth, boxes,
-// the truth at the keypoints), ORB extraction and undistortion, matching.
+// the truth at the keypoints; from a FrameSource: making them, i.e. rendering the frame), ORB
+// extraction and undistortion, matching.
 struct PipelineTimings {
   int frames = 0;
   double io = 0, orb = 0, match = 0;

@@ -8,7 +8,7 @@ packages=(
   build-essential cmake pkg-config git
   # core / tools
   libeigen3-dev libopencv-dev libopencv-contrib-dev nlohmann-json3-dev libcli11-dev libspdlog-dev
-  libyaml-cpp-dev libtbb-dev libdeflate-dev
+  libyaml-cpp-dev libtbb-dev libdeflate-dev libisal-dev
   # sim
   libembree-dev libosmesa6-dev libgl-dev libassimp-dev assimp-testmodels
   # slam

@@ -1,7 +1,7 @@
 // PNG encoding of the dataset's image kinds, measured on rendered 640x480 frames: OpenCV's imwrite
 // (libpng + zlib, as doe render wrote PNGs before; its default filter heuristic, zlib level 1, and the
-// RLE strategy that OpenCV uses when no level is given) against doe's own writer on libdeflate
-// (core/png_writer.h) for every scanline filter and several levels. Counters: bytes per image and
+// RLE strategy that OpenCV uses when no level is given) against doe's own writer (core/png_writer.h)
+// on libdeflate and on ISA-L for every scanline filter and several levels. Counters: bytes per image and
 // MB/s of raw pixels; the choice per kind (ColorPngEncoding() etc.) is the one with the best time at
 // a size no larger than imwrite's. A decode check runs once per case: the decoded pixels must equal
 // the input, or the benchmark stops with an error.
@@ -116,6 +116,22 @@ void BM_EncodePngLibdeflate(benchmark::State& state) {
 }
 BENCHMARK(BM_EncodePngLibdeflate)
     ->ArgsProduct({{0, 1, 2, 3, 4}, {0, 1, 2, 4}, {1, 2, 4, 6}})
+    ->Unit(benchmark::kMillisecond);
+
+// The same on ISA-L's igzip; range(2): its level (0-3).
+void BM_EncodePngIsal(benchmark::State& state) {
+  const cv::Mat& image = Kind(static_cast<int>(state.range(0)));
+  const PngEncoding encoding{static_cast<PngFilter>(state.range(1)), static_cast<int>(state.range(2)), PngDeflater::kIsal};
+  std::vector<uint8_t> png;
+  for (auto _ : state) {
+    png = EncodePng(image, encoding);
+    benchmark::DoNotOptimize(png.data());
+  }
+  if (!SamePixels(cv::imdecode(png, cv::IMREAD_UNCHANGED), image)) state.SkipWithError("decoded pixels differ");
+  Report(state, image, png.size());
+}
+BENCHMARK(BM_EncodePngIsal)
+    ->ArgsProduct({{0, 1, 2, 3, 4}, {0, 1, 2, 4}, {0, 1, 2, 3}})
     ->Unit(benchmark::kMillisecond);
 
 // Decoding of doe's chosen encodings: range(1) 0 = OpenCV's imdecode (libpng + zlib), 1 = doe's reader

@@ -1,6 +1,9 @@
 #include "core/image.h"
 
+#include <cmath>
 #include <fstream>
+#include <limits>
+#include <vector>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -38,6 +41,31 @@ TEST(DepthPng, OutOfRangeBecomesNoMeasurement) {
   EXPECT_EQ(values.at<uint16_t>(0, 1), 0);
   EXPECT_EQ(values.at<uint16_t>(0, 2), 0);
   EXPECT_EQ(values.at<uint16_t>(0, 3), 10000);
+}
+
+// The conversion rounds as std::round does, also at and next to every half-unit boundary, at both
+// ends of the range, and for depths whose product with the scale lands there.
+TEST(DepthPng, RoundsAsStdRoundAtEveryBoundary) {
+  std::vector<float> depths = {0.0f, 1e-30f, 0.5f / 5000, 65535.5f / 5000, 65534.5f / 5000, 13.1f, 13.107f,
+                               std::numeric_limits<float>::infinity(), -std::numeric_limits<float>::infinity(),
+                               std::numeric_limits<float>::denorm_min()};
+  for (int unit = 0; unit <= 65536; unit += (unit < 4 || unit > 65530) ? 1 : 97) {
+    const float at = (unit + 0.5f) / 5000.0f;
+    float below = at, above = at;
+    for (int k = 0; k < 3; ++k) {
+      depths.push_back(below), depths.push_back(above);
+      below = std::nextafter(below, 0.0f), above = std::nextafter(above, 100.0f);
+    }
+    depths.push_back(static_cast<float>(unit) / 5000.0f);
+  }
+  cv::Mat1f depth(1, static_cast<int>(depths.size()));
+  for (size_t i = 0; i < depths.size(); ++i) depth(0, static_cast<int>(i)) = depths[i];
+  const cv::Mat values = DepthToPngValues(depth, 5000.0);
+  for (size_t i = 0; i < depths.size(); ++i) {
+    const double v = std::round(static_cast<double>(depths[i]) * 5000.0);
+    const uint16_t expected = (std::isfinite(v) && v > 0 && v <= 65535.0) ? static_cast<uint16_t>(v) : 0;
+    ASSERT_EQ(values.at<uint16_t>(0, static_cast<int>(i)), expected) << "depth " << depths[i];
+  }
 }
 
 TEST(Images, CorruptPngNamesThePath) {

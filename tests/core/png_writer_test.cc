@@ -1,6 +1,9 @@
 #include "core/png_writer.h"
 
+#include <fstream>
+#include <iterator>
 #include <random>
+#include <thread>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -30,25 +33,92 @@ cv::Mat Pixels(int rows, int cols, int type, uint32_t seed) {
   return m;
 }
 
+std::string FileBytes(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
 bool SamePixels(const cv::Mat& a, const cv::Mat& b) {
   return a.size() == b.size() && a.type() == b.type() && cv::countNonZero(cv::Mat(a != b).reshape(1)) == 0;
 }
 
-// Every filter and level on every kind and on sizes whose rows are shorter than a pixel's filter
-// distance: libpng (through OpenCV) decodes exactly the pixels that were encoded.
+// Every filter, deflater and level on every kind and on sizes whose rows are shorter than a pixel's
+// filter distance: libpng (through OpenCV) decodes exactly the pixels that were encoded.
 TEST(PngWriter, LibpngDecodesEveryFilterAndLevelToTheSamePixels) {
   const std::vector<cv::Size> sizes = {{1, 1}, {2, 3}, {31, 17}, {64, 48}};
+  const std::vector<std::pair<PngDeflater, int>> deflaters = {
+      {PngDeflater::kLibdeflate, 0}, {PngDeflater::kLibdeflate, 1}, {PngDeflater::kLibdeflate, 2},
+      {PngDeflater::kLibdeflate, 6}, {PngDeflater::kLibdeflate, 12}, {PngDeflater::kIsal, 0},
+      {PngDeflater::kIsal, 1},       {PngDeflater::kIsal, 2},       {PngDeflater::kIsal, 3}};
   uint32_t seed = 1;
   for (int type : {CV_8UC1, CV_8UC3, CV_16UC1})
     for (const cv::Size& size : sizes)
       for (int filter = 0; filter <= 4; ++filter)
-        for (int level : {0, 1, 2, 6, 12}) {
+        for (const auto& [deflater, level] : deflaters) {
           const cv::Mat image = Pixels(size.height, size.width, type, seed++);
-          const std::vector<uint8_t> png = EncodePng(image, {static_cast<PngFilter>(filter), level});
+          const std::vector<uint8_t> png = EncodePng(image, {static_cast<PngFilter>(filter), level, deflater});
           const cv::Mat decoded = cv::imdecode(png, cv::IMREAD_UNCHANGED);
-          ASSERT_TRUE(SamePixels(decoded, image))
-              << "type " << type << " " << size << " filter " << filter << " level " << level;
+          ASSERT_TRUE(SamePixels(decoded, image)) << "type " << type << " " << size << " filter " << filter
+                                                  << " deflater " << static_cast<int>(deflater) << " level " << level;
         }
+}
+
+// EncodePng called with the stack below this frame first filled with `pattern` (what an earlier call
+// chain left there): an encoder that reads memory it did not set gives other bytes.
+__attribute__((noinline)) std::vector<uint8_t> EncodeOnDirtyStack(const cv::Mat& image, const PngEncoding& e,
+                                                                   uint16_t pattern) {
+  [&]() __attribute__((noinline)) {
+    volatile uint16_t junk[128 * 1024];
+    for (size_t i = 0; i < sizeof(junk) / sizeof(junk[0]); ++i) junk[i] = pattern;
+  }();
+  return EncodePng(image, e);
+}
+
+// An image's bytes do not depend on what the same thread encoded before (the deflaters keep working
+// buffers per thread: nothing of an earlier image may leak into a later one's matches).
+TEST(PngWriter, BytesDoNotDependOnTheImagesEncodedBefore) {
+  for (const PngEncoding& e : {ColorPngEncoding(), DepthPngEncoding(), LabelPngEncoding(), MaskPngEncoding(),
+                               PngEncoding{PngFilter::kUp, 3, PngDeflater::kIsal},
+                               PngEncoding{PngFilter::kUp, 6, PngDeflater::kLibdeflate}}) {
+    const int type = CV_8UC3;
+    const cv::Mat a = Pixels(120, 160, type, 11), b = Pixels(120, 160, type, 12);
+    const std::vector<uint8_t> first = EncodePng(a, e);
+    for (int k = 0; k < 3; ++k) EncodePng(k % 2 ? b : cv::Mat(b.t()).clone(), e);
+    EXPECT_EQ(EncodePng(a, e), first) << static_cast<int>(e.deflater) << " level " << e.level;
+    // After larger images of other kinds (the writer's buffers are then longer than this image).
+    testing::TempDir dir;
+    WritePng(dir.path() / "first.png", a, e);
+    for (int k = 0; k < 3; ++k) {
+      WritePng(dir.path() / "big.png", Pixels(480, 640, CV_8UC3, 20 + k), ColorPngEncoding());
+      WritePng(dir.path() / "big16.png", Pixels(480, 640, CV_16UC1, 30 + k), DepthPngEncoding());
+      WritePng(dir.path() / "again.png", a, e);
+      EXPECT_EQ(FileBytes(dir.path() / "again.png"), FileBytes(dir.path() / "first.png"))
+          << static_cast<int>(e.deflater) << " level " << e.level << " round " << k;
+    }
+    // Nor on what the stack held (ISA-L reads fields of its stream that its init leaves as they were).
+    for (uint16_t pattern : {0, 9, 12, 0xffff})
+      EXPECT_EQ(EncodeOnDirtyStack(a, e, pattern), first) << static_cast<int>(e.deflater) << " level " << e.level;
+    // And on a fresh thread, with fresh buffers.
+    std::vector<uint8_t> fresh;
+    std::thread([&] { fresh = EncodePng(a, e); }).join();
+    EXPECT_EQ(fresh, first) << static_cast<int>(e.deflater) << " level " << e.level;
+  }
+}
+
+// Incompressible pixels (uniform noise) still fit: both deflaters fall back to stored blocks within
+// the writer's bound, and the file decodes to the pixels.
+TEST(PngWriter, IncompressibleImagesFitAndDecode) {
+  std::mt19937 rng(7);
+  cv::Mat noise(480, 640, CV_8UC3);
+  for (int y = 0; y < noise.rows; ++y)
+    for (int x = 0; x < noise.cols * 3; ++x) noise.ptr<uint8_t>(y)[x] = static_cast<uint8_t>(rng());
+  for (const PngEncoding& e : {PngEncoding{PngFilter::kNone, 1, PngDeflater::kIsal},
+                               PngEncoding{PngFilter::kNone, 3, PngDeflater::kIsal},
+                               PngEncoding{PngFilter::kNone, 1, PngDeflater::kLibdeflate}}) {
+    const std::vector<uint8_t> png = EncodePng(noise, e);
+    EXPECT_TRUE(SamePixels(cv::imdecode(png, cv::IMREAD_UNCHANGED), noise)) << static_cast<int>(e.deflater);
+    EXPECT_LT(png.size(), noise.total() * 3 + 1024) << static_cast<int>(e.deflater);
+  }
 }
 
 // The colour channels: OpenCV's BGR is stored as PNG's RGB, so that any other reader sees red as red.
@@ -85,6 +155,8 @@ TEST(PngWriter, RefusesOtherTypesAndLevelsAndNamesAFileItCannotWrite) {
   EXPECT_THROW(EncodePng(cv::Mat(4, 4, CV_8UC4, cv::Scalar(1)), ColorPngEncoding()), InputError);
   EXPECT_THROW(EncodePng(cv::Mat(), ColorPngEncoding()), InputError);
   EXPECT_THROW(EncodePng(cv::Mat(4, 4, CV_8UC1, cv::Scalar(1)), {PngFilter::kUp, 13}), InputError);
+  EXPECT_THROW(EncodePng(cv::Mat(4, 4, CV_8UC1, cv::Scalar(1)), {PngFilter::kUp, 4, PngDeflater::kIsal}), InputError);
+  EXPECT_THROW(EncodePng(cv::Mat(4, 4, CV_8UC1, cv::Scalar(1)), {PngFilter::kUp, -1, PngDeflater::kIsal}), InputError);
   try {
     WritePng("/nonexistent-folder/x.png", cv::Mat(4, 4, CV_8UC1, cv::Scalar(1)), MaskPngEncoding());
     FAIL() << "no error";
@@ -102,6 +174,15 @@ TEST(PngWriter, SceneCompressionLevelsMapOntoLibdeflatesScale) {
   EXPECT_EQ(WithCompression(base, 9).filter, PngFilter::kUp);
   for (int z = 2; z <= 9; ++z) EXPECT_GT(WithCompression(base, z).level, WithCompression(base, z - 1).level);
   EXPECT_THROW(WithCompression(base, 10), InputError);
+  // The defaults on ISA-L: 1 keeps them; 0 stores and 2-9 compress harder, both on libdeflate.
+  const PngEncoding isal{PngFilter::kSub, 1, PngDeflater::kIsal};
+  EXPECT_EQ(WithCompression(isal, 1).deflater, PngDeflater::kIsal);
+  EXPECT_EQ(WithCompression(isal, 1).level, 1);
+  EXPECT_EQ(WithCompression(isal, 0).deflater, PngDeflater::kLibdeflate);
+  EXPECT_EQ(WithCompression(isal, 0).level, 0);
+  EXPECT_EQ(WithCompression(isal, 2).deflater, PngDeflater::kLibdeflate);
+  EXPECT_EQ(WithCompression(isal, 9).level, 12);
+  EXPECT_EQ(WithCompression(isal, 9).filter, PngFilter::kSub);
 }
 
 }  // namespace
