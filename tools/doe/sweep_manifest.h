@@ -8,7 +8,7 @@
 //   size: 320x240          # optional: image size (intrinsics scaled)
 //   workers: 2             # optional: parallel jobs (default: the machine's cores; --workers overrides)
 //   keep_datasets: false   # optional: keep each job's rendered dataset (default: not kept, since
-//                          #   `doe render SCENE --seed N` writes it byte for byte; 420 MB per 900 frames)
+//                          #   `doe render SCENE --seed N` writes it byte for byte; about 450 MB per 900 frames)
 //   overrides:             # optional named option sets; default one set named "default"
 //     - {name: default}
 //     - {name: perfect-boxes, detector_profile: perfect}
