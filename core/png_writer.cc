@@ -6,8 +6,8 @@
 #include <algorithm>
 #include <array>
 #include <cstdio>
-#include <cstring>
 #include <cstdint>
+#include <cstring>
 #include <memory>
 #include <string>
 
@@ -156,21 +156,12 @@ void FilterRow(PngFilter filter, const uint8_t* row, const uint8_t* prior, size_
     case PngFilter::kPaeth: {
       const size_t head = std::min(bpp, n);
       for (size_t i = 0; i < head; ++i) out[i] = static_cast<uint8_t>(row[i] - prior[i]);  // Paeth(0, b, 0) = b
-      for (size_t i = head; i < n; ++i) {
-        // png::Paeth with p = a + b - c folded in: |p - a| = |b - c|, |p - b| = |a - c|, |p - c| = |a + b - 2c|.
-        const int a = row[i - bpp], b = prior[i], c = prior[i - bpp];
-        const int pa = std::abs(b - c), pb = std::abs(a - c), pc = std::abs(a + b - 2 * c);
-        const int predictor = ((pa <= pb) & (pa <= pc)) ? a : (pb <= pc ? b : c);
-        out[i] = static_cast<uint8_t>(row[i] - predictor);
-      }
+      for (size_t i = head; i < n; ++i)
+        out[i] = static_cast<uint8_t>(row[i] - png::Paeth(row[i - bpp], prior[i], prior[i - bpp]));
       break;
     }
   }
 }
-
-}  // namespace
-
-namespace {
 
 // EncodePng into `png`, with `filtered` for the filtered scanlines: both are resized, not freed, so a
 // caller that keeps them (WritePng, per thread) reuses their pages from image to image.

@@ -66,11 +66,11 @@ nlohmann::json SensorJson(const SensorDesc& s) {
   return j;
 }
 
-std::string ManifestJson(const SceneDescription& scene, const RenderDatasetOptions& options, const World& world,
+std::string ManifestJson(const SceneDescription& scene, const std::string& program_version, const World& world,
                          const DynamicShare& dynamic_share) {
   const nlohmann::json manifest = {
       {"program", "doe"},
-      {"version", options.program_version},
+      {"version", program_version},
       {"command", "render"},
       {"complete", true},
       {"scene", scene.name},
@@ -324,9 +324,7 @@ void WriteFilesAfterFrames(const SceneDescription& scene, const std::string& pro
                       FormatTumList(records.depth_gt_list, "doe render " + scene.name + ": clean depth (ground truth)"));
   DynamicShareAccumulator share;
   for (const ShareCount& moving : records.moving_pixels) share.Add({moving, std::nullopt});
-  RenderDatasetOptions options;
-  options.program_version = program_version;
-  WriteTextFileAtomic(folder / "manifest.json", ManifestJson(scene, options, setup.world, share.Summary()));
+  WriteTextFileAtomic(folder / "manifest.json", ManifestJson(scene, program_version, setup.world, share.Summary()));
 }
 
 std::filesystem::path PrepareFolder(const std::filesystem::path& folder) {
