@@ -1,5 +1,9 @@
 #include "core/image.h"
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -22,24 +26,60 @@ cv::Mat1f DepthFromPngValues(const cv::Mat& values, double scale) {
 }
 
 cv::Mat DepthToPngValues(const cv::Mat1f& depth, double scale) {
-  cv::Mat values(depth.size(), CV_16UC1);
+  cv::Mat values;
+  DepthToPngValues(depth, scale, &values);
+  return values;
+}
+
+namespace {
+
+// std::round(v) without the libm call: round(v) is in [1, 65535] exactly for v in [0.5, 65535.5),
+// where v - trunc(v) is exact, so it is trunc(v) + (fraction >= 0.5); everything else (<= 0, beyond
+// the range, not finite: NaN fails the comparison) becomes 0.
+inline uint16_t DepthUnits(float depth, double scale) {
+  const double v = static_cast<double>(depth) * scale;
+  if (!(v >= 0.5 && v < 65535.5)) return 0;
+  const int i = static_cast<int>(v);
+  return static_cast<uint16_t>(i + (v - static_cast<double>(i) >= 0.5 ? 1 : 0));
+}
+
+#if defined(__SSE2__)
+// DepthUnits of two values at once, the same operations in the same double precision, so the same
+// results: out-of-range lanes are zeroed before the truncation and stay 0. Two int32 in the low half.
+inline __m128i DepthUnits2(__m128d v) {
+  const __m128d ok = _mm_and_pd(_mm_cmpge_pd(v, _mm_set1_pd(0.5)), _mm_cmplt_pd(v, _mm_set1_pd(65535.5)));
+  const __m128d c = _mm_and_pd(ok, v);
+  const __m128i i = _mm_cvttpd_epi32(c);
+  const __m128d up = _mm_cmpge_pd(_mm_sub_pd(c, _mm_cvtepi32_pd(i)), _mm_set1_pd(0.5));
+  // The 64-bit all-ones lanes of `up` as two 32-bit -1s: i - (-1) rounds up.
+  return _mm_sub_epi32(i, _mm_shuffle_epi32(_mm_castpd_si128(up), _MM_SHUFFLE(2, 0, 2, 0)));
+}
+#endif
+
+}  // namespace
+
+void DepthToPngValues(const cv::Mat1f& depth, double scale, cv::Mat* values) {
+  values->create(depth.size(), CV_16UC1);
   for (int y = 0; y < depth.rows; ++y) {
     const float* in = depth.ptr<float>(y);
-    auto* out = values.ptr<uint16_t>(y);
-    for (int x = 0; x < depth.cols; ++x) {
-      // std::round(v) without the libm call (2.6 % of a `doe render`): round(v) is in [1, 65535] exactly
-      // for v in [0.5, 65535.5), where v - trunc(v) is exact, so it is trunc(v) + (fraction >= 0.5);
-      // everything else (<= 0, beyond the range, not finite: NaN fails the comparison) becomes 0.
-      const double v = static_cast<double>(in[x]) * scale;
-      if (v >= 0.5 && v < 65535.5) {
-        const int i = static_cast<int>(v);
-        out[x] = static_cast<uint16_t>(i + (v - static_cast<double>(i) >= 0.5 ? 1 : 0));
-      } else {
-        out[x] = 0;
-      }
+    auto* out = values->ptr<uint16_t>(y);
+    int x = 0;
+#if defined(__SSE2__)
+    // Four pixels per step (the scalar loop costs 3 % of a `doe render`). Values up to 65535 are
+    // packed to 16 bits through the signed saturating pack, shifted by 32768 and back.
+    const __m128d s = _mm_set1_pd(scale);
+    const __m128i bias = _mm_set1_epi32(32768);
+    for (; x + 4 <= depth.cols; x += 4) {
+      const __m128 f = _mm_loadu_ps(in + x);
+      const __m128i lo = DepthUnits2(_mm_mul_pd(_mm_cvtps_pd(f), s));
+      const __m128i hi = DepthUnits2(_mm_mul_pd(_mm_cvtps_pd(_mm_movehl_ps(f, f)), s));
+      const __m128i four = _mm_sub_epi32(_mm_unpacklo_epi64(lo, hi), bias);
+      const __m128i packed = _mm_xor_si128(_mm_packs_epi32(four, four), _mm_set1_epi16(static_cast<short>(0x8000)));
+      _mm_storel_epi64(reinterpret_cast<__m128i*>(out + x), packed);
     }
+#endif
+    for (; x < depth.cols; ++x) out[x] = DepthUnits(in[x], scale);
   }
-  return values;
 }
 
 void CheckImageFile(const std::filesystem::path& path) {

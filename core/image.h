@@ -26,6 +26,8 @@ cv::Mat1f DepthFromPngValues(const cv::Mat& values, double scale = kTumDepthScal
 // Metres to 16-bit PNG values, rounded to the nearest unit. Depth <= 0, not finite, or beyond the
 // 16-bit range (65535 / scale metres, 13.1 m for TUM) becomes 0: no measurement, never a clamped lie.
 cv::Mat DepthToPngValues(const cv::Mat1f& depth, double scale = kTumDepthScale);
+// The same into `values`, whose buffer is reused when it has the size and type already.
+void DepthToPngValues(const cv::Mat1f& depth, double scale, cv::Mat* values);
 
 // Readers throw InputError naming the path for a missing, corrupt or wrongly typed image.
 // Images wider or taller than this, or files above kMaxImageFileBytes, are refused before decoding

@@ -1,5 +1,9 @@
 #include "core/png_writer.h"
 
+#if defined(__x86_64__)
+#include <immintrin.h>
+#endif
+
 #include <isa-l/igzip_lib.h>
 #include <libdeflate.h>
 
@@ -68,6 +72,20 @@ libdeflate_compressor* Compressor(int level) {
   return c;
 }
 
+// Debian's ISA-L returns from its AVX-512 kernels (isal_deflate_icf_body_hash_hist_04 and others) with
+// the upper halves of the vector registers dirty. Until a vzeroupper, every SSE instruction on that
+// thread pays for merging them: the renderer's SSE code ran slower on a thread that had encoded a PNG,
+// and a 640x480 DepthToPngValues took 1.4 ms there instead of 0.25 ms.
+#if defined(__x86_64__)
+__attribute__((target("avx"))) void ZeroUpper() { _mm256_zeroupper(); }
+void ClearUpperVectorState() {
+  static const bool avx = __builtin_cpu_supports("avx");
+  if (avx) ZeroUpper();
+}
+#else
+void ClearUpperVectorState() {}
+#endif
+
 // ISA-L's stateless compression of `in` into a zlib stream at `out` (room for `capacity` bytes);
 // returns the bytes written. The level's working buffer is kept per thread.
 size_t IsalZlibCompress(int level, const uint8_t* in, size_t size, uint8_t* out, size_t capacity) {
@@ -95,6 +113,7 @@ size_t IsalZlibCompress(int level, const uint8_t* in, size_t size, uint8_t* out,
   stream.next_out = out;
   stream.avail_out = static_cast<uint32_t>(capacity);
   const int status = isal_deflate_stateless(&stream);
+  ClearUpperVectorState();
   DOE_CHECK(status == COMP_OK, "ISA-L compressed the scanlines (status " + std::to_string(status) + ")");
   return stream.total_out;
 }

@@ -1,5 +1,6 @@
 #include "sim/dataset/render_dataset.h"
 
+#include <tbb/task_arena.h>
 #include <tbb/task_group.h>
 
 #include <chrono>
@@ -95,22 +96,23 @@ std::string ManifestJson(const SceneDescription& scene, const std::string& progr
 }
 
 // 255 where the surface seen moved more than `threshold` metres since the previous frame.
-cv::Mat MovingMask(const cv::Mat3f& displacement, float threshold) {
-  cv::Mat mask(displacement.size(), CV_8UC1);
+// `mask`'s buffer is reused when it has the size and type already.
+void MovingMask(const cv::Mat3f& displacement, float threshold, cv::Mat* mask) {
+  mask->create(displacement.size(), CV_8UC1);
   const float squared = threshold * threshold;
   for (int y = 0; y < displacement.rows; ++y) {
     const cv::Vec3f* d = displacement.ptr<cv::Vec3f>(y);
-    uint8_t* out = mask.ptr<uint8_t>(y);
+    uint8_t* out = mask->ptr<uint8_t>(y);
     for (int x = 0; x < displacement.cols; ++x) out[x] = d[x].dot(d[x]) > squared ? 255 : 0;
   }
-  return mask;
 }
 
 // Ground-truth boxes of the dynamic objects: the tight box and count of their visible pixels from the
-// instance mask, the full box and the visible fraction from their unoccluded silhouette.
+// instance mask, the full box and the visible fraction from their unoccluded silhouette. `rendered`:
+// the mask is the renderer's own image for this camera and pose (the silhouettes then skip its pixels).
 std::vector<GroundTruthBox> DynamicBoxes(const World& world, const std::vector<std::unique_ptr<Actor>>& actors,
                                          Renderer& renderer, const PinholeCamera& camera, const Pose& world_from_camera,
-                                         const cv::Mat_<uint16_t>& instance) {
+                                         const cv::Mat_<uint16_t>& instance, bool rendered) {
   std::vector<GroundTruthBox> boxes;
   if (actors.empty()) return boxes;
   struct Extent {
@@ -134,7 +136,8 @@ std::vector<GroundTruthBox> DynamicBoxes(const World& world, const std::vector<s
   };
   for (size_t a = 0; a < actors.size(); ++a) {
     const Object& object = world.objects[actors[a]->object()];
-    const Silhouette silhouette = renderer.ObjectSilhouette(actors[a]->object(), camera, world_from_camera);
+    const Silhouette silhouette =
+        renderer.ObjectSilhouette(actors[a]->object(), camera, world_from_camera, rendered ? &instance : nullptr);
     const Extent& e = extents[a];
     if (silhouette.pixels == 0 && e.count == 0) continue;
     GroundTruthBox box;
@@ -213,7 +216,8 @@ struct PngEncodings {
 // A frame's capture and, once derived, the 16-bit depth values and the moving mask its PNGs hold.
 struct FrameSlot {
   SensorFrame frame;
-  cv::Mat depth_values, moving;
+  // PNG values and the moving mask; their buffers are reused from frame to frame.
+  cv::Mat depth_values, depth_gt_values, moving;
   bool derived = false;
 };
 
@@ -246,8 +250,8 @@ class FrameRing {
   // Computes the slot's depth values and moving mask now (for a caller that takes the frame), and
   // counts the mask's pixels into `moving`; Encode then writes them as they are.
   void Derive(FrameSlot& slot, ShareCount* moving) const {
-    slot.depth_values = DepthToPngValues(slot.frame.depth, kTumDepthScale);
-    slot.moving = MovingMask(slot.frame.truth.displacement, threshold_);
+    DepthToPngValues(slot.frame.depth, kTumDepthScale, &slot.depth_values);
+    MovingMask(slot.frame.truth.displacement, threshold_, &slot.moving);
     *moving = {cv::countNonZero(slot.moving), static_cast<long>(slot.moving.total())};
     slot.derived = true;
   }
@@ -259,19 +263,21 @@ class FrameRing {
     tbb::task_group& encoder = encoders_[index];
     FrameSlot* slot = &slots_[index];
     encoder.run([this, name, slot, moving] {
-      if (slot->derived) return WritePng(folder_ / "moving" / name, slot->moving, png_.mask);
-      const cv::Mat mask = MovingMask(slot->frame.truth.displacement, threshold_);
-      *moving = {cv::countNonZero(mask), static_cast<long>(mask.total())};
-      WritePng(folder_ / "moving" / name, mask, png_.mask);
+      if (!slot->derived) {
+        MovingMask(slot->frame.truth.displacement, threshold_, &slot->moving);
+        *moving = {cv::countNonZero(slot->moving), static_cast<long>(slot->moving.total())};
+      }
+      WritePng(folder_ / "moving" / name, slot->moving, png_.mask);
     });
     encoder.run([this, name, slot] { WritePng(folder_ / "rgb" / name, slot->frame.color, png_.color); });
     encoder.run([this, name, slot] {
-      WritePng(folder_ / "depth" / name,
-               slot->derived ? slot->depth_values : DepthToPngValues(slot->frame.depth, kTumDepthScale), png_.depth);
+      if (!slot->derived) DepthToPngValues(slot->frame.depth, kTumDepthScale, &slot->depth_values);
+      WritePng(folder_ / "depth" / name, slot->depth_values, png_.depth);
     });
     if (write_depth_gt_)
       encoder.run([this, name, slot] {
-        WritePng(folder_ / "depth_gt" / name, DepthToPngValues(slot->frame.truth.depth, kTumDepthScale), png_.depth);
+        DepthToPngValues(slot->frame.truth.depth, kTumDepthScale, &slot->depth_gt_values);
+        WritePng(folder_ / "depth_gt" / name, slot->depth_gt_values, png_.depth);
       });
     encoder.run([this, name, slot] { WritePng(folder_ / "mask" / name, slot->frame.truth.instance, png_.label); });
   }
@@ -408,13 +414,18 @@ void DatasetRender::Advance(bool hand_over) {
   const SensorCapture::StageFn stage = [&](double previous, double current) { s.setup.Stage(previous, current); };
   const SensorCapture::PoseFn pose_at = [&](double time) { return s.setup.motion->WorldFromCamera(time); };
   const auto render_start = std::chrono::steady_clock::now();
-  s.setup.capture.Capture(*s.setup.renderer, static_cast<uint64_t>(k), t, t_previous, pose_at, stage, &frame);
+  // Isolated: while the renderer's parallel loops wait for their last chunks, this thread takes no
+  // PNG encoding from the queue (a 2.5 ms colour image taken then held the frame up while the other
+  // thread had nothing left to do; render ratio 0.83 -> 0.86 on walking_xyz).
+  tbb::this_task_arena::isolate([&] {
+    s.setup.capture.Capture(*s.setup.renderer, static_cast<uint64_t>(k), t, t_previous, pose_at, stage, &frame);
+  });
   s.render_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - render_start).count();
   const std::string name = TumDatasetWriter::FileName(stamp);
   s.records.depth_gt_list.push_back({stamp, (s.setup.capture.CleanDepth() ? "depth/" : "depth_gt/") + name});
   const std::vector<GroundTruthBox> truth = DynamicBoxes(s.setup.world, s.setup.actors, *s.setup.renderer,
                                                          s.setup.capture.camera(), world_from_camera,
-                                                         frame.truth.instance);
+                                                         frame.truth.instance, s.setup.capture.DirectRender());
   s.records.boxes_frames.push_back(BoxesToJson(FormatStamp(stamp), truth));
   s.records.detection_frames.push_back(DetectionsToJson(FormatStamp(stamp), s.detector.Detect(k, truth)));
   ShareCount* moving = &s.records.moving_pixels[static_cast<size_t>(k)];

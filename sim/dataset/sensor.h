@@ -133,6 +133,9 @@ class SensorCapture {
   // True when the depth images are the clean depth itself (no depth model, no dropouts).
   bool CleanDepth() const { return !depth_noise_.active(); }
   bool temporal() const { return desc_.blur_samples > 1 || desc_.readout > 0; }
+  // True when SensorFrame::truth is one Render with camera() at the frame's pose (no lens, no blur or
+  // rolling shutter), as the renderer left it.
+  bool DirectRender() const { return !lens_ && !temporal(); }
 
   // Makes the renderer's state that at time `current`, with `previous` as the state before (for the
   // displacement): stages the actors and calls AdvanceFrame. `previous` is NaN when the render's

@@ -3,6 +3,7 @@
 #include <embree3/rtcore.h>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
 
 #include <algorithm>
 #include <cmath>
@@ -127,7 +128,8 @@ class EmbreeRenderer final : public StagingRenderer {
       if (alone) rtcCommitScene(alone);
   }
 
-  Silhouette ObjectSilhouette(size_t object, const PinholeCamera& camera, const Pose& world_from_camera) override {
+  Silhouette ObjectSilhouette(size_t object, const PinholeCamera& camera, const Pose& world_from_camera,
+                              const cv::Mat_<uint16_t>* rendered_instance) override {
     DOE_CHECK(object < world_.objects.size(), "object index out of range");
     DOE_CHECK(object_scenes_[object] != nullptr, "silhouettes are kept for dynamic objects only");
     camera.Check();
@@ -136,27 +138,67 @@ class EmbreeRenderer final : public StagingRenderer {
     const std::optional<cv::Rect> searched = staging_.SilhouetteRegion(object, camera, world_from_camera);
     if (!searched) return out;
     const cv::Rect region = *searched;
-    int min_x = camera.width, min_y = camera.height, max_x = -1, max_y = -1;
-    alignas(64) int valid[16];
-    Eigen::Vector2f dirs[16];
-    Hit hits[16];
-    for (int by = region.y; by < region.y + region.height; by += 4) {
-      for (int bx = region.x; bx < region.x + region.width; bx += 4) {
-        for (int k = 0; k < 16; ++k) {
-          const int x = bx + k % 4, y = by + k / 4;
-          valid[k] = (x < region.x + region.width && y < region.y + region.height) ? -1 : 0;
-          dirs[k] = valid[k] ? centre_rays_[static_cast<size_t>(y) * camera.width + x] : Eigen::Vector2f::Zero();
-        }
-        Trace16(object_scenes_[object], world_from_camera, dirs, valid, hits);
-        for (int k = 0; k < 16; ++k) {
-          if (!hits[k].valid) continue;
-          const int x = bx + k % 4, y = by + k / 4;
-          ++out.pixels;
-          min_x = std::min(min_x, x), min_y = std::min(min_y, y), max_x = std::max(max_x, x), max_y = std::max(max_y, y);
-        }
-      }
-    }
-    if (out.pixels > 0) out.full_box = cv::Rect(min_x, min_y, max_x - min_x + 1, max_y - min_y + 1);
+    // Bands of 4 rows (one packet high) in parallel: the silhouettes of a frame's people were a serial
+    // 1.5 ms of each `doe render` frame. Counts add and extents take min and max, so the result does
+    // not depend on how the bands are split.
+    struct Extent {
+      long pixels = 0;
+      int min_x = INT32_MAX, min_y = INT32_MAX, max_x = -1, max_y = -1;
+    };
+    const auto join = [](Extent a, const Extent& b) {
+      a.pixels += b.pixels;
+      a.min_x = std::min(a.min_x, b.min_x), a.min_y = std::min(a.min_y, b.min_y);
+      a.max_x = std::max(a.max_x, b.max_x), a.max_y = std::max(a.max_y, b.max_y);
+      return a;
+    };
+    const RTCScene scene = object_scenes_[object];
+    // A pixel whose ray hit the object in the whole scene hits it alone: the same ray (centre_rays_,
+    // Trace16) against the same triangles. Those pixels, most of a visible person, need no ray here.
+    const cv::Mat_<uint16_t>* shown = rendered_instance;
+    DOE_CHECK(shown == nullptr || (shown->cols == camera.width && shown->rows == camera.height),
+              "ObjectSilhouette: the rendered instance image has another size than the camera");
+    const uint16_t id = world_.objects[object].instance_id;
+    const int bands = (region.height + 3) / 4;
+    const Extent seen = tbb::parallel_reduce(
+        tbb::blocked_range<int>(0, bands), Extent{},
+        [&](const tbb::blocked_range<int>& range, Extent e) {
+          alignas(64) int valid[16];
+          Eigen::Vector2f dirs[16];
+          Hit hits[16];
+          for (int band = range.begin(); band != range.end(); ++band) {
+            const int by = region.y + 4 * band;
+            for (int bx = region.x; bx < region.x + region.width; bx += 4) {
+              bool any = false;
+              for (int k = 0; k < 16; ++k) {
+                const int x = bx + k % 4, y = by + k / 4;
+                const bool inside = x < region.x + region.width && y < region.y + region.height;
+                const bool known = inside && shown && (*shown)(y, x) == id;
+                if (known) {
+                  ++e.pixels;
+                  e.min_x = std::min(e.min_x, x), e.min_y = std::min(e.min_y, y);
+                  e.max_x = std::max(e.max_x, x), e.max_y = std::max(e.max_y, y);
+                }
+                valid[k] = inside && !known ? -1 : 0;
+                any = any || valid[k];
+                dirs[k] = valid[k] ? centre_rays_[static_cast<size_t>(y) * camera.width + x] : Eigen::Vector2f::Zero();
+              }
+              if (!any) continue;
+              Trace16(scene, world_from_camera, dirs, valid, hits);
+              for (int k = 0; k < 16; ++k) {
+                if (!hits[k].valid) continue;
+                const int x = bx + k % 4, y = by + k / 4;
+                ++e.pixels;
+                e.min_x = std::min(e.min_x, x), e.min_y = std::min(e.min_y, y);
+                e.max_x = std::max(e.max_x, x), e.max_y = std::max(e.max_y, y);
+              }
+            }
+          }
+          return e;
+        },
+        join);
+    out.pixels = static_cast<int>(seen.pixels);
+    if (out.pixels > 0)
+      out.full_box = cv::Rect(seen.min_x, seen.min_y, seen.max_x - seen.min_x + 1, seen.max_y - seen.min_y + 1);
     return out;
   }
 

@@ -278,7 +278,8 @@ class OsmesaRenderer final : public StagingRenderer {
     CheckGl("AdvanceFrame");
   }
 
-  Silhouette ObjectSilhouette(size_t object, const PinholeCamera& camera, const Pose& world_from_camera) override {
+  Silhouette ObjectSilhouette(size_t object, const PinholeCamera& camera, const Pose& world_from_camera,
+                              const cv::Mat_<uint16_t>* /*rendered_instance*/) override {
     DOE_CHECK(object < world_.objects.size(), "object index out of range");
     DOE_CHECK(world_.objects[object].dynamic, "silhouettes are kept for dynamic objects only");
     CheckCamera(camera);

@@ -56,7 +56,11 @@ class Renderer {
   // frame, after staging and before Render.
   virtual void AdvanceFrame() = 0;
   // The unoccluded silhouette of a dynamic object in the current state (pixel centres covered).
-  virtual Silhouette ObjectSilhouette(size_t object, const PinholeCamera& camera, const Pose& world_from_camera) = 0;
+  // `rendered_instance`, if given, is RenderedFrame::instance of this renderer's Render with the same
+  // camera and pose in the current state: a renderer may count the pixels where it shows the object
+  // without testing them again (the result is the same).
+  virtual Silhouette ObjectSilhouette(size_t object, const PinholeCamera& camera, const Pose& world_from_camera,
+                                      const cv::Mat_<uint16_t>* rendered_instance = nullptr) = 0;
   // Renders the world as seen by `camera` at world_from_camera. Buffers are (re)allocated to the
   // camera's size. Pixel centres are at integer coordinates (see core/camera.h).
   virtual void Render(const PinholeCamera& camera, const Pose& world_from_camera, RenderedFrame* out) = 0;

@@ -156,7 +156,8 @@ BENCHMARK(BM_RenderDataset60Osmesa)->Arg(2)->Unit(benchmark::kMillisecond)->UseR
 // Issue 19's ratio, in one run: a scene file's first 300 frames rendered only (people staged, colour,
 // depth, ids and displacement; no silhouettes, sensor or files), then written as a whole `doe render`
 // dataset (everything: ground-truth boxes, detections, PNGs, metadata), alternately, twice each.
-// Counters: frames/s of each (the dataset's after its set-up, as `doe render` prints it) and their ratio.
+// Counters: frames/s of each (the dataset's after its set-up, as `doe render` prints it) and their ratio;
+// also the frames/s of the same dataset without its images, to tell the PNGs' share from the rest.
 void EndToEnd(benchmark::State& state, const std::string& scene_file) {
   tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<size_t>(state.range(0)));
   SceneDescription scene = ParseSceneFile(std::string(DOE_SOURCE_DIR) + "/scenes/" + scene_file);
@@ -169,7 +170,7 @@ void EndToEnd(benchmark::State& state, const std::string& scene_file) {
   const auto renderer = MakeRenderer(scene.render.backend, world, RenderOptions{});
   const auto motion = BuildCameraMotion(scene);
   RenderedFrame frame;
-  double render_only = 0, end_to_end = 0;
+  double render_only = 0, end_to_end = 0, without_images = 0;
   for (auto _ : state) {
     for (int round = 0; round < 2; ++round) {
       const auto start = std::chrono::steady_clock::now();
@@ -182,12 +183,21 @@ void EndToEnd(benchmark::State& state, const std::string& scene_file) {
       render_only += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       const RenderDatasetReport report = RenderDataset(scene, options);
       end_to_end += report.seconds - report.setup_seconds;
+      // The same render with every file but the images (ground-truth boxes, silhouettes, detections):
+      // what the PNGs cost is the difference to the end-to-end figure.
+      std::filesystem::remove_all(options.output);
+      DatasetRender bare(scene, options.output, "bench", /*images=*/false);
+      const auto bare_start = std::chrono::steady_clock::now();
+      for (int k = 0; k < scene.frames; ++k) bare.RenderNext();
+      bare.Finish();
+      without_images += std::chrono::duration<double>(std::chrono::steady_clock::now() - bare_start).count();
     }
   }
   std::filesystem::remove_all(options.output);
   const double frames = 2.0 * static_cast<double>(state.iterations()) * scene.frames;
   state.counters["render_only_fps"] = frames / render_only;
   state.counters["end_to_end_fps"] = frames / end_to_end;
+  state.counters["without_images_fps"] = frames / without_images;
   state.counters["ratio"] = render_only / end_to_end;
 }
 void BM_RenderEndToEndOffice(benchmark::State& state) { EndToEnd(state, "office_xyz.yaml"); }

@@ -48,7 +48,8 @@ TEST(DepthPng, OutOfRangeBecomesNoMeasurement) {
 TEST(DepthPng, RoundsAsStdRoundAtEveryBoundary) {
   std::vector<float> depths = {0.0f, 1e-30f, 0.5f / 5000, 65535.5f / 5000, 65534.5f / 5000, 13.1f, 13.107f,
                                std::numeric_limits<float>::infinity(), -std::numeric_limits<float>::infinity(),
-                               std::numeric_limits<float>::denorm_min()};
+                               std::numeric_limits<float>::denorm_min(), std::numeric_limits<float>::quiet_NaN(),
+                               -0.0f, -1.0f};
   for (int unit = 0; unit <= 65536; unit += (unit < 4 || unit > 65530) ? 1 : 97) {
     const float at = (unit + 0.5f) / 5000.0f;
     float below = at, above = at;
@@ -58,13 +59,18 @@ TEST(DepthPng, RoundsAsStdRoundAtEveryBoundary) {
     }
     depths.push_back(static_cast<float>(unit) / 5000.0f);
   }
-  cv::Mat1f depth(1, static_cast<int>(depths.size()));
-  for (size_t i = 0; i < depths.size(); ++i) depth(0, static_cast<int>(i)) = depths[i];
-  const cv::Mat values = DepthToPngValues(depth, 5000.0);
-  for (size_t i = 0; i < depths.size(); ++i) {
-    const double v = std::round(static_cast<double>(depths[i]) * 5000.0);
-    const uint16_t expected = (std::isfinite(v) && v > 0 && v <= 65535.0) ? static_cast<uint16_t>(v) : 0;
-    ASSERT_EQ(values.at<uint16_t>(0, static_cast<int>(i)), expected) << "depth " << depths[i];
+  // Shifted by 0-4 columns, so that every value passes through every lane of the vectorised loop
+  // and through its scalar tail.
+  for (int shift = 0; shift <= 4; ++shift) {
+    cv::Mat1f depth(1, static_cast<int>(depths.size()) + shift, 1.0f);
+    for (size_t i = 0; i < depths.size(); ++i) depth(0, static_cast<int>(i) + shift) = depths[i];
+    const cv::Mat values = DepthToPngValues(depth, 5000.0);
+    for (size_t i = 0; i < depths.size(); ++i) {
+      const double v = std::round(static_cast<double>(depths[i]) * 5000.0);
+      const uint16_t expected = (std::isfinite(v) && v > 0 && v <= 65535.0) ? static_cast<uint16_t>(v) : 0;
+      ASSERT_EQ(values.at<uint16_t>(0, static_cast<int>(i) + shift), expected)
+          << "depth " << depths[i] << ", shift " << shift;
+    }
   }
 }
 

@@ -1,5 +1,9 @@
 #include "core/png_writer.h"
 
+#if defined(__x86_64__)
+#include <cpuid.h>
+#endif
+
 #include <fstream>
 #include <iterator>
 #include <random>
@@ -104,6 +108,37 @@ TEST(PngWriter, BytesDoNotDependOnTheImagesEncodedBefore) {
     EXPECT_EQ(fresh, first) << static_cast<int>(e.deflater) << " level " << e.level;
   }
 }
+
+#if defined(__x86_64__)
+// XINUSE (xgetbv with ecx = 1): which parts of the register state are not in their initial state.
+// Bit 2: the upper halves of ymm0-15; bit 6: those of zmm0-15. Both make later SSE code slow.
+bool XinuseReadable() {
+  unsigned a = 0, b = 0, c = 0, d = 0;
+  return __get_cpuid_count(0xD, 1, &a, &b, &c, &d) && (a & 4u) != 0;
+}
+uint64_t Xinuse() {
+  uint32_t lo = 0, hi = 0;
+  asm volatile("xgetbv" : "=a"(lo), "=d"(hi) : "c"(1));
+  return (static_cast<uint64_t>(hi) << 32) | lo;
+}
+
+// ISA-L's AVX-512 kernels return with the upper vector halves dirty, and every SSE instruction on the
+// thread then pays for merging them (the renderer ran slower on a thread that had encoded a PNG).
+// The writer leaves them clean.
+TEST(PngWriter, LeavesTheUpperVectorRegistersClean) {
+  if (!XinuseReadable()) GTEST_SKIP() << "this CPU does not report XINUSE";
+  const cv::Mat colour = Pixels(480, 640, CV_8UC3, 5), depth = Pixels(480, 640, CV_16UC1, 6);
+  for (const PngEncoding& e : {ColorPngEncoding(), DepthPngEncoding(), PngEncoding{PngFilter::kUp, 3, PngDeflater::kIsal}}) {
+    const std::vector<uint8_t> png = EncodePng(colour, e);
+    const uint64_t state = Xinuse();
+    EXPECT_EQ(state & 0x44u, 0u) << "XINUSE " << std::hex << state << " after an ISA-L level " << e.level;
+    EXPECT_FALSE(png.empty());
+  }
+  EncodePng(depth, DepthPngEncoding());
+  const uint64_t state = Xinuse();
+  EXPECT_EQ(state & 0x44u, 0u) << "XINUSE " << std::hex << state << " after a depth image";
+}
+#endif
 
 // Incompressible pixels (uniform noise) still fit: both deflaters fall back to stored blocks within
 // the writer's bound, and the file decodes to the pixels.

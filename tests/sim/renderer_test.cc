@@ -154,6 +154,10 @@ TEST_P(RendererTest, DeformedVerticesMoveOnlyTheirPartAndSilhouettesIgnoreOcclus
   renderer->Render(camera, camera_pose, &frame);
   const int visible = cv::countNonZero(frame.instance == 2);
   EXPECT_NEAR(static_cast<double>(visible) / s.pixels, 0.5, 0.01);  // the pillar hides the left half
+  // Given the render's instance image (whose object pixels need no second test), the same silhouette.
+  const Silhouette given = renderer->ObjectSilhouette(1, camera, camera_pose, &frame.instance);
+  EXPECT_EQ(given.pixels, s.pixels);
+  EXPECT_EQ(given.full_box, s.full_box);
   // Lift the square's top edge by 10 cm: vertices 2 and 3 move, 0 and 1 stay.
   std::vector<Eigen::Vector3f> positions = world.objects[1].surfaces[0].mesh.positions;
   positions[2].z() += 0.1f, positions[3].z() += 0.1f;
@@ -170,6 +174,11 @@ TEST_P(RendererTest, DeformedVerticesMoveOnlyTheirPartAndSilhouettesIgnoreOcclus
     EXPECT_EQ(frame.displacement(v, 400)[0], 0.0f);
   }
   EXPECT_EQ(frame.displacement(20, 20)[2], 0.0f);  // the static wall did not move
+  const Silhouette stretched = renderer->ObjectSilhouette(1, camera, camera_pose);
+  const Silhouette stretched_given = renderer->ObjectSilhouette(1, camera, camera_pose, &frame.instance);
+  EXPECT_GT(stretched.pixels, s.pixels);
+  EXPECT_EQ(stretched_given.pixels, stretched.pixels);
+  EXPECT_EQ(stretched_given.full_box, stretched.full_box);
 }
 
 TEST_P(RendererTest, LambertShadingOfAPlaneFacingTheLight) {
