@@ -416,7 +416,7 @@ void DatasetRender::Advance(bool hand_over) {
   const auto render_start = std::chrono::steady_clock::now();
   // Isolated: while the renderer's parallel loops wait for their last chunks, this thread takes no
   // PNG encoding from the queue (a 2.5 ms colour image taken then held the frame up while the other
-  // thread had nothing left to do; render ratio 0.83 -> 0.86 on walking_xyz).
+  // thread had nothing left to do; render ratio 0.83 -> 0.84-0.86 on walking_xyz).
   tbb::this_task_arena::isolate([&] {
     s.setup.capture.Capture(*s.setup.renderer, static_cast<uint64_t>(k), t, t_previous, pose_at, stage, &frame);
   });

@@ -144,6 +144,10 @@ class EmbreeRenderer final : public StagingRenderer {
     struct Extent {
       long pixels = 0;
       int min_x = INT32_MAX, min_y = INT32_MAX, max_x = -1, max_y = -1;
+      void Add(int x, int y) {
+        ++pixels;
+        min_x = std::min(min_x, x), min_y = std::min(min_y, y), max_x = std::max(max_x, x), max_y = std::max(max_y, y);
+      }
     };
     const auto join = [](Extent a, const Extent& b) {
       a.pixels += b.pixels;
@@ -173,24 +177,15 @@ class EmbreeRenderer final : public StagingRenderer {
                 const int x = bx + k % 4, y = by + k / 4;
                 const bool inside = x < region.x + region.width && y < region.y + region.height;
                 const bool known = inside && shown && (*shown)(y, x) == id;
-                if (known) {
-                  ++e.pixels;
-                  e.min_x = std::min(e.min_x, x), e.min_y = std::min(e.min_y, y);
-                  e.max_x = std::max(e.max_x, x), e.max_y = std::max(e.max_y, y);
-                }
+                if (known) e.Add(x, y);
                 valid[k] = inside && !known ? -1 : 0;
                 any = any || valid[k];
                 dirs[k] = valid[k] ? centre_rays_[static_cast<size_t>(y) * camera.width + x] : Eigen::Vector2f::Zero();
               }
               if (!any) continue;
               Trace16(scene, world_from_camera, dirs, valid, hits);
-              for (int k = 0; k < 16; ++k) {
-                if (!hits[k].valid) continue;
-                const int x = bx + k % 4, y = by + k / 4;
-                ++e.pixels;
-                e.min_x = std::min(e.min_x, x), e.min_y = std::min(e.min_y, y);
-                e.max_x = std::max(e.max_x, x), e.max_y = std::max(e.max_y, y);
-              }
+              for (int k = 0; k < 16; ++k)
+                if (hits[k].valid) e.Add(bx + k % 4, by + k / 4);
             }
           }
           return e;
