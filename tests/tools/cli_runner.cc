@@ -31,8 +31,14 @@ std::string Slurp(const std::filesystem::path& p) {
 RunResult RunDoe(const std::vector<std::string>& args) { return RunDoeUnder("", args); }
 
 RunResult RunDoeInterrupted(const std::vector<std::string>& args, double after_seconds, const std::string& signal) {
-  return RunDoeUnder(after_seconds > 0 ? "timeout --preserve-status -s " + signal + " " + std::to_string(after_seconds) : "",
-                     args);
+  if (after_seconds <= 0) return RunDoeUnder("", args);
+  // SIGKILL with --foreground: to doe alone, and timeout returns once doe is reaped. Without it,
+  // timeout sends SIGKILL to its process group too, itself included, and so returns while doe is
+  // still being torn down (seen in /proc as running for tens of milliseconds, longer on a loaded
+  // machine); a rerun started then finds the killed run's partial folder owned by a live process and
+  // rightly leaves it (CI once failed on that). SIGINT goes to the whole group, as a Ctrl-C does.
+  const std::string mode = signal == "KILL" ? "--foreground " : "";
+  return RunDoeUnder("timeout --preserve-status " + mode + "-s " + signal + " " + std::to_string(after_seconds), args);
 }
 
 RunResult RunDoeUnder(const std::string& prefix, const std::vector<std::string>& args) {

@@ -15,7 +15,8 @@ struct RunResult {
 // Runs DOE_BINARY with `args` (each passed as one argument, shell-quoted).
 RunResult RunDoe(const std::vector<std::string>& args);
 // The same, but sends `signal` (e.g. "INT", "KILL") after `after_seconds` if doe still runs
-// (coreutils' timeout --preserve-status: the exit code is doe's own, or 128 + signal).
+// (coreutils' timeout --preserve-status: the exit code is doe's own, or 128 + signal). SIGINT goes to
+// doe's process group; SIGKILL to doe alone, and returns only once doe is gone.
 RunResult RunDoeInterrupted(const std::vector<std::string>& args, double after_seconds, const std::string& signal);
 
 // Runs `PREFIX DOE_BINARY args...` through sh: PREFIX is a command that runs the rest (e.g. "nice",
