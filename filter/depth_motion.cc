@@ -103,6 +103,7 @@ void DepthMotionHistory::Prepare(const cv::Mat& image, const cv::Mat1f& depth, b
   input.previous_motion = previous && has_previous_motion_ ? &previous_motion_ : nullptr;
   input.previous_coasting = previous ? previous_coasting_ : 0;
   input.previous_drift = previous ? &previous_drift_ : nullptr;
+  input.previous_depth_drift = previous ? &previous_depth_drift_ : nullptr;
   input.previous_boxes = previous ? &previous_boxes_ : nullptr;
 }
 
@@ -115,6 +116,7 @@ void DepthMotionHistory::Keep(const FilterReport& report) {
   has_previous_motion_ = report.has_geometry;
   previous_coasting_ = report.coasting;
   previous_drift_ = report.drift;
+  previous_depth_drift_ = report.depth_drift;
   previous_boxes_ = report.boxes;
 }
 
@@ -141,11 +143,17 @@ struct Tested {
   bool tested = false;   // matched, with a reliable depth in the previous frame, and a pose
   bool moving = false;
   bool drifted = false;  // static in this frame's test, moving by its drift
+  bool depth_drifted = false;  // ... by its depth drift
   float depth = 0;       // reliable depth at the current keypoint (0 = none)
 };
 
 void RefinePose(const std::vector<cv::Point3f>& points, const std::vector<Eigen::Vector2d>& seen, double fx, double fy,
                 int iterations, cv::Matx33d& rot, cv::Vec3d& trans);
+
+bool Inside(const cv::Rect2d& box, const cv::Point2f& p) {
+  return p.x >= box.x && p.x < box.x + box.width && p.y >= box.y && p.y < box.y + box.height;
+}
+
 constexpr int kFitRefineIterations = 20;  // Levenberg-Marquardt iterations on the PnP inliers
 
 // The relative pose current_from_previous by PnP (USAC, seeded) on `object` / `image`, refined on its
@@ -300,6 +308,30 @@ void RunDepthMotion(const FilterInput& input, const FilterOptions& options, Filt
   int tiers[3] = {0, 0, 0}, outside = 0;
   for (const Candidate& c : candidates) ++tiers[c.tier], outside += !report.keypoints[c.current].in_box;
   const int max_tier = tiers[0] >= options.min_matches_for_f ? 0 : tiers[0] + tiers[1] >= options.min_matches_for_f ? 1 : 2;
+  const std::vector<cv::Rect2d> boxes =
+      input.detections ? SelectDynamicBoxes(*input.detections, options) : std::vector<cv::Rect2d>{};
+  // Fitted on what was static, the pose would follow a person who sat still and now gets up (their
+  // keypoints were static a frame ago): with enough static matches outside the boxes, those on a box's
+  // near layer - its near-quarter depth + layer_m, or without a depth - are left out of the fit.
+  if (options.plus_near_layer && max_tier == 0) {
+    int static_outside = 0;
+    for (const Candidate& c : candidates) static_outside += c.tier == 0 && !report.keypoints[c.current].in_box;
+    if (static_outside >= std::max(options.fit_outside_min, options.min_matches_for_f)) {
+      std::vector<float> depths;
+      for (const cv::Rect2d& box : boxes) {
+        depths.clear();
+        for (size_t i = 0; i < current.size(); ++i)
+          if (Inside(box, current[i].pt) && tested[i].depth > 0) depths.push_back(tested[i].depth);
+        if (depths.empty()) continue;
+        std::nth_element(depths.begin(), depths.begin() + static_cast<long>(depths.size() / 4), depths.end());
+        const float near = depths[depths.size() / 4];
+        for (Candidate& c : candidates) {
+          const float z = tested[c.current].depth;
+          if (c.tier == 0 && Inside(box, current[c.current].pt) && (z <= 0 || z <= near + options.layer_m)) c.tier = 1;
+        }
+      }
+    }
+  }
   std::vector<cv::Point3f> object;
   std::vector<cv::Point2f> image;
   int eligible = 0;
@@ -505,6 +537,7 @@ void RunDepthMotion(const FilterInput& input, const FilterOptions& options, Filt
     std::vector<int> verdicts(current.size(), 0);  // bit 1: a hypothesis static, bit 2: one moving
     std::vector<double> residuals(current.size(), -1.0);
     std::vector<cv::Point2f> offsets(current.size(), cv::Point2f(0, 0));  // of the best hypothesis
+    std::vector<float> depth_offsets(current.size(), 0.f);  // measured - predicted previous depth, of the best hypothesis
     for (size_t n = 0; n < hypotheses.size(); ++n) {
       if (!visible[n]) continue;
       const There seen = there(n);
@@ -533,11 +566,15 @@ void RunDepthMotion(const FilterInput& input, const FilterOptions& options, Filt
       const bool moves = image_moves || (z_previous > 0 && depth_moves(z, z_previous));
       verdict |= moves ? 2 : 1;
       double& best = residuals[hypotheses[n].keypoint];
-      if (best < 0 || residual < best) best = residual, offsets[hypotheses[n].keypoint] = to[mu] - prediction[n];
+      if (best < 0 || residual < best) {
+        best = residual, offsets[hypotheses[n].keypoint] = to[mu] - prediction[n];
+        depth_offsets[hypotheses[n].keypoint] = z_previous > 0 ? static_cast<float>(z_previous - z) : 0.f;
+      }
     }
     // The drift: a surface moving too slowly for one frame's residual adds it up along its matches
     // (outside the boxes, where nothing else would catch it).
     report.drift.assign(current.size(), cv::Point2f(0, 0));
+    report.depth_drift.assign(current.size(), 0.f);
     for (size_t i = 0; i < current.size(); ++i) {
       if (!verdicts[i]) continue;
       const int j = report.keypoints[i].previous;
@@ -550,10 +587,20 @@ void RunDepthMotion(const FilterInput& input, const FilterOptions& options, Filt
       // Kept for the next frame only where this frame's test found no motion: a keypoint the test
       // flags carries nothing on (a wrong match must not hand its residual to a static point).
       report.drift[i] = tested[i].moving ? cv::Point2f(0, 0) : drift;
+      // The same along the depth, inside the boxes (a person walking at the camera far off).
+      float depth_drift = depth_offsets[i];
+      if (j >= 0 && input.previous_depth_drift && jj < input.previous_depth_drift->size())
+        depth_drift += static_cast<float>(options.drift_decay) * (*input.previous_depth_drift)[jj];
+      report.depth_drift[i] = tested[i].moving ? 0.f : depth_drift;
+      const double z = tested[i].depth, tolerance = options.depth_base + options.depth_quadratic * z * z;
+      tested[i].depth_drifted = !tested[i].moving && options.plus_depth_drift && report.keypoints[i].in_box && z > 0 &&
+                                std::abs(depth_drift) > options.depth_drift * tolerance &&
+                                std::abs(depth_offsets[i]) >= options.depth_drift_now * tolerance &&
+                                depth_drift * depth_offsets[i] > 0;
       tested[i].drifted = !tested[i].moving && options.plus_drift && !report.keypoints[i].in_box &&
                           cv::norm(drift) > options.drift_px && cv::norm(offsets[i]) > options.drift_now_px &&
                           drift.dot(offsets[i]) > 0;
-      tested[i].moving = tested[i].moving || tested[i].drifted;
+      tested[i].moving = tested[i].moving || tested[i].drifted || tested[i].depth_drifted;
       report.keypoints[i].distance = residuals[i];
     }
   } else if (report.has_geometry) {
@@ -572,8 +619,6 @@ void RunDepthMotion(const FilterInput& input, const FilterOptions& options, Filt
   }
 
   // 2. Boxes as regions: the depth layer of their moving evidence.
-  const std::vector<cv::Rect2d> boxes =
-      input.detections ? SelectDynamicBoxes(*input.detections, options) : std::vector<cv::Rect2d>{};
   std::vector<int> region_of(current.size(), -1);        // box whose moving layer holds the keypoint
   std::vector<bool> behind(current.size(), false);       // in a region box, clearly behind its layer
   std::vector<bool> in_region_box(current.size(), false);
@@ -596,9 +641,7 @@ void RunDepthMotion(const FilterInput& input, const FilterOptions& options, Filt
   };
   for (size_t b = 0; b < (options.plus_regions ? boxes.size() : 0); ++b) {
     const cv::Rect2d& box = boxes[b];
-    auto inside = [&](const cv::Point2f& p) {
-      return p.x >= box.x && p.x < box.x + box.width && p.y >= box.y && p.y < box.y + box.height;
-    };
+    auto inside = [&](const cv::Point2f& p) { return Inside(box, p); };
     const BoxMemory* memory = remembered(box);  // every box continues its predecessor, with evidence or not
     std::vector<float> evidence;
     int tested_in_box = 0;
@@ -676,6 +719,7 @@ void RunDepthMotion(const FilterInput& input, const FilterOptions& options, Filt
       d.label = tested[i].moving ? Label::kDynamic : Label::kStatic;
       d.reason = in_region_box[i] && behind[i] && !tested[i].moving ? Reason::kBackground
                  : tested[i].drifted                                   ? Reason::kDrift
+                 : tested[i].depth_drifted                             ? Reason::kDepthDrift
                                                                        : Reason::kMotion3d;
     } else if (in_region_box[i] && behind[i]) {
       d.label = Label::kStatic, d.reason = Reason::kBackground;

@@ -6,7 +6,9 @@
 //      previous keypoint has a reliable depth (its 3x3 neighbourhood free of a depth edge): on those
 //      whose previous keypoint doe+ kept as static (in a box or not), else on those outside the
 //      boxes, else on all. The history is what keeps the pose on the background when a mover fills
-//      most of the view. The fit is then refined on the image tracks (step 2) that agree with it, and
+//      most of the view. With at least fit_outside_min static ones outside the boxes, those on a box's
+//      near layer are left out: a person who sat still (static a frame ago) and gets up must not take
+//      the fit with them. The fit is then refined on the image tracks (step 2) that agree with it, and
 //      so is the previous frame's motion (constant velocity, the prior): the prior wins with more
 //      tracks at 0.5 px, or when the fit differs from it by more than `velocity_jump_m` of translation
 //      in one frame (a mover's motion: no hand-held or robot camera changes its velocity that fast)
@@ -25,7 +27,10 @@
 //      On a depth edge (no reliable depth) both sides' depths are tried: static if either explains it.
 //      Outside the boxes, a keypoint the test finds static is moving when its drift - its residual
 //      plus drift_decay times its previous keypoint's drift, along the ORB matches - exceeds drift_px
-//      while this frame's residual points the same way (FilterReport::drift; reason kDrift).
+//      while this frame's residual points the same way (FilterReport::drift; reason kDrift). Inside
+//      the boxes the depth residuals add up the same way (FilterReport::depth_drift; reason
+//      kDepthDrift): a person far off walking at or away from the camera changes their depth by less
+//      than one frame's tolerance.
 //      Motion along the epipolar lines and towards the camera, invisible to Eq. 2's distance, shows
 //      in the track or the depth. Without the image pyramids the matched previous keypoints are
 //      moved into the current frame instead (reprojection residual `reprojection_px` x 1.2^level).
@@ -84,6 +89,7 @@ class DepthMotionHistory {
   std::vector<cv::Mat> pyramid_, previous_pyramid_;
   std::vector<Label> previous_labels_;
   std::vector<cv::Point2f> previous_drift_;
+  std::vector<float> previous_depth_drift_;
   std::vector<BoxMemory> previous_boxes_;
   cv::Matx44d previous_motion_ = cv::Matx44d::eye();
   bool has_previous_motion_ = false;

@@ -34,7 +34,7 @@ constexpr EnumNames<Variant, 6> kVariants{"variant",
                                            {Variant::kDoe, "doe"},
                                            {Variant::kOracle, "oracle"},
                                            {Variant::kDoePlus, "doe+"}}}};
-constexpr EnumNames<Reason, 14> kReasons{"reason",
+constexpr EnumNames<Reason, 15> kReasons{"reason",
                                         {{{Reason::kKept, "kept"},
                                           {Reason::kInBox, "in_box"},
                                           {Reason::kOutsideBox, "outside_box"},
@@ -48,7 +48,8 @@ constexpr EnumNames<Reason, 14> kReasons{"reason",
                                           {Reason::kUntested, "untested"},
                                           {Reason::kPropagated, "propagated"},
                                           {Reason::kDrift, "drift"},
-                                          {Reason::kPersistent, "persistent"}}}};
+                                          {Reason::kPersistent, "persistent"},
+                                          {Reason::kDepthDrift, "depth_drift"}}}};
 constexpr EnumNames<Degeneracy, kDegeneracyCount> kDegeneracies{"degeneracy",
                                                                 {{{Degeneracy::kNone, "none"},
                                                                   {Degeneracy::kTooFewMatches, "too_few_matches"},
@@ -81,6 +82,8 @@ void FilterOptions::Check() const {
   if (!(velocity_jump_m > 0)) fail("velocity_jump_m must be positive");
   if (!(drift_decay >= 0 && drift_decay < 1) || !(drift_px > 0) || !(drift_now_px >= 0))
     fail("drift_decay must be in [0, 1), drift_px positive, drift_now_px >= 0");
+  if (!(depth_drift > 0) || !(depth_drift_now >= 0)) fail("depth_drift must be positive, depth_drift_now >= 0");
+  if (fit_outside_min < 0) fail("fit_outside_min must be >= 0");
   if (persist_frames < 0 || persist_missed < 0 || !(persist_iou > 0 && persist_iou <= 1) ||
       !(persist_share >= 0 && persist_share <= 1))
     fail("persist_frames and persist_missed must be >= 0, persist_iou in (0, 1], persist_share in [0, 1]");
@@ -93,7 +96,9 @@ const std::pair<const char*, bool FilterOptions::*> kDoePlusParts[] = {{"trackin
                                                                       {"vote", &FilterOptions::plus_vote},
                                                                       {"prior", &FilterOptions::plus_prior},
                                                                       {"drift", &FilterOptions::plus_drift},
-                                                                      {"persistence", &FilterOptions::plus_persistence}};
+                                                                      {"persistence", &FilterOptions::plus_persistence},
+                                                                      {"depth_drift", &FilterOptions::plus_depth_drift},
+                                                                      {"near_layer", &FilterOptions::plus_near_layer}};
 }  // namespace
 
 void SwitchOffDoePlusParts(const std::string& list, FilterOptions& options) {

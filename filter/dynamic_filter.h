@@ -55,6 +55,7 @@ enum class Reason : uint8_t {
   kPropagated,        // doe+: untested, outside the boxes, next to moving keypoints at its depth
   kDrift,             // doe+: outside the boxes, static in this frame's test but drifting over the last frames
   kPersistent,        // doe+: in a box without moving evidence now, on the depth layer of its last evidence
+  kDepthDrift,        // doe+: in a box, static in this frame's test but its depth drifting over the last frames
 };
 const char* ReasonName(Reason reason);
 
@@ -89,6 +90,16 @@ struct FilterOptions {
   // when the sum exceeds drift_px while this frame's residual, at least drift_now_px, points the same
   // way. A surface moving by 0.75-1.6 px per frame (below track_px) is caught within a few frames.
   double drift_decay = 0.7, drift_px = 2.4, drift_now_px = 0.4;
+  // The depth drift (inside the boxes): the same sum of each tested keypoint's depth residual (measured
+  // - predicted previous depth, metres); moving when it exceeds depth_drift times the one-frame depth
+  // tolerance (depth_base + depth_quadratic z^2) while this frame's residual, at least depth_drift_now
+  // times it, has the same sign. A person walking at or away from the camera far off changes their
+  // depth by less than the tolerance per frame (4 cm at 1.2 m/s, against 5.8 cm at 4 m).
+  double depth_drift = 1.2, depth_drift_now = 0.3;
+  // The fit leaves out the previously static matches on a box's near layer (its near-quarter depth +
+  // layer_m: where a person who sat still stands) while at least fit_outside_min previously static
+  // matches lie outside the boxes: a person who starts to move must not take the fit with them.
+  int fit_outside_min = 100;
   // The persistence: a box that showed moving evidence and now shows none (a person who stopped, or
   // moves too slowly for one frame) keeps the depth layer of its last evidence while the detector
   // keeps the box (matched frame to frame at an IoU of persist_iou or more), for persist_frames.
@@ -106,6 +117,8 @@ struct FilterOptions {
   bool plus_prior = true;                        // the previous frame's motion competes with the fit (constant velocity)
   bool plus_drift = true;                        // residuals summed along the matches, outside the boxes
   bool plus_persistence = true;                  // a box that moved keeps its moving layer while it is seen
+  bool plus_depth_drift = true;                  // depth residuals summed along the matches, inside the boxes
+  bool plus_near_layer = true;                   // the fit leaves out the boxes' near layer (fit_outside_min)
   void Check() const;                            // throws InputError
 };
 
@@ -145,6 +158,7 @@ struct FilterInput {
   const cv::Matx44d* previous_motion = nullptr;
   int previous_coasting = 0;                             // the previous report's coasting
   const std::vector<cv::Point2f>* previous_drift = nullptr;  // doe+: the previous report's drift
+  const std::vector<float>* previous_depth_drift = nullptr;  // doe+: the previous report's depth drift
   const std::vector<BoxMemory>* previous_boxes = nullptr;  // doe+: the previous report's boxes
 };
 
@@ -171,6 +185,7 @@ struct FilterReport {
   // doe+: per keypoint, the decayed sum of its image residuals (found - predicted, pixels) along its
   // chain of matches: a slowly moving surface adds the same residual frame after frame.
   std::vector<cv::Point2f> drift;
+  std::vector<float> depth_drift;
   int coasting = 0;  // doe+: frames in a row (this one included) whose pose is the previous motion, unseen
   std::vector<BoxMemory> boxes;  // doe+: the boxes with moving evidence, now or remembered
 };
@@ -188,7 +203,7 @@ class DynamicFilter {
 // Switches off the doe+ parts named in `list` (comma-separated, from DoePlusPartNames); InputError
 // naming an unknown part. DoePlusPartsOff lists those switched off, in that order.
 void SwitchOffDoePlusParts(const std::string& list, FilterOptions& options);
-std::string DoePlusPartNames();  // "tracking, history, regions, vote, prior, drift, persistence"
+std::string DoePlusPartNames();  // "tracking, history, regions, vote, prior, drift, persistence, depth_drift, near_layer"
 std::vector<std::string> DoePlusPartsOff(const FilterOptions& options);
 
 // The boxes of `detections` that count as priors: a dynamic class and at least the minimum confidence.

@@ -505,17 +505,20 @@ class SlidingPanel {
   SlidingPanel(const PlaneScene& scene, const PinholeCamera& cam, const std::vector<cv::Point2f>& wall_points,
                const FilterOptions& options)
       : scene_(scene), cam_(cam), wall_points_(wall_points), filter_(options) {}
-  // The next frame, with the panel dx_px pixels (at its depth) right of where it started.
-  const FilterReport& Next(double dx_px, const std::vector<Detection>* detections = nullptr) {
+  // The next frame, with the panel dx_px pixels (at its depth) right of where it started and dz_m
+  // metres nearer; its grid keypoints follow it (they spread as it comes closer).
+  const FilterReport& Next(double dx_px, const std::vector<Detection>* detections = nullptr, double dz_m = 0) {
     cv::Mat image;
     cv::Mat1f depth;
     cv::Mat1b on_panel;
-    scene_.Render(cam_, {0, 0, 0}, {dx_px * kPatch / cam_.fx, 0, 0}, &image, &depth, &on_panel);
+    scene_.Render(cam_, {0, 0, 0}, {dx_px * kPatch / cam_.fx, 0, -dz_m}, &image, &depth, &on_panel);
     std::vector<cv::KeyPoint> current;
     for (const cv::Point2f& p : wall_points_) current.emplace_back(p, 31.f);
+    const double spread = kPatch / (kPatch - dz_m);
     for (int y = -50; y <= 50; y += 25)
       for (int x = -50; x <= 50; x += 25)
-        current.emplace_back(cv::Point2f(static_cast<float>(cam_.cx + x + dx_px), static_cast<float>(cam_.cy + y)), 31.f);
+        current.emplace_back(cv::Point2f(static_cast<float>(cam_.cx + (x + dx_px) * spread), static_cast<float>(cam_.cy + y * spread)),
+                             31.f);
     const bool first = previous_.empty();
     std::vector<cv::DMatch> matches;
     if (!first)
@@ -674,20 +677,148 @@ TEST(DepthMotion, PersonWhoStopsStaysRemovedWhileTheBoxIsSeen) {
   }
 }
 
+// A person far off walking at the camera inside their box, too slowly for one frame's test: a panel
+// 1.5 m away comes 1.3 cm closer per frame (0.39 m/s), still camera, eight frames. Each frame's depth
+// residual (1.3 cm) is below the depth tolerance (1.65 cm at 1.48 m) and the panel's looming moves its
+// keypoints by less than 0.5 px; summed along the matches the depth residuals pass depth_drift times
+// the tolerance in the second frame, and from the third on the panel is removed (reason depth_drift)
+// while the wall, inside the box as well, is kept. Without the depth drift the panel is never removed.
+TEST(DepthMotion, SlowApproachInsideABoxIsCaughtByItsDepthDrift) {
+  const PinholeCamera cam;
+  PlaneScene scene;
+  scene.panel_half = {0.2, 0.2};
+  scene.shelf_edge = -0.3;
+  const double half_px = 0.2 * cam.fx / kPatch, step_m = 0.013;
+  const double shelf_u = cam.cx - 0.3 * cam.fx / kShelf;
+  std::vector<cv::Point2f> wall_points;  // clear of the panel's edges at any of its distances, and of the shelf's
+  for (int y = 40; y < cam.height - 40; y += 20)
+    for (int x = 40; x < cam.width - 40; x += 20)
+      if ((std::abs(x - cam.cx) > half_px + 30 || std::abs(y - cam.cy) > half_px + 30) && std::abs(x - shelf_u) > 12)
+        wall_points.emplace_back(static_cast<float>(x), static_cast<float>(y));
+  struct Frame {
+    int panel = 0, wall = 0, wall_in_box = 0, by_depth_drift = 0;
+  };
+  auto run = [&](bool depth_drift) {
+    FilterOptions options;
+    options.variant = Variant::kDoePlus;
+    options.camera = cam;
+    options.plus_depth_drift = depth_drift;
+    SlidingPanel panel(scene, cam, wall_points, options);
+    std::vector<Frame> frames;
+    for (int k = 0; k < 8; ++k) {
+      const double dz = step_m * k, h = half_px * kPatch / (kPatch - dz) + 40;
+      const std::vector<Detection> boxes = {{"person", cv::Rect2d(cam.cx - h, cam.cy - h, 2 * h, 2 * h), 0.9, -1}};
+      const FilterReport& report = panel.Next(0, &boxes, dz);
+      Frame f;
+      for (size_t i = 0; i < report.keypoints.size(); ++i) {
+        const bool removed = report.keypoints[i].label == Label::kDynamic;
+        if (panel.OnPanel(i)) f.panel += removed;
+        else f.wall += removed, f.wall_in_box += report.keypoints[i].in_box;
+        f.by_depth_drift += report.keypoints[i].reason == Reason::kDepthDrift;
+      }
+      frames.push_back(f);
+    }
+    return frames;
+  };
+  const std::vector<Frame> with = run(true), without = run(false);
+  // Frame 0 has no previous frame: nothing is tested, and the box's near layer is removed as untested.
+  for (int k = 1; k < 8; ++k) {
+    const Frame &w = with[static_cast<size_t>(k)], &wo = without[static_cast<size_t>(k)];
+    EXPECT_EQ(wo.panel, 0) << "frame " << k << ": one frame's depth residual is below the tolerance";
+    EXPECT_EQ(wo.wall, 0) << "frame " << k;
+    EXPECT_EQ(wo.by_depth_drift, 0) << "frame " << k;
+    EXPECT_EQ(w.wall, 0) << "frame " << k << ": the wall does not drift";
+    EXPECT_GE(w.wall_in_box, 10) << "frame " << k << ": the box holds wall keypoints too";
+    if (k < 2) {
+      EXPECT_EQ(w.panel, 0) << "frame " << k << ": not yet";
+    } else {
+      EXPECT_EQ(w.panel, 25) << "frame " << k << ": the whole panel";
+      EXPECT_EQ(w.by_depth_drift, 25) << "frame " << k;
+    }
+  }
+}
+
+// A person who sat still gets up: their keypoints were static a frame ago, so the fit on what was
+// static holds them - and they are the majority (220 keypoints on a panel 1.5 m away that comes 10 cm
+// closer, against 120 on the wall 3 m away beside it; the camera moves 5 cm sideways). With the
+// person's box, the fit leaves out the box's near layer (120 static matches outside the boxes, at
+// least fit_outside_min): the pose is the camera's, the person is removed and the wall kept. Without
+// it the pose follows the person, who is kept, and much of the wall is removed.
+TEST(DepthMotion, APersonWhoGetsUpDoesNotTakeTheFitWithThem) {
+  const PinholeCamera cam;
+  Planted p;
+  p.previous_depth = cv::Mat1f(cam.height, cam.width, static_cast<float>(kWall));
+  p.current_depth = p.previous_depth.clone();
+  auto project = [&](const cv::Vec3d& x) {
+    return cv::Point2f(static_cast<float>(cam.fx * x[0] / x[2] + cam.cx), static_cast<float>(cam.fy * x[1] / x[2] + cam.cy));
+  };
+  const cv::Vec3d camera(-0.05, 0, 0), mover(0, 0, -0.10);
+  std::vector<Label> previous_labels;
+  auto add = [&](const cv::Vec3d& x, const cv::Vec3d& motion, bool on_mover) {
+    p.matches.emplace_back(static_cast<int>(p.current.size()), static_cast<int>(p.previous.size()), 0.f);
+    p.previous.emplace_back(project(x), 31.f);
+    p.current.emplace_back(project(x + motion + camera), 31.f);
+    p.on_patch.push_back(on_mover);
+    previous_labels.push_back(Label::kStatic);  // the person sat still
+  };
+  cv::RNG rng(11);
+  for (int n = 0; n < 220; ++n) add({rng.uniform(-0.35, 0.35), rng.uniform(-0.4, 0.4), kPatch}, mover, true);
+  for (int n = 0; n < 120; ++n) add({rng.uniform(1.0, 1.4) * (n % 2 ? 1 : -1), rng.uniform(-1.0, 1.0), kWall}, {0, 0, 0}, false);
+  for (size_t i = 0; i < p.current.size(); ++i) {
+    const cv::Point prev(cvRound(p.previous[i].pt.x), cvRound(p.previous[i].pt.y)), cur(cvRound(p.current[i].pt.x), cvRound(p.current[i].pt.y));
+    cv::rectangle(p.previous_depth, cv::Rect(prev - cv::Point(1, 1), cv::Size(3, 3)),
+                  cv::Scalar(p.on_patch[i] ? kPatch : kWall), cv::FILLED);
+    cv::rectangle(p.current_depth, cv::Rect(cur - cv::Point(1, 1), cv::Size(3, 3)),
+                  cv::Scalar(p.on_patch[i] ? kPatch - 0.10 : kWall), cv::FILLED);
+  }
+  // The person's box: their keypoints' extent in the current frame, and 10 px around it.
+  cv::Rect2d box;
+  for (size_t i = 0; i < p.current.size(); ++i)
+    if (p.on_patch[i]) box = box.area() > 0 ? box | cv::Rect2d(p.current[i].pt, cv::Size2d(1, 1)) : cv::Rect2d(p.current[i].pt, cv::Size2d(1, 1));
+  box = cv::Rect2d(box.x - 10, box.y - 10, box.width + 20, box.height + 20);
+  const std::vector<Detection> boxes = {{"person", box, 0.9, -1}};
+  int wall_in_box = 0;
+  for (size_t i = 0; i < p.current.size(); ++i) wall_in_box += !p.on_patch[i] && box.contains(p.current[i].pt);
+  ASSERT_EQ(wall_in_box, 0) << "the wall lies beside the box";
+  auto run = [&](bool near_layer) {
+    FilterOptions options;
+    options.variant = Variant::kDoePlus;
+    options.camera = cam;
+    options.plus_near_layer = near_layer;
+    FilterInput input;
+    input.current = &p.current;
+    input.previous = &p.previous;
+    input.matches = &p.matches;
+    input.detections = &boxes;
+    input.current_depth = &p.current_depth;
+    input.previous_depth = &p.previous_depth;
+    input.previous_labels = &previous_labels;
+    return Removed(p, DynamicFilter(options).Run(input));
+  };
+  const auto [person_without, wall_without] = run(false);
+  EXPECT_LE(person_without, 5) << "without it the pose follows the majority, the person";
+  EXPECT_GE(wall_without, 60) << "... and flags much of the wall";
+  const auto [person_with, wall_with] = run(true);
+  EXPECT_EQ(person_with, 220);
+  EXPECT_EQ(wall_with, 0);
+}
+
 TEST(DepthMotion, NeedsTheCamera) {
   FilterOptions options;
   options.variant = Variant::kDoePlus;
   EXPECT_THROW(DynamicFilter{options}, InputError);
 }
 
-TEST(DepthMotion, PersistenceOptionsAreChecked) {
+TEST(DepthMotion, PersistenceDriftAndFitOptionsAreChecked) {
   FilterOptions options;
   options.variant = Variant::kDoePlus;
   options.camera = PinholeCamera();
   EXPECT_NO_THROW(DynamicFilter{options});
   for (auto bad : {+[](FilterOptions& o) { o.persist_frames = -1; }, +[](FilterOptions& o) { o.persist_missed = -1; },
                    +[](FilterOptions& o) { o.persist_iou = 0; }, +[](FilterOptions& o) { o.persist_iou = 1.5; },
-                   +[](FilterOptions& o) { o.persist_share = -0.1; }, +[](FilterOptions& o) { o.persist_share = 1.1; }}) {
+                   +[](FilterOptions& o) { o.persist_share = -0.1; }, +[](FilterOptions& o) { o.persist_share = 1.1; },
+                   +[](FilterOptions& o) { o.depth_drift = 0; }, +[](FilterOptions& o) { o.depth_drift_now = -0.1; },
+                   +[](FilterOptions& o) { o.fit_outside_min = -1; }}) {
     FilterOptions o = options;
     bad(o);
     EXPECT_THROW(DynamicFilter{o}, InputError);
