@@ -161,6 +161,12 @@ cv::UsacParams SeededUsac(const FilterOptions& options, double threshold_px) {
   params.confidence = options.ransac_confidence;
   params.maxIterations = options.ransac_iterations;
   params.randomGeneratorState = static_cast<int>(options.seed & 0x7fffffff);
+  // OpenCV's calib3d also calls cv::randShuffle without an RNG (the only RNG symbol it imports), which
+  // draws from the calling thread's cv::theRNG(): reset here, so that a call's result cannot depend on
+  // which thread ran which frames before it. (SequencePipeline's thread-count test once failed in CI
+  // with two frames' F swapped between one and two threads; not reproduced in 100 local runs, so this
+  // is the likely cause, not a confirmed one. Decisions on real datasets are unchanged by it.)
+  cv::theRNG().state = options.seed ^ 0x9E3779B97F4A7C15ull;
   return params;
 }
 
