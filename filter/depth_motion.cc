@@ -310,6 +310,20 @@ void RunDepthMotion(const FilterInput& input, const FilterOptions& options, Filt
   const int max_tier = tiers[0] >= options.min_matches_for_f ? 0 : tiers[0] + tiers[1] >= options.min_matches_for_f ? 1 : 2;
   const std::vector<cv::Rect2d> boxes =
       input.detections ? SelectDynamicBoxes(*input.detections, options) : std::vector<cv::Rect2d>{};
+  // Each box's near layer: the near quarter of its keypoints' depths, where a person stands in front
+  // of the background (0: no depth in the box). Used by the fit below and by the regions (step 2).
+  std::vector<float> box_near(boxes.size(), 0.f);
+  {
+    std::vector<float> depths;
+    for (size_t b = 0; b < boxes.size(); ++b) {
+      depths.clear();
+      for (size_t i = 0; i < current.size(); ++i)
+        if (Inside(boxes[b], current[i].pt) && tested[i].depth > 0) depths.push_back(tested[i].depth);
+      if (depths.empty()) continue;
+      std::nth_element(depths.begin(), depths.begin() + static_cast<long>(depths.size() / 4), depths.end());
+      box_near[b] = depths[depths.size() / 4];
+    }
+  }
   // Fitted on what was static, the pose would follow a person who sat still and now gets up (their
   // keypoints were static a frame ago): with enough static matches outside the boxes, those on a box's
   // near layer - its near-quarter depth + layer_m, or without a depth - are left out of the fit.
@@ -317,17 +331,12 @@ void RunDepthMotion(const FilterInput& input, const FilterOptions& options, Filt
     int static_outside = 0;
     for (const Candidate& c : candidates) static_outside += c.tier == 0 && !report.keypoints[c.current].in_box;
     if (static_outside >= std::max(options.fit_outside_min, options.min_matches_for_f)) {
-      std::vector<float> depths;
-      for (const cv::Rect2d& box : boxes) {
-        depths.clear();
-        for (size_t i = 0; i < current.size(); ++i)
-          if (Inside(box, current[i].pt) && tested[i].depth > 0) depths.push_back(tested[i].depth);
-        if (depths.empty()) continue;
-        std::nth_element(depths.begin(), depths.begin() + static_cast<long>(depths.size() / 4), depths.end());
-        const float near = depths[depths.size() / 4];
+      for (size_t b = 0; b < boxes.size(); ++b) {
+        if (box_near[b] <= 0) continue;
         for (Candidate& c : candidates) {
           const float z = tested[c.current].depth;
-          if (c.tier == 0 && Inside(box, current[c.current].pt) && (z <= 0 || z <= near + options.layer_m)) c.tier = 1;
+          if (c.tier == 0 && Inside(boxes[b], current[c.current].pt) && (z <= 0 || z <= box_near[b] + options.layer_m))
+            c.tier = 1;
         }
       }
     }
@@ -669,14 +678,9 @@ void RunDepthMotion(const FilterInput& input, const FilterOptions& options, Filt
         report.boxes.push_back({box, m->layer, m->since + 1, 0});
         continue;
       }
-      // No moving evidence: the box's foreground (the near quarter of its depths, where a person
-      // stands in front of the background) is suspect where the test cannot speak.
-      std::vector<float> depths;
-      for (size_t i = 0; i < current.size(); ++i)
-        if (inside(current[i].pt) && tested[i].depth > 0) depths.push_back(tested[i].depth);
-      if (depths.empty()) continue;
-      std::nth_element(depths.begin(), depths.begin() + static_cast<long>(depths.size() / 4), depths.end());
-      const float near = depths[depths.size() / 4];
+      // No moving evidence: the box's foreground (its near layer) is suspect where the test cannot speak.
+      const float near = box_near[b];
+      if (near <= 0) continue;
       for (size_t i = 0; i < current.size(); ++i)
         if (inside(current[i].pt) && tested[i].depth > 0 && std::abs(tested[i].depth - near) <= options.layer_m)
           foreground[i] = true;

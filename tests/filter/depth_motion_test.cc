@@ -257,12 +257,14 @@ TEST(DepthMotion, SlowUnmatchedHandIsTrackedInTheImages) {
   EXPECT_EQ(Removed(still.planted, FilterTracked(still, cam, true)).first, 0);
 }
 
-TEST(DepthMotion, PreviousLabelsKeepThePoseOnTheBackgroundWhenAMoverIsTheMajority) {
-  const PinholeCamera cam;
-  // A large mover (a panel 1.5 m away covering most of the view, 200 keypoints) comes 10 cm closer
-  // while the camera moves 5 cm sideways; only 80 keypoints lie on the wall beside it. No detector box.
-  // (Sideways motion of a fronto-parallel mover would not do: two frames cannot tell it from a
-  // rotation of the camera.)
+// A mover that is most of the view: `movers` keypoints on a panel 1.5 m away (|x| < mover_half_x,
+// |y| < 0.4 m) that comes 10 cm closer while the camera moves 5 cm sideways, and `walls` keypoints on
+// the wall 3 m away beside it (wall_x_min <= |x| < wall_x_max, alternately left and right, |y| <
+// wall_half_y), drawn from cv::RNG(seed). Depths from the geometry: each keypoint's own depth at its
+// pixel in both frames. (Sideways motion of a fronto-parallel mover would not do: two frames cannot
+// tell it from a rotation of the camera.)
+Planted PlantApproachingMajority(const PinholeCamera& cam, int movers, double mover_half_x, int walls, double wall_x_min,
+                                 double wall_x_max, double wall_half_y, uint64_t seed) {
   Planted p;
   p.previous_depth = cv::Mat1f(cam.height, cam.width, static_cast<float>(kWall));
   p.current_depth = p.previous_depth.clone();
@@ -270,20 +272,33 @@ TEST(DepthMotion, PreviousLabelsKeepThePoseOnTheBackgroundWhenAMoverIsTheMajorit
     return cv::Point2f(static_cast<float>(cam.fx * x[0] / x[2] + cam.cx), static_cast<float>(cam.fy * x[1] / x[2] + cam.cy));
   };
   const cv::Vec3d camera(-0.05, 0, 0), mover(0, 0, -0.10);
-  std::vector<Label> previous_labels;
   auto add = [&](const cv::Vec3d& x, const cv::Vec3d& motion, bool on_mover) {
     p.matches.emplace_back(static_cast<int>(p.current.size()), static_cast<int>(p.previous.size()), 0.f);
     p.previous.emplace_back(project(x), 31.f);
     p.current.emplace_back(project(x + motion + camera), 31.f);
     p.on_patch.push_back(on_mover);
-    previous_labels.push_back(on_mover ? Label::kDynamic : Label::kStatic);
   };
-  cv::RNG rng(7);
-  for (int n = 0; n < 200; ++n) add({rng.uniform(-0.5, 0.5), rng.uniform(-0.4, 0.4), kPatch}, mover, true);
-  for (int n = 0; n < 80; ++n) {
-    const double x = rng.uniform(1.4, 1.9) * (n % 2 ? 1 : -1);  // beside the panel, both sides
-    add({x, rng.uniform(-1.2, 1.2), kWall}, {0, 0, 0}, false);
+  cv::RNG rng(seed);
+  for (int n = 0; n < movers; ++n) add({rng.uniform(-mover_half_x, mover_half_x), rng.uniform(-0.4, 0.4), kPatch}, mover, true);
+  for (int n = 0; n < walls; ++n)
+    add({rng.uniform(wall_x_min, wall_x_max) * (n % 2 ? 1 : -1), rng.uniform(-wall_half_y, wall_half_y), kWall}, {0, 0, 0}, false);
+  for (size_t i = 0; i < p.current.size(); ++i) {
+    const cv::Point prev(cvRound(p.previous[i].pt.x), cvRound(p.previous[i].pt.y)), cur(cvRound(p.current[i].pt.x), cvRound(p.current[i].pt.y));
+    cv::rectangle(p.previous_depth, cv::Rect(prev - cv::Point(1, 1), cv::Size(3, 3)),
+                  cv::Scalar(p.on_patch[i] ? kPatch : kWall), cv::FILLED);
+    cv::rectangle(p.current_depth, cv::Rect(cur - cv::Point(1, 1), cv::Size(3, 3)),
+                  cv::Scalar(p.on_patch[i] ? kPatch - 0.10 : kWall), cv::FILLED);
   }
+  return p;
+}
+
+TEST(DepthMotion, PreviousLabelsKeepThePoseOnTheBackgroundWhenAMoverIsTheMajority) {
+  const PinholeCamera cam;
+  // A large mover (a panel 1.5 m away covering most of the view, 200 keypoints) comes 10 cm closer
+  // while the camera moves 5 cm sideways; only 80 keypoints lie on the wall beside it. No detector box.
+  const Planted p = PlantApproachingMajority(cam, 200, 0.5, 80, 1.4, 1.9, 1.2, 7);
+  std::vector<Label> previous_labels;
+  for (bool on_mover : p.on_patch) previous_labels.push_back(on_mover ? Label::kDynamic : Label::kStatic);
   FilterOptions options;
   options.variant = Variant::kDoePlus;
   options.camera = cam;
@@ -291,14 +306,6 @@ TEST(DepthMotion, PreviousLabelsKeepThePoseOnTheBackgroundWhenAMoverIsTheMajorit
   input.current = &p.current;
   input.previous = &p.previous;
   input.matches = &p.matches;
-  // Depths from the geometry: each keypoint's own depth at its pixel in both frames.
-  for (size_t i = 0; i < p.current.size(); ++i) {
-    const float z = static_cast<float>(p.on_patch[i] ? kPatch : kWall);
-    const cv::Point prev(cvRound(p.previous[i].pt.x), cvRound(p.previous[i].pt.y)), cur(cvRound(p.current[i].pt.x), cvRound(p.current[i].pt.y));
-    cv::rectangle(p.previous_depth, cv::Rect(prev - cv::Point(1, 1), cv::Size(3, 3)), cv::Scalar(z), cv::FILLED);
-    cv::rectangle(p.current_depth, cv::Rect(cur - cv::Point(1, 1), cv::Size(3, 3)),
-                  cv::Scalar(p.on_patch[i] ? kPatch - 0.10 : kWall), cv::FILLED);
-  }
   input.current_depth = &p.current_depth;
   input.previous_depth = &p.previous_depth;
   const auto [mover_without, wall_without] = Removed(p, DynamicFilter(options).Run(input));
@@ -746,31 +753,8 @@ TEST(DepthMotion, SlowApproachInsideABoxIsCaughtByItsDepthDrift) {
 // it the pose follows the person, who is kept, and much of the wall is removed.
 TEST(DepthMotion, APersonWhoGetsUpDoesNotTakeTheFitWithThem) {
   const PinholeCamera cam;
-  Planted p;
-  p.previous_depth = cv::Mat1f(cam.height, cam.width, static_cast<float>(kWall));
-  p.current_depth = p.previous_depth.clone();
-  auto project = [&](const cv::Vec3d& x) {
-    return cv::Point2f(static_cast<float>(cam.fx * x[0] / x[2] + cam.cx), static_cast<float>(cam.fy * x[1] / x[2] + cam.cy));
-  };
-  const cv::Vec3d camera(-0.05, 0, 0), mover(0, 0, -0.10);
-  std::vector<Label> previous_labels;
-  auto add = [&](const cv::Vec3d& x, const cv::Vec3d& motion, bool on_mover) {
-    p.matches.emplace_back(static_cast<int>(p.current.size()), static_cast<int>(p.previous.size()), 0.f);
-    p.previous.emplace_back(project(x), 31.f);
-    p.current.emplace_back(project(x + motion + camera), 31.f);
-    p.on_patch.push_back(on_mover);
-    previous_labels.push_back(Label::kStatic);  // the person sat still
-  };
-  cv::RNG rng(11);
-  for (int n = 0; n < 220; ++n) add({rng.uniform(-0.35, 0.35), rng.uniform(-0.4, 0.4), kPatch}, mover, true);
-  for (int n = 0; n < 120; ++n) add({rng.uniform(1.0, 1.4) * (n % 2 ? 1 : -1), rng.uniform(-1.0, 1.0), kWall}, {0, 0, 0}, false);
-  for (size_t i = 0; i < p.current.size(); ++i) {
-    const cv::Point prev(cvRound(p.previous[i].pt.x), cvRound(p.previous[i].pt.y)), cur(cvRound(p.current[i].pt.x), cvRound(p.current[i].pt.y));
-    cv::rectangle(p.previous_depth, cv::Rect(prev - cv::Point(1, 1), cv::Size(3, 3)),
-                  cv::Scalar(p.on_patch[i] ? kPatch : kWall), cv::FILLED);
-    cv::rectangle(p.current_depth, cv::Rect(cur - cv::Point(1, 1), cv::Size(3, 3)),
-                  cv::Scalar(p.on_patch[i] ? kPatch - 0.10 : kWall), cv::FILLED);
-  }
+  const Planted p = PlantApproachingMajority(cam, 220, 0.35, 120, 1.0, 1.4, 1.0, 11);
+  const std::vector<Label> previous_labels(p.current.size(), Label::kStatic);  // the person sat still
   // The person's box: their keypoints' extent in the current frame, and 10 px around it.
   cv::Rect2d box;
   for (size_t i = 0; i < p.current.size(); ++i)
