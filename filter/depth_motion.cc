@@ -572,7 +572,20 @@ void RunDepthMotion(const FilterInput& input, const FilterOptions& options, Filt
       // The depth where the point was found: finer than the surface test above.
       const cv::Point2f found = image_moves ? to[mu] : prediction[n];
       const float z_previous = cam.InImage(Eigen::Vector2d(found.x, found.y)) ? ReliableDepth(*input.previous_depth, found) : 0.f;
-      const bool moves = image_moves || (z_previous > 0 && depth_moves(z, z_previous));
+      bool depth_says_moves = z_previous > 0 && depth_moves(z, z_previous);
+      if (depth_says_moves && options.plus_depth_edges) {
+        // Depth steps within a pixel: the keypoint's depth is the median of its 3 x 3, the previous
+        // one that of the prediction's, and on a step a fraction of a pixel picks the side (a reliable
+        // 3 x 3 may hold a step of 5 cm + 5 %: 28 cm at 4.7 m, against a tolerance of 7.6 cm; a
+        // keypoint on a larger step has the nearest and the farthest depth around it as its
+        // hypotheses). So the depth moves only when it lies beyond every depth of the prediction's
+        // 3 x 3 by the tolerance.
+        float nearest = 0, farthest = 0;
+        DepthRange(*input.previous_depth, found, &nearest, &farthest);
+        const double depth_tolerance = options.depth_base + options.depth_quadratic * z_previous * z_previous;
+        depth_says_moves = z < nearest - depth_tolerance || z > farthest + depth_tolerance;
+      }
+      const bool moves = image_moves || depth_says_moves;
       verdict |= moves ? 2 : 1;
       double& best = residuals[hypotheses[n].keypoint];
       if (best < 0 || residual < best) {

@@ -98,7 +98,8 @@ const std::pair<const char*, bool FilterOptions::*> kDoePlusParts[] = {{"trackin
                                                                       {"drift", &FilterOptions::plus_drift},
                                                                       {"persistence", &FilterOptions::plus_persistence},
                                                                       {"depth_drift", &FilterOptions::plus_depth_drift},
-                                                                      {"near_layer", &FilterOptions::plus_near_layer}};
+                                                                      {"near_layer", &FilterOptions::plus_near_layer},
+                                                                      {"depth_edges", &FilterOptions::plus_depth_edges}};
 }  // namespace
 
 void SwitchOffDoePlusParts(const std::string& list, FilterOptions& options) {

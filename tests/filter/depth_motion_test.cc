@@ -787,6 +787,91 @@ TEST(DepthMotion, APersonWhoGetsUpDoesNotTakeTheFitWithThem) {
   EXPECT_EQ(wall_with, 0);
 }
 
+// A static step in depth: a panel 15 cm in front of the wall (at 2.85 m; the depth tolerance there is
+// 3.4 cm, and the step is within what a reliable 3 x 3 depth may hold, 19 cm), seen by a camera that
+// moves 1 cm per frame sideways. Keypoints sit on the panel's left and right edges at sub-pixel
+// offsets (-1.1 to 1.1 px), beside grids on the wall and on the panel away from the edges; each
+// keypoint follows its surface point from frame to frame and is matched to itself. Nothing moves, so
+// nothing may be removed; without the rule, a prediction a fraction of a pixel off takes the previous
+// depth from the other side of the step, and edge keypoints are flagged by their depth.
+TEST(DepthMotion, AStaticDepthStepIsNotMovingByItsDepth) {
+  const PinholeCamera cam;
+  PlaneScene scene;
+  scene.panel_half = {0.3, 0.3};
+  const double panel_z = 2.85, step_m = 0.01;
+  const int frames = 6;
+  const cv::Vec3d panel_offset(0, 0, panel_z - kPatch);
+  auto pixel = [&](const cv::Vec3d& x, double camera_x) {
+    return cv::Point2f(static_cast<float>(cam.cx + cam.fx * (x[0] - camera_x) / x[2]), static_cast<float>(cam.cy + cam.fy * x[1] / x[2]));
+  };
+  // Surface points: on the wall where no camera position sees the panel in front of them or its edge
+  // within 10 px, and on the panel 6 cm or more inside its edges.
+  std::vector<cv::Vec3d> points;
+  for (double y = -1.0; y <= 1.0; y += 0.1)
+    for (double x = -1.5; x <= 1.5; x += 0.1) {
+      bool clear = true;
+      for (int k = 0; k < frames; ++k) {
+        const double c = step_m * k, xp = c + (x - c) * panel_z / kWall, yp = y * panel_z / kWall;
+        const double edge_px = cam.fx * (std::abs(xp) - 0.3) / panel_z;
+        clear = clear && !(std::abs(xp) < 0.3 + 10 * panel_z / cam.fx && std::abs(yp) < 0.3 + 10 * panel_z / cam.fy) && std::abs(edge_px) > 10;
+      }
+      if (clear) points.emplace_back(x, y, kWall);
+    }
+  for (double y = -0.24; y <= 0.241; y += 0.06)
+    for (double x = -0.24; x <= 0.241; x += 0.06) points.emplace_back(x, y, panel_z);
+  struct Count {
+    int edge = 0, edge_removed = 0, other_removed = 0;
+  };
+  auto run = [&](bool depth_edges) {
+    FilterOptions options;
+    options.variant = Variant::kDoePlus;
+    options.camera = cam;
+    options.plus_depth_edges = depth_edges;
+    DynamicFilter filter(options);
+    DepthMotionHistory history;
+    std::vector<cv::KeyPoint> previous;
+    Count count;
+    for (int k = 0; k < frames; ++k) {
+      const double camera_x = step_m * k;
+      cv::Mat image;
+      cv::Mat1f depth;
+      cv::Mat1b on_panel;
+      scene.Render(cam, {camera_x, 0, 0}, panel_offset, &image, &depth, &on_panel);
+      std::vector<cv::KeyPoint> current;
+      for (const cv::Vec3d& x : points) current.emplace_back(pixel(x, camera_x), 31.f);
+      const size_t surface = current.size();
+      for (double y = -0.2; y <= 0.201; y += 0.02)
+        for (double d = -1.1; d <= 1.11; d += 0.2)
+          for (double edge : {-0.3, 0.3})
+            current.emplace_back(pixel({edge, y, panel_z}, camera_x) + cv::Point2f(static_cast<float>(d), 0), 31.f);
+      std::vector<cv::DMatch> matches;
+      if (k > 0)
+        for (size_t i = 0; i < current.size(); ++i) matches.emplace_back(static_cast<int>(i), static_cast<int>(i), 0.f);
+      FilterInput input;
+      input.current = &current;
+      input.previous = k > 0 ? &previous : nullptr;
+      input.matches = &matches;
+      history.Prepare(image, depth, k > 0, input);
+      const FilterReport report = filter.Run(input);
+      history.Keep(report);
+      previous = std::move(current);
+      if (k == 0) continue;
+      for (size_t i = 0; i < report.keypoints.size(); ++i) {
+        const bool removed = report.keypoints[i].label == Label::kDynamic;
+        if (i >= surface) count.edge += 1, count.edge_removed += removed;
+        else count.other_removed += removed;
+      }
+    }
+    return count;
+  };
+  const Count with = run(true), without = run(false);
+  ASSERT_EQ(with.edge, (frames - 1) * 21 * 12 * 2);
+  EXPECT_EQ(with.edge_removed, 0);
+  EXPECT_EQ(with.other_removed, 0);
+  EXPECT_GE(without.edge_removed, 50) << "without the rule, the step's sides are mistaken for motion";
+  EXPECT_EQ(without.other_removed, 0);
+}
+
 TEST(DepthMotion, NeedsTheCamera) {
   FilterOptions options;
   options.variant = Variant::kDoePlus;
