@@ -144,6 +144,7 @@ struct Tested {
   bool moving = false;
   bool drifted = false;  // static in this frame's test, moving by its drift
   bool depth_drifted = false;  // ... by its depth drift
+  Reason cause = Reason::kMotion3d;  // moving: what the first hypothesis found moving showed
   float depth = 0;       // reliable depth at the current keypoint (0 = none)
 };
 
@@ -553,6 +554,7 @@ void RunDepthMotion(const FilterInput& input, const FilterOptions& options, Filt
       int& verdict = verdicts[hypotheses[n].keypoint];
       if (seen == There::kHidden) continue;
       if (seen == There::kFreeSpace) {
+        if (!(verdict & 2)) tested[hypotheses[n].keypoint].cause = Reason::kFreeSpace;
         verdict |= 2;
         continue;
       }
@@ -586,6 +588,7 @@ void RunDepthMotion(const FilterInput& input, const FilterOptions& options, Filt
         depth_says_moves = z < nearest - depth_tolerance || z > farthest + depth_tolerance;
       }
       const bool moves = image_moves || depth_says_moves;
+      if (moves && !(verdict & 2)) tested[hypotheses[n].keypoint].cause = image_moves ? Reason::kImageMotion : Reason::kDepthMotion;
       verdict |= moves ? 2 : 1;
       double& best = residuals[hypotheses[n].keypoint];
       if (best < 0 || residual < best) {
@@ -737,6 +740,7 @@ void RunDepthMotion(const FilterInput& input, const FilterOptions& options, Filt
       d.reason = in_region_box[i] && behind[i] && !tested[i].moving ? Reason::kBackground
                  : tested[i].drifted                                   ? Reason::kDrift
                  : tested[i].depth_drifted                             ? Reason::kDepthDrift
+                 : tested[i].moving                                    ? tested[i].cause
                                                                        : Reason::kMotion3d;
     } else if (in_region_box[i] && behind[i]) {
       d.label = Label::kStatic, d.reason = Reason::kBackground;

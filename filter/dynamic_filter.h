@@ -48,7 +48,7 @@ enum class Reason : uint8_t {
   kUnmatched,         // no match in the previous frame: dynamic inside a box, static outside
   kNoGeometry,        // degenerate frame (no F): boxes decide
   kGroundTruth,       // oracle
-  kMotion3d,          // doe+: the 3-D motion test (reprojection or depth residual) decided
+  kMotion3d,          // doe+: the 3-D motion test decided (static; or moving, on the matches alone)
   kRegion,            // doe+: in a box, on the depth layer of its moving evidence
   kBackground,        // doe+: in a box with moving evidence, clearly behind its layer, and still
   kUntested,          // doe+: no match or no reliable depth: dynamic in a box, static outside
@@ -56,6 +56,11 @@ enum class Reason : uint8_t {
   kDrift,             // doe+: outside the boxes, static in this frame's test but drifting over the last frames
   kPersistent,        // doe+: in a box without moving evidence now, on the depth layer of its last evidence
   kDepthDrift,        // doe+: in a box, static in this frame's test but its depth drifting over the last frames
+  // doe+'s 3-D motion test found the keypoint moving (kMotion3d is then left for a keypoint the test
+  // found static, and for the test on the matches alone), by what one of its hypotheses showed first:
+  kFreeSpace,         //   the previous depth there is farther: free space where a static point would have been
+  kImageMotion,       //   found in the previous image away from where a static point would have been
+  kDepthMotion,       //   found there, but at another depth
 };
 const char* ReasonName(Reason reason);
 

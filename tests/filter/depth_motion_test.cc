@@ -249,6 +249,7 @@ TEST(DepthMotion, SlowUnmatchedHandIsTrackedInTheImages) {
   for (size_t i = 0; i < im.planted.current.size(); ++i)
     if (im.planted.on_patch[i]) {
       EXPECT_NEAR(tracked.keypoints[i].distance, cam.fx * 0.006 / kPatch, 0.3) << "the residual is the hand's own motion";
+      EXPECT_EQ(tracked.keypoints[i].reason, Reason::kImageMotion);
     }
   // Without the images the hand's keypoints cannot be tested, and nothing flags them.
   EXPECT_EQ(Removed(im.planted, FilterTracked(im, cam, false)).first, 0);
@@ -820,7 +821,7 @@ TEST(DepthMotion, AStaticDepthStepIsNotMovingByItsDepth) {
   for (double y = -0.24; y <= 0.241; y += 0.06)
     for (double x = -0.24; x <= 0.241; x += 0.06) points.emplace_back(x, y, panel_z);
   struct Count {
-    int edge = 0, edge_removed = 0, other_removed = 0;
+    int edge = 0, edge_removed = 0, other_removed = 0, by_depth = 0;
   };
   auto run = [&](bool depth_edges) {
     FilterOptions options;
@@ -858,6 +859,7 @@ TEST(DepthMotion, AStaticDepthStepIsNotMovingByItsDepth) {
       if (k == 0) continue;
       for (size_t i = 0; i < report.keypoints.size(); ++i) {
         const bool removed = report.keypoints[i].label == Label::kDynamic;
+        count.by_depth += removed && report.keypoints[i].reason == Reason::kDepthMotion;
         if (i >= surface) count.edge += 1, count.edge_removed += removed;
         else count.other_removed += removed;
       }
@@ -869,6 +871,7 @@ TEST(DepthMotion, AStaticDepthStepIsNotMovingByItsDepth) {
   EXPECT_EQ(with.edge_removed, 0);
   EXPECT_EQ(with.other_removed, 0);
   EXPECT_GE(without.edge_removed, 50) << "without the rule, the step's sides are mistaken for motion";
+  EXPECT_EQ(without.by_depth, without.edge_removed) << "... by their depth";
   EXPECT_EQ(without.other_removed, 0);
 }
 
