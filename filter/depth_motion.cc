@@ -575,13 +575,14 @@ void RunDepthMotion(const FilterInput& input, const FilterOptions& options, Filt
       const cv::Point2f found = image_moves ? to[mu] : prediction[n];
       const float z_previous = cam.InImage(Eigen::Vector2d(found.x, found.y)) ? ReliableDepth(*input.previous_depth, found) : 0.f;
       bool depth_says_moves = z_previous > 0 && depth_moves(z, z_previous);
-      if (depth_says_moves && options.plus_depth_edges) {
+      if (depth_says_moves && options.plus_depth_edges && !report.keypoints[hypotheses[n].keypoint].in_box) {
         // Depth steps within a pixel: the keypoint's depth is the median of its 3 x 3, the previous
         // one that of the prediction's, and on a step a fraction of a pixel picks the side (a reliable
         // 3 x 3 may hold a step of 5 cm + 5 %: 28 cm at 4.7 m, against a tolerance of 7.6 cm; a
         // keypoint on a larger step has the nearest and the farthest depth around it as its
-        // hypotheses). So the depth moves only when it lies beyond every depth of the prediction's
-        // 3 x 3 by the tolerance.
+        // hypotheses). So outside the boxes, where nothing is expected to move, the depth moves only
+        // when it lies beyond every depth of the prediction's 3 x 3 by the tolerance. Inside them the
+        // median's residual stays evidence enough: a body's parts are depth steps too.
         float nearest = 0, farthest = 0;
         DepthRange(*input.previous_depth, found, &nearest, &farthest);
         const double depth_tolerance = options.depth_base + options.depth_quadratic * z_previous * z_previous;

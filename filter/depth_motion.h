@@ -20,8 +20,9 @@
 //      - it is farther: free space where a static point should have been, it moved;
 //      - the same surface: pyramidal Lucas-Kanade, started at the prediction, finds the point in the
 //        previous image; it moved when it is found more than `track_px` from the prediction or at
-//        another depth (depth_base + depth_quadratic z^2 metres beyond every depth of the 3x3 where
-//        it was found: on a depth step a fraction of a pixel picks the side). The reasons say which:
+//        another depth (depth_base + depth_quadratic z^2 metres; outside the boxes beyond every
+//        depth of the 3x3 where it was found: on a depth step a fraction of a pixel picks the side
+//        of the median). The reasons say which:
 //        kFreeSpace, kImageMotion, kDepthMotion. The pose is first refined on the
 //        tracks that agree with it. A track pulled away by a strong moving edge nearby is caught by
 //        Lucas-Kanade on the finest level alone from the prediction: where that finds the patch as well,

@@ -124,7 +124,7 @@ struct FilterOptions {
   bool plus_persistence = true;                  // a box that moved keeps its moving layer while it is seen
   bool plus_depth_drift = true;                  // depth residuals summed along the matches, inside the boxes
   bool plus_near_layer = true;                   // the fit leaves out the boxes' near layer (fit_outside_min)
-  bool plus_depth_edges = true;                  // the depth verdict allows for depth steps within a pixel
+  bool plus_depth_edges = true;                  // outside the boxes the depth verdict allows for depth steps within a pixel
   void Check() const;                            // throws InputError
 };
 

@@ -792,8 +792,9 @@ TEST(DepthMotion, APersonWhoGetsUpDoesNotTakeTheFitWithThem) {
 // 3.4 cm, and the step is within what a reliable 3 x 3 depth may hold, 19 cm), seen by a camera that
 // moves 1 cm per frame sideways. Keypoints sit on the panel's left and right edges at sub-pixel
 // offsets (-1.1 to 1.1 px), beside grids on the wall and on the panel away from the edges; each
-// keypoint follows its surface point from frame to frame and is matched to itself. Nothing moves, so
-// nothing may be removed; without the rule, a prediction a fraction of a pixel off takes the previous
+// keypoint follows its surface point from frame to frame and is matched to itself. No boxes (inside
+// them the median's residual decides, as without the rule). Nothing moves, so nothing may be
+// removed; without the rule, a prediction a fraction of a pixel off takes the previous
 // depth from the other side of the step, and edge keypoints are flagged by their depth.
 TEST(DepthMotion, AStaticDepthStepIsNotMovingByItsDepth) {
   const PinholeCamera cam;
