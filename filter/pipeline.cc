@@ -260,8 +260,13 @@ PipelineTimings SequencePipeline::Run(const std::vector<FrameConsumer*>& consume
     if (consumers.empty()) release(item);
     return item;
   });
+  // Each consumer gets the frames through its own sequencer: a serial node does not keep the order
+  // of what it puts out (its next body may run on another thread and put frame k + 1 before frame k
+  // is put; oneTBB issues 289 and 829), and a consumer must see the frames in order.
+  std::vector<std::unique_ptr<flow::sequencer_node<Item>>> reorder;
   std::vector<std::unique_ptr<flow::function_node<Item>>> consume;
   for (FrameConsumer* consumer : consumers) {
+    reorder.push_back(std::make_unique<flow::sequencer_node<Item>>(g, [](const Item& item) { return item->index; }));
     consume.push_back(std::make_unique<flow::function_node<Item>>(g, flow::serial, [&, consumer](Item item) {
       if (!item->skip) {
         try {
@@ -277,7 +282,10 @@ PipelineTimings SequencePipeline::Run(const std::vector<FrameConsumer*>& consume
   flow::make_edge(limit, read);
   flow::make_edge(read, in_order);
   flow::make_edge(in_order, match);
-  for (auto& node : consume) flow::make_edge(match, *node);
+  for (size_t c = 0; c < consume.size(); ++c) {
+    flow::make_edge(match, *reorder[c]);
+    flow::make_edge(*reorder[c], *consume[c]);
+  }
   source.activate();
   g.wait_for_all();
   if (first_error) std::rethrow_exception(first_error);

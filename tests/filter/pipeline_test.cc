@@ -108,6 +108,34 @@ TEST(SequencePipeline, EveryConsumerSeesEveryFrameInOrderWithTheSharedWork) {
   EXPECT_EQ(a.keypoints, b.keypoints);
 }
 
+// Many small frames without features, so that the graph's nodes do almost nothing and their tasks
+// race: every consumer must still see every frame in order (a serial node alone does not keep the
+// order of what it puts out; a consumer once saw the last two frames of a run swapped).
+TEST(SequencePipeline, ConsumersSeeTheFramesInOrderUnderRacingTasks) {
+  testing::TempDir dir;
+  TumDatasetWriter writer(dir.path() / "small");
+  const int n = 300;
+  for (int i = 0; i < n; ++i)
+    writer.AddFrame(100.0 + i / 30.0, cv::Mat(24, 32, CV_8UC3, cv::Scalar(i % 256, 0, 0)), cv::Mat1f(24, 32, 2.0f));
+  writer.Finish(std::nullopt, "pipeline_test");
+  const TumDataset dataset = TumDataset::Open(dir.path() / "small");
+  for (int threads : {2, 4}) {
+    for (int round = 0; round < 25; ++round) {
+      PipelineOptions options;
+      options.threads = threads;
+      options.features = false;
+      SequencePipeline pipeline(dataset, options);
+      std::vector<Recorder> recorders(6);
+      std::vector<FrameConsumer*> consumers;
+      for (Recorder& r : recorders) consumers.push_back(&r);
+      pipeline.Run(consumers, nullptr);
+      std::vector<size_t> expected(n);
+      for (int i = 0; i < n; ++i) expected[static_cast<size_t>(i)] = static_cast<size_t>(i);
+      for (const Recorder& r : recorders) ASSERT_EQ(r.indices, expected) << threads << " threads, round " << round;
+    }
+  }
+}
+
 TEST(SequencePipeline, ResultsDoNotDependOnTheThreadCount) {
   testing::TempDir dir;
   const TumDataset dataset = TumDataset::Open(WriteSequence(dir.path() / "seq", 5, true));
