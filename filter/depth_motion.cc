@@ -372,9 +372,9 @@ void RunDepthMotion(const FilterInput& input, const FilterOptions& options, Filt
   }
   if (!report.has_geometry) report.degeneracy = Degeneracy::kTooFewMatches;
   report.motion = Motion(r, tvec);
-  auto depth_moves = [&](double predicted, double measured) {
-    return std::abs(predicted - measured) > options.depth_base + options.depth_quadratic * measured * measured;
-  };
+  // The depth residual of a moving keypoint at a depth z (metres).
+  auto depth_tolerance = [&](double z) { return options.depth_base + options.depth_quadratic * z * z; };
+  auto depth_moves = [&](double predicted, double measured) { return std::abs(predicted - measured) > depth_tolerance(measured); };
 
   // 2. The 3-D motion test. With the images' pyramids, every keypoint with a depth is back-projected,
   // moved into the previous frame by the pose, and tracked (pyramidal Lucas-Kanade, started at that
@@ -585,8 +585,8 @@ void RunDepthMotion(const FilterInput& input, const FilterOptions& options, Filt
         // median's residual stays evidence enough: a body's parts are depth steps too.
         float nearest = 0, farthest = 0;
         DepthRange(*input.previous_depth, found, &nearest, &farthest);
-        const double depth_tolerance = options.depth_base + options.depth_quadratic * z_previous * z_previous;
-        depth_says_moves = z < nearest - depth_tolerance || z > farthest + depth_tolerance;
+        const double tolerance_there = depth_tolerance(z_previous);
+        depth_says_moves = z < nearest - tolerance_there || z > farthest + tolerance_there;
       }
       const bool moves = image_moves || depth_says_moves;
       if (moves && !(verdict & 2)) tested[hypotheses[n].keypoint].cause = image_moves ? Reason::kImageMotion : Reason::kDepthMotion;
@@ -618,7 +618,7 @@ void RunDepthMotion(const FilterInput& input, const FilterOptions& options, Filt
       if (j >= 0 && input.previous_depth_drift && jj < input.previous_depth_drift->size())
         depth_drift += static_cast<float>(options.drift_decay) * (*input.previous_depth_drift)[jj];
       report.depth_drift[i] = tested[i].moving ? 0.f : depth_drift;
-      const double z = tested[i].depth, tolerance = options.depth_base + options.depth_quadratic * z * z;
+      const double z = tested[i].depth, tolerance = depth_tolerance(z);
       tested[i].depth_drifted = !tested[i].moving && options.plus_depth_drift && report.keypoints[i].in_box && z > 0 &&
                                 std::abs(depth_drift) > options.depth_drift * tolerance &&
                                 std::abs(depth_offsets[i]) >= options.depth_drift_now * tolerance &&

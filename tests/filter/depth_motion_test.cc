@@ -825,9 +825,7 @@ TEST(DepthMotion, AStaticDepthStepIsNotMovingByItsDepth) {
     int edge = 0, edge_removed = 0, other_removed = 0, by_depth = 0;
   };
   auto run = [&](bool depth_edges) {
-    FilterOptions options;
-    options.variant = Variant::kDoePlus;
-    options.camera = cam;
+    FilterOptions options = Options(Variant::kDoePlus, cam);
     options.plus_depth_edges = depth_edges;
     DynamicFilter filter(options);
     DepthMotionHistory history;
