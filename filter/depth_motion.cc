@@ -94,9 +94,9 @@ std::vector<cv::Mat> LkPyramid(const cv::Mat& image) {
 void DepthMotionHistory::Prepare(const cv::Mat& image, const cv::Mat1f& depth, bool has_previous, FilterInput& input) {
   BuildLkPyramid(image, grey_, pyramid_);  // into the buffers of the frame before last
   depth_ = depth;
-  const bool previous = has_previous && !previous_depth_.empty();
+  const bool previous = has_previous && !older_.empty();
   input.current_depth = &depth_;
-  input.previous_depth = previous ? &previous_depth_ : nullptr;
+  input.previous_depth = previous ? &older_.front().depth : nullptr;
   input.current_pyramid = &pyramid_;
   input.previous_pyramid = previous ? &previous_pyramid_ : nullptr;
   input.previous_labels = previous ? &previous_labels_ : nullptr;
@@ -105,10 +105,21 @@ void DepthMotionHistory::Prepare(const cv::Mat& image, const cv::Mat1f& depth, b
   input.previous_drift = previous ? &previous_drift_ : nullptr;
   input.previous_depth_drift = previous ? &previous_depth_drift_ : nullptr;
   input.previous_boxes = previous ? &previous_boxes_ : nullptr;
+  // The older frame baseline_frames back, with a pose for every frame after it.
+  input.older_depth = nullptr;
+  const size_t k = static_cast<size_t>(baseline_frames_);
+  if (previous && k >= 2 && older_.size() >= k) {
+    cv::Matx44d previous_from_older = cv::Matx44d::eye();
+    bool chained = true;
+    for (size_t j = 0; j + 1 < k; ++j) {  // frames previous, previous - 1, ..., older + 1
+      chained = chained && older_[j].has_motion;
+      previous_from_older = previous_from_older * older_[j].motion;
+    }
+    if (chained) input.older_depth = &older_[k - 1].depth, input.previous_from_older = previous_from_older;
+  }
 }
 
 void DepthMotionHistory::Keep(const FilterReport& report) {
-  depth_.copyTo(previous_depth_);  // into its own buffer (the caller's depth may change later)
   std::swap(previous_pyramid_, pyramid_);  // pyramid_ keeps the old buffers for the next frame
   previous_labels_.resize(report.keypoints.size());
   for (size_t i = 0; i < report.keypoints.size(); ++i) previous_labels_[i] = report.keypoints[i].label;
@@ -118,6 +129,13 @@ void DepthMotionHistory::Keep(const FilterReport& report) {
   previous_drift_ = report.drift;
   previous_depth_drift_ = report.depth_drift;
   previous_boxes_ = report.boxes;
+  // The depth into its own buffer (the caller's may change later): the oldest one's when the ring is full.
+  Older entry;
+  if (older_.size() >= static_cast<size_t>(std::max(baseline_frames_, 1))) entry = std::move(older_.back()), older_.pop_back();
+  depth_.copyTo(entry.depth);
+  entry.motion = report.motion;
+  entry.has_motion = report.has_geometry && report.coasting == 0;  // a seen motion, not the prior standing in
+  older_.push_front(std::move(entry));
 }
 
 namespace {
@@ -144,6 +162,7 @@ struct Tested {
   bool moving = false;
   bool drifted = false;  // static in this frame's test, moving by its drift
   bool depth_drifted = false;  // ... by its depth drift
+  bool long_baseline = false;  // ... by its depth against baseline_frames back
   Reason cause = Reason::kMotion3d;  // moving: what the first hypothesis found moving showed
   float depth = 0;       // reliable depth at the current keypoint (0 = none)
 };
@@ -629,6 +648,33 @@ void RunDepthMotion(const FilterInput& input, const FilterOptions& options, Filt
       tested[i].moving = tested[i].moving || tested[i].drifted || tested[i].depth_drifted;
       report.keypoints[i].distance = residuals[i];
     }
+    // The long baseline: a keypoint the test found static, moved into the frame baseline_frames back.
+    // A body walking at or away from the camera far off has changed its depth there by several
+    // frames' worth, beyond the noise that one frame's residual drowns in; unmatched keypoints (no
+    // chain for the depth drift) are caught as well.
+    if (input.older_depth && report.coasting == 0) {
+      const cv::Matx44d older_from_current = (report.motion * input.previous_from_older).inv();
+      const cv::Matx33d ro = older_from_current.get_minor<3, 3>(0, 0);
+      const cv::Vec3d t_older(older_from_current(0, 3), older_from_current(1, 3), older_from_current(2, 3));
+      for (size_t i = 0; i < current.size(); ++i) {
+        Tested& t = tested[i];
+        if (!t.tested || t.moving || t.depth <= 0) continue;
+        const Eigen::Vector3d x = cam.BackProject(Eigen::Vector2d(current[i].pt.x, current[i].pt.y), t.depth);
+        const cv::Vec3d xo = ro * cv::Vec3d(x.x(), x.y(), x.z()) + t_older;
+        if (xo[2] <= 0.05) continue;
+        const Eigen::Vector2d q = cam.Project(Eigen::Vector3d(xo[0], xo[1], xo[2]));
+        if (!cam.InImage(q, 1.0)) continue;
+        float nearest = 0, farthest = 0;
+        DepthRange(*input.older_depth, cv::Point2f(static_cast<float>(q.x()), static_cast<float>(q.y())), &nearest, &farthest);
+        if (nearest <= 0) continue;
+        const double tolerance = depth_tolerance(xo[2]);
+        // Free space there (the surface was farther: the point came closer), or a surface nearer by
+        // less than a layer (the same body, gone away; farther off, it hid the point).
+        const bool came_closer = nearest > xo[2] + tolerance;
+        const bool went_away = farthest < xo[2] - tolerance && farthest > xo[2] - options.layer_m;
+        if (came_closer || went_away) t.moving = t.long_baseline = true;
+      }
+    }
   } else if (report.has_geometry) {
     for (const Candidate& c : candidates) {
       const cv::Vec3d p = r * cv::Vec3d(c.previous_point.x, c.previous_point.y, c.previous_point.z) + tvec;
@@ -741,6 +787,7 @@ void RunDepthMotion(const FilterInput& input, const FilterOptions& options, Filt
       d.reason = in_region_box[i] && behind[i] && !tested[i].moving ? Reason::kBackground
                  : tested[i].drifted                                   ? Reason::kDrift
                  : tested[i].depth_drifted                             ? Reason::kDepthDrift
+                 : tested[i].long_baseline                             ? Reason::kLongBaseline
                  : tested[i].moving                                    ? tested[i].cause
                                                                        : Reason::kMotion3d;
     } else if (in_region_box[i] && behind[i]) {

@@ -33,7 +33,11 @@
 //      while this frame's residual points the same way (FilterReport::drift; reason kDrift). Inside
 //      the boxes the depth residuals add up the same way (FilterReport::depth_drift; reason
 //      kDepthDrift): a person far off walking at or away from the camera changes their depth by less
-//      than one frame's tolerance.
+//      than one frame's tolerance. The long baseline (reason kLongBaseline, everywhere) needs no
+//      chain of matches: a keypoint the test finds static is moved into the frame baseline_frames
+//      back by the poses in between (each seen, none the prior standing in) and is moving when that
+//      frame's 3x3 depths there are all farther by the depth tolerance (it came closer), or all
+//      nearer by it but by less than layer_m (the same body, gone away; farther off, it hid the point).
 //      Motion along the epipolar lines and towards the camera, invisible to Eq. 2's distance, shows
 //      in the track or the depth. Without the image pyramids the matched previous keypoints are
 //      moved into the current frame instead (reprojection residual `reprojection_px` x 1.2^level).
@@ -51,6 +55,7 @@
 //      flips with a clear majority of its neighbours (an isolated residual among still ones is noise).
 #pragma once
 
+#include <deque>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -76,9 +81,13 @@ void DepthRange(const cv::Mat1f& depth, const cv::Point2f& p, float* nearest, fl
 std::vector<cv::Mat> LkPyramid(const cv::Mat& image);
 
 // What doe+ carries from one frame to the next: the depth, the image pyramid, the labels, the motion,
-// the drift and the remembered boxes.
+// the drift and the remembered boxes; and for the long baseline the last baseline_frames depths and
+// motions.
 class DepthMotionHistory {
  public:
+  // Keeps the last frames for the long baseline when options.plus_baseline.
+  explicit DepthMotionHistory(const FilterOptions& options = {})
+      : baseline_frames_(options.plus_baseline ? options.baseline_frames : 0) {}
   // Fills input's doe+ fields for a frame (colour BGR or grey, depth in metres); the previous
   // frame's when `has_previous` and one was kept. `input` points into this object and `depth`
   // until Keep.
@@ -87,13 +96,23 @@ class DepthMotionHistory {
   void Keep(const FilterReport& report);
 
  private:
-  cv::Mat1f depth_, previous_depth_;
+  cv::Mat1f depth_;
   cv::Mat grey_;
   std::vector<cv::Mat> pyramid_, previous_pyramid_;
   std::vector<Label> previous_labels_;
   std::vector<cv::Point2f> previous_drift_;
   std::vector<float> previous_depth_drift_;
   std::vector<BoxMemory> previous_boxes_;
+  // The last frames' depths and motions (current_from_previous; has_motion false where the frame had
+  // no seen pose, which breaks the chain), newest first: the previous frame's, and for the long
+  // baseline baseline_frames of them.
+  struct Older {
+    cv::Mat1f depth;
+    cv::Matx44d motion;
+    bool has_motion = false;
+  };
+  std::deque<Older> older_;
+  int baseline_frames_ = 0;  // 0: no long baseline
   cv::Matx44d previous_motion_ = cv::Matx44d::eye();
   bool has_previous_motion_ = false;
   int previous_coasting_ = 0;

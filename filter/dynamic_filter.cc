@@ -34,7 +34,7 @@ constexpr EnumNames<Variant, 6> kVariants{"variant",
                                            {Variant::kDoe, "doe"},
                                            {Variant::kOracle, "oracle"},
                                            {Variant::kDoePlus, "doe+"}}}};
-constexpr EnumNames<Reason, 18> kReasons{"reason",
+constexpr EnumNames<Reason, 19> kReasons{"reason",
                                         {{{Reason::kKept, "kept"},
                                           {Reason::kInBox, "in_box"},
                                           {Reason::kOutsideBox, "outside_box"},
@@ -52,7 +52,8 @@ constexpr EnumNames<Reason, 18> kReasons{"reason",
                                           {Reason::kDepthDrift, "depth_drift"},
                                           {Reason::kFreeSpace, "free_space"},
                                           {Reason::kImageMotion, "image_motion"},
-                                          {Reason::kDepthMotion, "depth_motion"}}}};
+                                          {Reason::kDepthMotion, "depth_motion"},
+                                          {Reason::kLongBaseline, "long_baseline"}}}};
 constexpr EnumNames<Degeneracy, kDegeneracyCount> kDegeneracies{"degeneracy",
                                                                 {{{Degeneracy::kNone, "none"},
                                                                   {Degeneracy::kTooFewMatches, "too_few_matches"},
@@ -87,6 +88,7 @@ void FilterOptions::Check() const {
     fail("drift_decay must be in [0, 1), drift_px positive, drift_now_px >= 0");
   if (!(depth_drift > 0) || !(depth_drift_now >= 0)) fail("depth_drift must be positive, depth_drift_now >= 0");
   if (fit_outside_min < 0) fail("fit_outside_min must be >= 0");
+  if (baseline_frames < 2 || baseline_frames > 30) fail("baseline_frames must be in [2, 30]");
   if (persist_frames < 0 || persist_missed < 0 || !(persist_iou > 0 && persist_iou <= 1) ||
       !(persist_share >= 0 && persist_share <= 1))
     fail("persist_frames and persist_missed must be >= 0, persist_iou in (0, 1], persist_share in [0, 1]");
@@ -102,7 +104,8 @@ const std::pair<const char*, bool FilterOptions::*> kDoePlusParts[] = {{"trackin
                                                                       {"persistence", &FilterOptions::plus_persistence},
                                                                       {"depth_drift", &FilterOptions::plus_depth_drift},
                                                                       {"near_layer", &FilterOptions::plus_near_layer},
-                                                                      {"depth_edges", &FilterOptions::plus_depth_edges}};
+                                                                      {"depth_edges", &FilterOptions::plus_depth_edges},
+                                                                      {"baseline", &FilterOptions::plus_baseline}};
 }  // namespace
 
 void SwitchOffDoePlusParts(const std::string& list, FilterOptions& options) {

@@ -61,6 +61,7 @@ enum class Reason : uint8_t {
   kFreeSpace,         //   the previous depth there is farther: free space where a static point would have been
   kImageMotion,       //   found in the previous image away from where a static point would have been
   kDepthMotion,       //   found there, but at another depth
+  kLongBaseline,      // doe+: static in this frame's test, but at another depth than baseline_frames back
 };
 const char* ReasonName(Reason reason);
 
@@ -114,6 +115,13 @@ struct FilterOptions {
   double persist_share = 0.5;
   double persist_iou = 0.3;
   int persist_missed = 10;  // frames in a row a remembered box may be missing from the detections
+  // The long baseline: a keypoint the test finds static is moved into the frame baseline_frames back
+  // (the poses of the frames between composed) and is moving when the depth there is beyond every
+  // depth of that pixel's 3x3 by one frame's depth tolerance - farther (it came closer), or nearer
+  // by less than layer_m (the same body, gone away; farther off it hid the point). A person 4 m away
+  // walking at the camera at 0.7 m/s comes 2.3 cm closer per frame, against a tolerance of 5.8 cm
+  // there and a noise of the same order; in 5 frames, 12 cm.
+  int baseline_frames = 5;
   // doe+'s parts, each of which can be switched off for an ablation (`doe filter --without`).
   bool plus_tracking = true;                     // every keypoint tracked in the images (else the matches alone)
   bool plus_history = true;                      // the pose fitted on what was static in the previous frame
@@ -125,6 +133,7 @@ struct FilterOptions {
   bool plus_depth_drift = true;                  // depth residuals summed along the matches, inside the boxes
   bool plus_near_layer = true;                   // the fit leaves out the boxes' near layer (fit_outside_min)
   bool plus_depth_edges = true;                  // outside the boxes the depth verdict allows for depth steps within a pixel
+  bool plus_baseline = true;                     // the depth against baseline_frames back, for the keypoints the test found static
   void Check() const;                            // throws InputError
 };
 
@@ -166,6 +175,10 @@ struct FilterInput {
   const std::vector<cv::Point2f>* previous_drift = nullptr;  // doe+: the previous report's drift
   const std::vector<float>* previous_depth_drift = nullptr;  // doe+: the previous report's depth drift
   const std::vector<BoxMemory>* previous_boxes = nullptr;  // doe+: the previous report's boxes
+  // doe+, optional: the depth of the frame baseline_frames before this one and the camera's motion
+  // from it to the previous frame (previous_from_older, metres): the long baseline.
+  const cv::Mat1f* older_depth = nullptr;
+  cv::Matx44d previous_from_older = cv::Matx44d::eye();
 };
 
 struct KeypointDecision {
@@ -209,7 +222,7 @@ class DynamicFilter {
 // Switches off the doe+ parts named in `list` (comma-separated, from DoePlusPartNames); InputError
 // naming an unknown part. DoePlusPartsOff lists those switched off, in that order.
 void SwitchOffDoePlusParts(const std::string& list, FilterOptions& options);
-std::string DoePlusPartNames();  // "tracking, history, regions, vote, prior, drift, persistence, depth_drift, near_layer"
+std::string DoePlusPartNames();  // "tracking, history, regions, vote, prior, drift, persistence, depth_drift, near_layer, depth_edges, baseline"
 std::vector<std::string> DoePlusPartsOff(const FilterOptions& options);
 
 // The boxes of `detections` that count as priors: a dynamic class and at least the minimum confidence.

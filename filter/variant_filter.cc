@@ -94,7 +94,7 @@ const char* FeaturesCsvHeader() {
 }
 
 VariantFilter::VariantFilter(const FilterOptions& options, Outputs outputs)
-    : filter_(options), outputs_(std::move(outputs)) {
+    : filter_(options), outputs_(std::move(outputs)), history_(options) {
   summary_.variant = options.variant;
   summary_.fixed_theta = options.fixed_theta;
   summary_.without = DoePlusPartsOff(options);

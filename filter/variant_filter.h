@@ -77,7 +77,7 @@ class VariantFilter {
   FilterReport report_;
   FilterFrameRow row_;
   FilterSummary summary_;
-  DepthMotionHistory history_;  // doe+: the previous frame's depth, image pyramid and labels
+  DepthMotionHistory history_;  // doe+: the previous frames' depths, image pyramid and labels
 };
 
 }  // namespace doe::filter

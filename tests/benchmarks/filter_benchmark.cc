@@ -123,7 +123,7 @@ void BM_FilterStageRendered(benchmark::State& state) {
   const DynamicFilter filter(options);
   double seconds = 0, cpu_seconds = 0, frames = 0;
   for (auto _ : state) {
-    DepthMotionHistory history;
+    DepthMotionHistory history(options);
     for (size_t k = 0; k < data.frames.size(); ++k) {
       const auto t0 = std::chrono::steady_clock::now();
       const std::clock_t c0 = std::clock();

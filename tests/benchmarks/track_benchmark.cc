@@ -38,7 +38,7 @@ void BM_TrackWalking(benchmark::State& state) {
   const std::clock_t cpu0 = std::clock();
   for (auto _ : state) {
     slam::Tracker tracker(data.camera);
-    filter::DepthMotionHistory history;  // doe+
+    filter::DepthMotionHistory history(filter_options);  // doe+
     filter::Features previous;
     for (size_t k = 0; k < data.frames.size(); ++k) {
       const RgbdFrame& frame = data.frames[k];

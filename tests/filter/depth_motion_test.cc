@@ -512,7 +512,7 @@ class SlidingPanel {
  public:
   SlidingPanel(const PlaneScene& scene, const PinholeCamera& cam, const std::vector<cv::Point2f>& wall_points,
                const FilterOptions& options)
-      : scene_(scene), cam_(cam), wall_points_(wall_points), filter_(options) {}
+      : scene_(scene), cam_(cam), wall_points_(wall_points), filter_(options), history_(options) {}
   // The next frame, with the panel dx_px pixels (at its depth) right of where it started and dz_m
   // metres nearer; its grid keypoints follow it (they spread as it comes closer).
   const FilterReport& Next(double dx_px, const std::vector<Detection>* detections = nullptr, double dz_m = 0) {
@@ -530,7 +530,8 @@ class SlidingPanel {
     const bool first = previous_.empty();
     std::vector<cv::DMatch> matches;
     if (!first)
-      for (size_t i = 0; i < current.size(); ++i) matches.emplace_back(static_cast<int>(i), static_cast<int>(i), 0.f);
+      for (size_t i = 0; i < current.size(); ++i)
+        if (match_panel_ || !OnPanel(i)) matches.emplace_back(static_cast<int>(i), static_cast<int>(i), 0.f);
     FilterInput input;
     input.current = &current;
     input.previous = first ? nullptr : &previous_;
@@ -543,8 +544,11 @@ class SlidingPanel {
     return report_;
   }
   bool OnPanel(size_t i) const { return i >= wall_points_.size(); }
+  // Without matches for the panel's keypoints (ORB found no match: no chain to sum residuals along).
+  void UnmatchPanel() { match_panel_ = false; }
 
  private:
+  bool match_panel_ = true;
   const PlaneScene& scene_;
   const PinholeCamera& cam_;
   std::vector<cv::Point2f> wall_points_;
@@ -711,6 +715,7 @@ TEST(DepthMotion, SlowApproachInsideABoxIsCaughtByItsDepthDrift) {
     options.variant = Variant::kDoePlus;
     options.camera = cam;
     options.plus_depth_drift = depth_drift;
+    options.plus_baseline = false;  // it would catch the panel from frame 5 on (the next test)
     SlidingPanel panel(scene, cam, wall_points, options);
     std::vector<Frame> frames;
     for (int k = 0; k < 8; ++k) {
@@ -742,6 +747,69 @@ TEST(DepthMotion, SlowApproachInsideABoxIsCaughtByItsDepthDrift) {
     } else {
       EXPECT_EQ(w.panel, 25) << "frame " << k << ": the whole panel";
       EXPECT_EQ(w.by_depth_drift, 25) << "frame " << k;
+    }
+  }
+}
+
+// The same slow approach (13 mm per frame, under the depth tolerance of 16.8 mm at 1.5 m), but the
+// panel's keypoints are never matched by ORB: the depth drift has no chain to sum along, so only the
+// long baseline sees them. From frame baseline_frames (5) on, the panel's depth 5 frames back is
+// 65 mm farther than its static hypothesis there: all 25 keypoints are removed (reason
+// long_baseline), the wall inside and outside the box is kept. Without the long baseline the panel is
+// kept in every frame.
+TEST(DepthMotion, SlowUnmatchedApproachIsCaughtByTheLongBaseline) {
+  const PinholeCamera cam;
+  PlaneScene scene;
+  scene.panel_half = {0.2, 0.2};
+  scene.shelf_edge = -0.3;
+  const double half_px = 0.2 * cam.fx / kPatch, step_m = 0.013;
+  const double shelf_u = cam.cx - 0.3 * cam.fx / kShelf;
+  std::vector<cv::Point2f> wall_points;  // clear of the panel's edges at any of its distances, and of the shelf's
+  for (int y = 40; y < cam.height - 40; y += 20)
+    for (int x = 40; x < cam.width - 40; x += 20)
+      if ((std::abs(x - cam.cx) > half_px + 30 || std::abs(y - cam.cy) > half_px + 30) && std::abs(x - shelf_u) > 12)
+        wall_points.emplace_back(static_cast<float>(x), static_cast<float>(y));
+  struct Frame {
+    int panel = 0, wall = 0, wall_in_box = 0, by_baseline = 0;
+  };
+  constexpr int kFrames = 10;
+  auto run = [&](bool baseline) {
+    FilterOptions options = Options(Variant::kDoePlus, cam);
+    options.plus_baseline = baseline;
+    SlidingPanel panel(scene, cam, wall_points, options);
+    panel.UnmatchPanel();
+    std::vector<Frame> frames;
+    for (int k = 0; k < kFrames; ++k) {
+      const double dz = step_m * k, h = half_px * kPatch / (kPatch - dz) + 40;
+      const std::vector<Detection> boxes = {{"person", cv::Rect2d(cam.cx - h, cam.cy - h, 2 * h, 2 * h), 0.9, -1}};
+      const FilterReport& report = panel.Next(0, &boxes, dz);
+      Frame f;
+      for (size_t i = 0; i < report.keypoints.size(); ++i) {
+        const bool removed = report.keypoints[i].label == Label::kDynamic;
+        if (panel.OnPanel(i)) f.panel += removed;
+        else f.wall += removed, f.wall_in_box += report.keypoints[i].in_box;
+        f.by_baseline += report.keypoints[i].reason == Reason::kLongBaseline;
+      }
+      frames.push_back(f);
+    }
+    return frames;
+  };
+  const std::vector<Frame> with = run(true), without = run(false);
+  const int k_baseline = FilterOptions{}.baseline_frames;
+  ASSERT_EQ(k_baseline, 5);
+  // Frame 0 has no previous frame: nothing is tested, and the box's near layer is removed as untested.
+  for (int k = 1; k < kFrames; ++k) {
+    const Frame &w = with[static_cast<size_t>(k)], &wo = without[static_cast<size_t>(k)];
+    EXPECT_EQ(wo.panel, 0) << "frame " << k << ": one frame's depth residual is below the tolerance";
+    EXPECT_EQ(wo.wall, 0) << "frame " << k;
+    EXPECT_EQ(wo.by_baseline, 0) << "frame " << k;
+    EXPECT_EQ(w.wall, 0) << "frame " << k << ": the wall has not moved in 5 frames either";
+    EXPECT_GE(w.wall_in_box, 10) << "frame " << k << ": the box holds wall keypoints too";
+    if (k < k_baseline) {
+      EXPECT_EQ(w.panel, 0) << "frame " << k << ": no frame 5 back yet";
+    } else {
+      EXPECT_EQ(w.panel, 25) << "frame " << k << ": the whole panel";
+      EXPECT_EQ(w.by_baseline, 25) << "frame " << k;
     }
   }
 }
@@ -828,7 +896,7 @@ TEST(DepthMotion, AStaticDepthStepIsNotMovingByItsDepth) {
     FilterOptions options = Options(Variant::kDoePlus, cam);
     options.plus_depth_edges = depth_edges;
     DynamicFilter filter(options);
-    DepthMotionHistory history;
+    DepthMotionHistory history(options);
     std::vector<cv::KeyPoint> previous;
     Count count;
     for (int k = 0; k < frames; ++k) {
@@ -889,7 +957,8 @@ TEST(DepthMotion, PersistenceDriftAndFitOptionsAreChecked) {
                    +[](FilterOptions& o) { o.persist_iou = 0; }, +[](FilterOptions& o) { o.persist_iou = 1.5; },
                    +[](FilterOptions& o) { o.persist_share = -0.1; }, +[](FilterOptions& o) { o.persist_share = 1.1; },
                    +[](FilterOptions& o) { o.depth_drift = 0; }, +[](FilterOptions& o) { o.depth_drift_now = -0.1; },
-                   +[](FilterOptions& o) { o.fit_outside_min = -1; }}) {
+                   +[](FilterOptions& o) { o.fit_outside_min = -1; }, +[](FilterOptions& o) { o.baseline_frames = 1; },
+                   +[](FilterOptions& o) { o.baseline_frames = 31; }}) {
     FilterOptions o = options;
     bad(o);
     EXPECT_THROW(DynamicFilter{o}, InputError);

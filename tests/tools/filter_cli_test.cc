@@ -229,7 +229,7 @@ TEST_F(FilterCliBadInput, UnknownVariantDetectorAndFlags) {
 TEST_F(FilterCliBadInput, DoePlusAblationNamesItsPartsAndIsRecorded) {
   auto r = RunDoe({"filter", Walking().string(), "--variant", "doe+", "--without", "tracking,magic", "-o", Out()});
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_THAT(r.err, HasSubstr("doe+ has no part 'magic' (tracking, history, regions, vote, prior, drift, persistence, depth_drift, near_layer, depth_edges)"));
+  EXPECT_THAT(r.err, HasSubstr("doe+ has no part 'magic' (tracking, history, regions, vote, prior, drift, persistence, depth_drift, near_layer, depth_edges, baseline)"));
   EXPECT_FALSE(std::filesystem::exists(Out()));
   r = RunDoe({"filter", Walking().string(), "--variant", "doe", "--without", "vote", "-o", Out()});
   EXPECT_EQ(r.exit_code, 2);
