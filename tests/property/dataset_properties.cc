@@ -1,7 +1,8 @@
 // Properties of rendered datasets (`doe render` as a library call) on generated worlds, sensor
 // profiles included: the bytes do not depend on the thread count, boxes.json agrees with mask/ and
 // with each mover's silhouette rendered alone, and the filter's two reference variants are exact (the
-// oracle removes precisely the moving keypoints, `none` nothing). A failing world is left as a scene
+// oracle removes precisely the moving keypoints, `none` nothing), and doe+'s long baseline sees no
+// motion in a world where nothing moves. A failing world is left as a scene
 // file with the command that renders it, under build/property-failures/<test>/.
 #include <unistd.h>
 
@@ -227,6 +228,41 @@ DOE_PROPERTY(FilterProperty, OracleIsExactAndNoneRemovesNothing, 6, ()) {
   if (n.at("tp").get<long>() != 0 || n.at("fp").get<long>() != 0) fail("none removed keypoints");
   if (n.at("fn").get<long>() != moving || n.at("tn") != o.at("tn")) fail("the variants saw different truth");
   if (n.at("static_keypoints_kept") != n.at("static_keypoints")) fail("none did not keep every static keypoint");
+}
+
+// doe+'s long baseline sees no motion in a world where nothing moves: over 12 frames of a generated
+// static world (no people, no movers; a moving camera half the time, sensor noise half the time), it
+// removes at most 1 % of the keypoints. Its depth comparison 5 frames back composes five of doe+'s
+// pose estimates; an error in them, or a static depth edge taken for motion, shows here.
+DOE_PROPERTY(FilterProperty, TheLongBaselineSeesNoMotionInAStaticWorld, 6, ()) {
+  SceneOptions options;
+  options.sensors = true;
+  options.max_people = 0, options.max_movers = 0;
+  GeneratedScene g = *Scene(options);
+  g.image_width = std::max(g.image_width, 320), g.image_height = std::max(g.image_height, 240);
+  g.frames = 12;
+  const sim::SceneDescription scene = Parse(g);
+  const ScratchFolder root("baseline");
+  const auto dataset = Render(scene, root.path / "dataset");
+  const nlohmann::json metrics = RunFilter(dataset, "doe+", root.path / "doeplus");
+  std::ifstream in(root.path / "doeplus" / "features.csv");
+  std::string line;
+  std::getline(in, line);  // timestamp,x,y,octave,label,reason,...
+  long keypoints = 0, by_baseline = 0;
+  while (std::getline(in, line)) {
+    ++keypoints;
+    std::stringstream row(line);
+    std::string field;
+    for (int c = 0; c < 6 && std::getline(row, field, ','); ++c) {}
+    by_baseline += field == "long_baseline";
+  }
+  RC_TAG(g.amplitude.norm() > 0 ? "moving camera" : "still camera");
+  RC_TAG(keypoints > 0 ? "keypoints" : "no keypoint");
+  if (keypoints != metrics.at("keypoints").get<long>())
+    FailWith(g, "features.csv has " + std::to_string(keypoints) + " rows, metrics.json " + metrics.at("keypoints").dump() + " keypoints", "");
+  if (by_baseline > keypoints / 100)
+    FailWith(g, "the long baseline removed " + std::to_string(by_baseline) + " of " + std::to_string(keypoints) + " keypoints of a static world",
+             "# then: " + std::string(DOE_BINARY) + " filter <dataset> -o <out> --variant doe+ (features.csv, reason long_baseline)\n");
 }
 
 }  // namespace
