@@ -689,64 +689,74 @@ TEST(DepthMotion, PersonWhoStopsStaysRemovedWhileTheBoxIsSeen) {
   }
 }
 
-// A person far off walking at the camera inside their box, too slowly for one frame's test: a panel
-// 1.5 m away comes 1.3 cm closer per frame (0.39 m/s), still camera, eight frames. Each frame's depth
-// residual (1.3 cm) is below the depth tolerance (1.65 cm at 1.48 m) and the panel's looming moves its
-// keypoints by less than 0.5 px; summed along the matches the depth residuals pass depth_drift times
-// the tolerance in the second frame, and from the third on the panel is removed (reason depth_drift)
-// while the wall, inside the box as well, is kept. Without the depth drift the panel is never removed.
-TEST(DepthMotion, SlowApproachInsideABoxIsCaughtByItsDepthDrift) {
-  const PinholeCamera cam;
+// The slow approach of the next two tests: a panel 1.5 m away inside its box (the box grows with it)
+// comes 1.3 cm closer per frame (0.39 m/s) in front of the wall and a shelf 1 m away, still camera;
+// keypoints on wall points clear of the panel's edges at any of its distances and of the shelf's,
+// and the panel's 5 x 5 grid, matched to the previous frame's unless `panel_matched` is false. Per
+// frame: the panel's and the wall's keypoints removed, the wall's inside the box, and the keypoints
+// whose reason is `counted`.
+struct ApproachFrame {
+  int panel = 0, wall = 0, wall_in_box = 0, counted = 0;
+};
+std::vector<ApproachFrame> SlowApproach(const PinholeCamera& cam, const FilterOptions& options, bool panel_matched, int frames,
+                                        Reason counted) {
   PlaneScene scene;
   scene.panel_half = {0.2, 0.2};
   scene.shelf_edge = -0.3;
   const double half_px = 0.2 * cam.fx / kPatch, step_m = 0.013;
   const double shelf_u = cam.cx - 0.3 * cam.fx / kShelf;
-  std::vector<cv::Point2f> wall_points;  // clear of the panel's edges at any of its distances, and of the shelf's
+  std::vector<cv::Point2f> wall_points;
   for (int y = 40; y < cam.height - 40; y += 20)
     for (int x = 40; x < cam.width - 40; x += 20)
       if ((std::abs(x - cam.cx) > half_px + 30 || std::abs(y - cam.cy) > half_px + 30) && std::abs(x - shelf_u) > 12)
         wall_points.emplace_back(static_cast<float>(x), static_cast<float>(y));
-  struct Frame {
-    int panel = 0, wall = 0, wall_in_box = 0, by_depth_drift = 0;
-  };
+  SlidingPanel panel(scene, cam, wall_points, options);
+  if (!panel_matched) panel.UnmatchPanel();
+  std::vector<ApproachFrame> result;
+  for (int k = 0; k < frames; ++k) {
+    const double dz = step_m * k, h = half_px * kPatch / (kPatch - dz) + 40;
+    const std::vector<Detection> boxes = {{"person", cv::Rect2d(cam.cx - h, cam.cy - h, 2 * h, 2 * h), 0.9, -1}};
+    const FilterReport& report = panel.Next(0, &boxes, dz);
+    ApproachFrame f;
+    for (size_t i = 0; i < report.keypoints.size(); ++i) {
+      const bool removed = report.keypoints[i].label == Label::kDynamic;
+      if (panel.OnPanel(i)) f.panel += removed;
+      else f.wall += removed, f.wall_in_box += report.keypoints[i].in_box;
+      f.counted += report.keypoints[i].reason == counted;
+    }
+    result.push_back(f);
+  }
+  return result;
+}
+
+// A person far off walking at the camera inside their box, too slowly for one frame's test (the
+// slow approach above, eight frames). Each frame's depth residual (1.3 cm) is below the depth
+// tolerance (1.65 cm at 1.48 m) and the panel's looming moves its keypoints by less than 0.5 px;
+// summed along the matches the depth residuals pass depth_drift times the tolerance in the second
+// frame, and from the third on the panel is removed (reason depth_drift) while the wall, inside the
+// box as well, is kept. Without the depth drift the panel is never removed.
+TEST(DepthMotion, SlowApproachInsideABoxIsCaughtByItsDepthDrift) {
+  const PinholeCamera cam;
   auto run = [&](bool depth_drift) {
-    FilterOptions options;
-    options.variant = Variant::kDoePlus;
-    options.camera = cam;
+    FilterOptions options = Options(Variant::kDoePlus, cam);
     options.plus_depth_drift = depth_drift;
     options.plus_baseline = false;  // it would catch the panel from frame 5 on (the next test)
-    SlidingPanel panel(scene, cam, wall_points, options);
-    std::vector<Frame> frames;
-    for (int k = 0; k < 8; ++k) {
-      const double dz = step_m * k, h = half_px * kPatch / (kPatch - dz) + 40;
-      const std::vector<Detection> boxes = {{"person", cv::Rect2d(cam.cx - h, cam.cy - h, 2 * h, 2 * h), 0.9, -1}};
-      const FilterReport& report = panel.Next(0, &boxes, dz);
-      Frame f;
-      for (size_t i = 0; i < report.keypoints.size(); ++i) {
-        const bool removed = report.keypoints[i].label == Label::kDynamic;
-        if (panel.OnPanel(i)) f.panel += removed;
-        else f.wall += removed, f.wall_in_box += report.keypoints[i].in_box;
-        f.by_depth_drift += report.keypoints[i].reason == Reason::kDepthDrift;
-      }
-      frames.push_back(f);
-    }
-    return frames;
+    return SlowApproach(cam, options, true, 8, Reason::kDepthDrift);
   };
-  const std::vector<Frame> with = run(true), without = run(false);
+  const std::vector<ApproachFrame> with = run(true), without = run(false);
   // Frame 0 has no previous frame: nothing is tested, and the box's near layer is removed as untested.
   for (int k = 1; k < 8; ++k) {
-    const Frame &w = with[static_cast<size_t>(k)], &wo = without[static_cast<size_t>(k)];
+    const ApproachFrame &w = with[static_cast<size_t>(k)], &wo = without[static_cast<size_t>(k)];
     EXPECT_EQ(wo.panel, 0) << "frame " << k << ": one frame's depth residual is below the tolerance";
     EXPECT_EQ(wo.wall, 0) << "frame " << k;
-    EXPECT_EQ(wo.by_depth_drift, 0) << "frame " << k;
+    EXPECT_EQ(wo.counted, 0) << "frame " << k;
     EXPECT_EQ(w.wall, 0) << "frame " << k << ": the wall does not drift";
     EXPECT_GE(w.wall_in_box, 10) << "frame " << k << ": the box holds wall keypoints too";
     if (k < 2) {
       EXPECT_EQ(w.panel, 0) << "frame " << k << ": not yet";
     } else {
       EXPECT_EQ(w.panel, 25) << "frame " << k << ": the whole panel";
-      EXPECT_EQ(w.by_depth_drift, 25) << "frame " << k;
+      EXPECT_EQ(w.counted, 25) << "frame " << k;
     }
   }
 }
@@ -759,57 +769,28 @@ TEST(DepthMotion, SlowApproachInsideABoxIsCaughtByItsDepthDrift) {
 // kept in every frame.
 TEST(DepthMotion, SlowUnmatchedApproachIsCaughtByTheLongBaseline) {
   const PinholeCamera cam;
-  PlaneScene scene;
-  scene.panel_half = {0.2, 0.2};
-  scene.shelf_edge = -0.3;
-  const double half_px = 0.2 * cam.fx / kPatch, step_m = 0.013;
-  const double shelf_u = cam.cx - 0.3 * cam.fx / kShelf;
-  std::vector<cv::Point2f> wall_points;  // clear of the panel's edges at any of its distances, and of the shelf's
-  for (int y = 40; y < cam.height - 40; y += 20)
-    for (int x = 40; x < cam.width - 40; x += 20)
-      if ((std::abs(x - cam.cx) > half_px + 30 || std::abs(y - cam.cy) > half_px + 30) && std::abs(x - shelf_u) > 12)
-        wall_points.emplace_back(static_cast<float>(x), static_cast<float>(y));
-  struct Frame {
-    int panel = 0, wall = 0, wall_in_box = 0, by_baseline = 0;
-  };
   constexpr int kFrames = 10;
   auto run = [&](bool baseline) {
     FilterOptions options = Options(Variant::kDoePlus, cam);
     options.plus_baseline = baseline;
-    SlidingPanel panel(scene, cam, wall_points, options);
-    panel.UnmatchPanel();
-    std::vector<Frame> frames;
-    for (int k = 0; k < kFrames; ++k) {
-      const double dz = step_m * k, h = half_px * kPatch / (kPatch - dz) + 40;
-      const std::vector<Detection> boxes = {{"person", cv::Rect2d(cam.cx - h, cam.cy - h, 2 * h, 2 * h), 0.9, -1}};
-      const FilterReport& report = panel.Next(0, &boxes, dz);
-      Frame f;
-      for (size_t i = 0; i < report.keypoints.size(); ++i) {
-        const bool removed = report.keypoints[i].label == Label::kDynamic;
-        if (panel.OnPanel(i)) f.panel += removed;
-        else f.wall += removed, f.wall_in_box += report.keypoints[i].in_box;
-        f.by_baseline += report.keypoints[i].reason == Reason::kLongBaseline;
-      }
-      frames.push_back(f);
-    }
-    return frames;
+    return SlowApproach(cam, options, false, kFrames, Reason::kLongBaseline);
   };
-  const std::vector<Frame> with = run(true), without = run(false);
+  const std::vector<ApproachFrame> with = run(true), without = run(false);
   const int k_baseline = FilterOptions{}.baseline_frames;
   ASSERT_EQ(k_baseline, 5);
   // Frame 0 has no previous frame: nothing is tested, and the box's near layer is removed as untested.
   for (int k = 1; k < kFrames; ++k) {
-    const Frame &w = with[static_cast<size_t>(k)], &wo = without[static_cast<size_t>(k)];
+    const ApproachFrame &w = with[static_cast<size_t>(k)], &wo = without[static_cast<size_t>(k)];
     EXPECT_EQ(wo.panel, 0) << "frame " << k << ": one frame's depth residual is below the tolerance";
     EXPECT_EQ(wo.wall, 0) << "frame " << k;
-    EXPECT_EQ(wo.by_baseline, 0) << "frame " << k;
+    EXPECT_EQ(wo.counted, 0) << "frame " << k;
     EXPECT_EQ(w.wall, 0) << "frame " << k << ": the wall has not moved in 5 frames either";
     EXPECT_GE(w.wall_in_box, 10) << "frame " << k << ": the box holds wall keypoints too";
     if (k < k_baseline) {
       EXPECT_EQ(w.panel, 0) << "frame " << k << ": no frame 5 back yet";
     } else {
       EXPECT_EQ(w.panel, 25) << "frame " << k << ": the whole panel";
-      EXPECT_EQ(w.by_baseline, 25) << "frame " << k;
+      EXPECT_EQ(w.counted, 25) << "frame " << k;
     }
   }
 }
